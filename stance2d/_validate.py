@@ -1,0 +1,60 @@
+"""Input checking shared by the 2D and 3D types: clear errors instead of NaN deep inside numpy."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import StanceError
+
+
+def vector(value: object, size: int, field: str, where: str = "") -> np.ndarray:
+    """``value`` as a finite float vector of length ``size``; ``where`` names the owner."""
+    prefix = f"{where}: " if where else ""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"{prefix}{field} must be {size} numbers, got {value!r}") from exc
+    if arr.shape != (size,):
+        raise StanceError(f"{prefix}{field} must have shape ({size},), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise StanceError(f"{prefix}{field} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def unit(value: object, size: int, field: str, where: str = "") -> np.ndarray:
+    """``value`` normalised to unit length; a zero-length vector is an error."""
+    arr = vector(value, size, field, where)
+    norm = float(np.linalg.norm(arr))
+    if not norm > 1e-12:
+        prefix = f"{where}: " if where else ""
+        raise StanceError(f"{prefix}{field} must be non-zero, got {arr.tolist()}")
+    return arr / norm
+
+
+def scalar(value: object, field: str, where: str = "", minimum: float | None = None) -> float:
+    """``value`` as a finite float, optionally bounded below."""
+    prefix = f"{where}: " if where else ""
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"{prefix}{field} must be a number, got {value!r}") from exc
+    if not np.isfinite(x):
+        raise StanceError(f"{prefix}{field} must be finite, got {x}")
+    if minimum is not None and x < minimum:
+        raise StanceError(f"{prefix}{field} must be >= {minimum}, got {x}")
+    return x
+
+
+def points(value: object, dim: int, field: str = "points") -> tuple[np.ndarray, bool]:
+    """``value`` as an ``(n, dim)`` array; the flag says whether a single point was given."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"{field} must be numbers, got {value!r}") from exc
+    single = arr.ndim == 1
+    arr = np.atleast_2d(arr)
+    if arr.ndim != 2 or arr.shape[1] != dim:
+        raise StanceError(f"{field} must have shape (n, {dim}) or ({dim},), got {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise StanceError(f"{field} must be finite")
+    return arr, single

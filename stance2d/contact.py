@@ -1,0 +1,141 @@
+"""Planar contacts and stances (section 2.1).
+
+A contact is a point ``x_i``, an inward unit normal ``n_i`` (the direction in which the contact
+can push the body) and a friction coefficient ``mu >= 0``. Its Coulomb cone ``C_i`` is spanned by
+the unit edges ``C_l`` (the normal rotated counter-clockwise by ``atan(mu)``) and ``C_r``
+(clockwise), so ``C_i = {a C_l + b C_r : a, b >= 0}`` as in section 2.1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import scalar, unit, vector
+from .errors import StanceError
+
+
+def rotate(v: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
+    """Rotate 2-vectors ``v`` (shape ``(..., 2)``) counter-clockwise by ``angle`` radians."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Planar cross product ``a_x b_y - a_y b_x`` over the last axis."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A frictional point contact in the plane.
+
+    ``position`` in metres, ``normal`` inward (normalised on construction), ``mu`` dimensionless.
+    """
+
+    position: np.ndarray
+    normal: np.ndarray
+    mu: float = 0.0
+
+    def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
+                 *, name: str = "contact"):
+        object.__setattr__(self, "position", vector(position, 2, "position", name))
+        object.__setattr__(self, "normal", unit(normal, 2, "normal", name))
+        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
+
+    @property
+    def edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cone edges ``(C_l, C_r)`` as unit vectors."""
+        g = np.arctan(self.mu)
+        return rotate(self.normal, g), rotate(self.normal, -g)
+
+
+@dataclass(frozen=True)
+class Stance:
+    """``k`` planar contacts, stored as arrays for vectorised computation.
+
+    Attributes: ``positions`` ``(k, 2)`` m, ``normals`` ``(k, 2)`` unit, ``mu`` ``(k,)``,
+    ``left`` and ``right`` ``(k, 2)`` the unit cone edges ``C_l``, ``C_r``.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    mu: np.ndarray
+    left: np.ndarray = field(repr=False)
+    right: np.ndarray = field(repr=False)
+
+    def __init__(self, contacts: Iterable[Contact | dict | tuple]):
+        items = []
+        for i, c in enumerate(contacts):
+            if isinstance(c, Contact):
+                items.append(c)
+            elif isinstance(c, dict):
+                items.append(Contact(**c, name=f"contact {i}"))
+            else:
+                try:
+                    items.append(Contact(*c, name=f"contact {i}"))
+                except TypeError as exc:
+                    raise StanceError(f"contact {i}: expected a Contact, got {c!r}") from exc
+        if not items:
+            raise StanceError("a stance needs at least one contact, got none")
+        pos = np.array([c.position for c in items])
+        nor = np.array([c.normal for c in items])
+        mu = np.array([c.mu for c in items])
+        g = np.arctan(mu)
+        for name, val in (("positions", pos), ("normals", nor), ("mu", mu),
+                          ("left", rotate(nor, g)), ("right", rotate(nor, -g))):
+            val.setflags(write=False)
+            object.__setattr__(self, name, val)
+
+    @classmethod
+    def from_arrays(cls, positions: object, normals: object, mu: object) -> Stance:
+        """Build from ``(k, 2)`` positions, ``(k, 2)`` normals and ``(k,)`` (or scalar) mu."""
+        pos = np.asarray(positions, dtype=float)
+        nor = np.asarray(normals, dtype=float)
+        if pos.ndim != 2 or pos.shape[1] != 2:
+            raise StanceError(f"positions must have shape (k, 2), got {pos.shape}")
+        if nor.shape != pos.shape:
+            raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
+        mus = np.broadcast_to(np.asarray(mu, dtype=float), (len(pos),))
+        return cls(Contact(p, n, m, name=f"contact {i}")
+                   for i, (p, n, m) in enumerate(zip(pos, nor, mus, strict=True)))
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+    def __getitem__(self, i: int) -> Contact:
+        return Contact(self.positions[i], self.normals[i], float(self.mu[i]))
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    @property
+    def generators(self) -> np.ndarray:
+        """The ``2k`` cone edges in the paper's column order ``C_1l, C_1r, ..., C_kl, C_kr``."""
+        return np.stack([self.left, self.right], axis=1).reshape(-1, 2)
+
+    @property
+    def generator_points(self) -> np.ndarray:
+        """The contact point of each generator, ``(2k, 2)``."""
+        return np.repeat(self.positions, 2, axis=0)
+
+    def subset(self, indices: Sequence[int]) -> Stance:
+        """The stance made of the contacts ``indices`` (in that order)."""
+        idx = [int(i) for i in indices]
+        for i in idx:
+            if not 0 <= i < len(self):
+                raise StanceError(f"contact index {i} out of range for a {len(self)}-contact stance")
+        return Stance(self[i] for i in idx)
+
+    def transformed(self, rotation: float = 0.0, translation: Sequence[float] = (0.0, 0.0)) -> Stance:
+        """The stance rotated by ``rotation`` radians about the origin, then translated."""
+        t = vector(translation, 2, "translation")
+        return Stance.from_arrays(rotate(self.positions, rotation) + t,
+                                  rotate(self.normals, rotation), self.mu)
+
+    def mirrored(self) -> Stance:
+        """The stance reflected through the vertical axis (x -> -x)."""
+        flip = np.array([-1.0, 1.0])
+        return Stance.from_arrays(self.positions * flip, self.normals * flip, self.mu)

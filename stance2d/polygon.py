@@ -1,0 +1,529 @@
+"""Convex polygons in the plane: the one geometry module that 2D and 3D results share.
+
+A :class:`ConvexPolygon` is a closed convex set given by half-planes ``normals @ x <= offsets``
+together with its boundary: the finite ``vertices`` in counter-clockwise order and, when the set
+is unbounded, the ``rays`` that generate its recession cone. It may be empty, a point, a segment,
+a bounded polygon, or unbounded (a half-plane, a strip, a wedge, the whole plane); every one of
+these is an ordinary value, never an exception and never clipped to a box.
+
+Half-plane intersection (:meth:`ConvexPolygon.from_halfplanes`) works in a frame ``(e, d)``
+chosen so that every constraint bounds ``b = d . x`` from below or above (or bounds ``a = e . x``):
+the set is ``a`` in an interval and ``U(a) <= b <= L(a)`` between the upper envelope ``U`` of the
+lower-bounding lines and the lower envelope ``L`` of the upper-bounding ones. This is the same
+two-envelope picture as the appendix's line sweep, and it handles unbounded sets without a box.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import points as as_points
+from .errors import StanceError
+
+_EMPTY2 = np.zeros((0, 2))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _upper_envelope(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lines ``alpha a + beta`` forming ``max_i`` over ``a`` in R, left to right.
+
+    Returns the indices of the active lines (slopes increasing) and the ``a`` breakpoints
+    between consecutive ones (length one less).
+    """
+    order = np.lexsort((beta, alpha))  # by slope, then intercept
+    alpha, beta, order = alpha[order], beta[order], order
+    # among equal slopes only the highest intercept matters: it is the last of each run
+    keep = np.append(alpha[1:] != alpha[:-1], True)
+    alpha, beta, order = alpha[keep], beta[keep], order[keep]
+    stack: list[int] = []
+    for j in range(len(alpha)):
+        while len(stack) >= 2:
+            i, k = stack[-2], stack[-1]
+            # line k is useless if line j overtakes i no later than k does
+            if (beta[i] - beta[j]) * (alpha[k] - alpha[i]) <= (beta[i] - beta[k]) * (alpha[j] - alpha[i]):
+                stack.pop()
+            else:
+                break
+        stack.append(j)
+    s = np.array(stack, dtype=int)
+    bps = (beta[s[:-1]] - beta[s[1:]]) / (alpha[s[1:]] - alpha[s[:-1]])
+    return order[s], bps
+
+
+@dataclass(frozen=True)
+class _Envelope:
+    alpha: np.ndarray  # slopes of the active lines, left to right
+    beta: np.ndarray
+    breaks: np.ndarray  # a-values where the active line changes
+
+    @classmethod
+    def build(cls, alpha: np.ndarray, beta: np.ndarray, upper: bool) -> _Envelope | None:
+        if len(alpha) == 0:
+            return None
+        sign = 1.0 if upper else -1.0
+        idx, bps = _upper_envelope(sign * alpha, sign * beta)
+        return cls(alpha[idx], beta[idx], bps)
+
+    def piece(self, a: np.ndarray) -> np.ndarray:
+        return np.searchsorted(self.breaks, a, side="right")
+
+    def __call__(self, a: np.ndarray) -> np.ndarray:
+        i = self.piece(a)
+        return self.alpha[i] * a + self.beta[i]
+
+
+@dataclass(frozen=True)
+class ConvexPolygon:
+    """A closed convex subset of the plane (see the module docstring).
+
+    Attributes
+    ----------
+    normals, offsets:
+        ``(m, 2)`` unit outward normals and ``(m,)`` offsets: the set is ``normals @ x <= offsets``.
+    vertices:
+        ``(n, 2)`` finite vertices, counter-clockwise along the boundary (for an unbounded set,
+        from the end of the incoming ray to the start of the outgoing one).
+    rays:
+        ``(r, 2)`` unit directions generating the recession cone; empty when bounded.
+    is_empty:
+        whether the set is empty.
+    """
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    vertices: np.ndarray
+    rays: np.ndarray
+    is_empty: bool
+    anchors: np.ndarray  # boundary points used for distances when there are no vertices
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def empty(cls) -> ConvexPolygon:
+        """The empty set."""
+        n = _frozen(np.array([[1.0, 0.0], [-1.0, 0.0]]))
+        return cls(n, _frozen(np.array([-1.0, -1.0])), _frozen(_EMPTY2), _frozen(_EMPTY2),
+                   True, _frozen(_EMPTY2))
+
+    @classmethod
+    def plane(cls) -> ConvexPolygon:
+        """The whole plane."""
+        rays = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+        return cls(_frozen(_EMPTY2), _frozen(np.zeros(0)), _frozen(_EMPTY2), _frozen(rays),
+                   False, _frozen(np.zeros((1, 2))))
+
+    @classmethod
+    def from_points(cls, pts: object) -> ConvexPolygon:
+        """The convex hull of ``(n, 2)`` points (Andrew's monotone chain); degenerate hulls are
+        points and segments."""
+        p, _ = as_points(pts, 2)
+        if len(p) == 0:
+            return cls.empty()
+        p = np.unique(p, axis=0)  # sorted by x then y
+        if len(p) <= 2:
+            hull = p
+        else:
+            def chain(seq: np.ndarray) -> list[np.ndarray]:
+                out: list[np.ndarray] = []
+                for q in seq:
+                    while len(out) >= 2:
+                        o, a = out[-2], out[-1]
+                        if (a[0] - o[0]) * (q[1] - o[1]) - (a[1] - o[1]) * (q[0] - o[0]) <= 0:
+                            out.pop()
+                        else:
+                            break
+                    out.append(q)
+                return out
+            lower, upper = chain(p), chain(p[::-1])
+            hull = np.array(lower[:-1] + upper[:-1])
+        return cls._from_vertices(hull)
+
+    @classmethod
+    def _from_vertices(cls, v: np.ndarray) -> ConvexPolygon:
+        """A bounded set from its counter-clockwise vertices (1, 2 or more)."""
+        v = np.asarray(v, dtype=float)
+        if len(v) == 1:
+            normals = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+            offsets = normals @ v[0]
+        else:
+            edges = np.roll(v, -1, axis=0) - v
+            if len(v) == 2:
+                edges = edges[:1]
+            lengths = np.linalg.norm(edges, axis=1)
+            out = np.stack([edges[:, 1], -edges[:, 0]], axis=1) / lengths[:, None]
+            if len(v) == 2:
+                t = edges[0] / lengths[0]
+                out = np.vstack([out, -out, t, -t])
+                offsets = np.array([out[0] @ v[0], out[1] @ v[0], t @ v[1], -t @ v[0]])
+            else:
+                offsets = np.einsum("ij,ij->i", out, v)
+            normals = out
+        return cls(_frozen(normals), _frozen(offsets), _frozen(v), _frozen(_EMPTY2), False,
+                   _frozen(v))
+
+    @classmethod
+    def from_halfplanes(cls, normals: object, offsets: object, tol: float = 1e-12) -> ConvexPolygon:
+        """The intersection of half-planes ``normals @ x <= offsets``.
+
+        ``normals`` ``(m, 2)`` need not be unit; ``offsets`` ``(m,)``. ``tol`` is relative to
+        the largest offset: constraints violated by less than that count as touching, which is
+        what makes a zero-width strip a segment rather than empty.
+        """
+        N = np.asarray(normals, dtype=float).reshape(-1, 2)
+        c = np.asarray(offsets, dtype=float).reshape(-1)
+        if len(N) != len(c):
+            raise StanceError(f"halfplanes: {len(N)} normals but {len(c)} offsets")
+        if not (np.all(np.isfinite(N)) and np.all(~np.isnan(c))):
+            raise StanceError("halfplanes: normals must be finite and offsets not NaN")
+        norms = np.linalg.norm(N, axis=1)
+        zero = norms <= 1e-300
+        if np.any(zero & (c < 0)) or np.any(c == -np.inf):
+            return cls.empty()
+        live = ~zero & (c < np.inf)
+        N, c = N[live] / norms[live, None], c[live] / norms[live]
+        if len(N) == 0:
+            return cls.plane()
+        scale = max(1.0, float(np.max(np.abs(c))))
+        eps = tol * scale
+        theta = np.arctan2(N[:, 1], N[:, 0])
+        ts = np.sort(theta)
+        gaps = np.diff(np.append(ts, ts[0] + 2 * np.pi))
+        g = int(np.argmax(gaps))
+        gmax = gaps[g]
+        ang_tol = 1e-10
+        if gmax > np.pi - ang_tol:
+            phi = ts[g] + gmax / 2  # inside the recession cone: every constraint bounds b below
+        else:
+            psi = np.sort(np.mod(theta + np.pi / 2, np.pi))
+            pg = np.diff(np.append(psi, psi[0] + np.pi))
+            h = int(np.argmax(pg))
+            phi = psi[h] + pg[h] / 2
+        d = np.array([np.cos(phi), np.sin(phi)])
+        e = np.array([d[1], -d[0]])
+        s = N @ d
+        r = N @ e
+        abound = np.abs(s) <= max(np.sin(ang_tol), 1e-9) if gmax > np.pi - ang_tol else np.zeros(len(s), bool)
+        lower = (s < 0) & ~abound
+        upper = (s > 0) & ~abound
+        alpha, beta = -r / np.where(abound, 1.0, s), c / np.where(abound, 1.0, s)
+        a_lo, a_hi = -np.inf, np.inf
+        for ri, ci in zip(r[abound], c[abound], strict=True):
+            if ri > 0:
+                a_hi = min(a_hi, ci / ri)
+            else:
+                a_lo = max(a_lo, ci / ri)
+        if a_lo > a_hi + eps:
+            return cls.empty()
+        a_hi = max(a_hi, a_lo)
+        U = _Envelope.build(alpha[lower], beta[lower], upper=True)
+        L = _Envelope.build(alpha[upper], beta[upper], upper=False)
+        if U is not None and L is not None:
+            interval = cls._feasible_interval(U, L, a_lo, a_hi, eps)
+            if interval is None:
+                return cls.empty()
+            a_lo, a_hi = interval
+        return cls._assemble(N, c, d, e, U, L, a_lo, a_hi, eps)
+
+    @staticmethod
+    def _feasible_interval(U: _Envelope, L: _Envelope, a_lo: float, a_hi: float,
+                           eps: float) -> tuple[float, float] | None:
+        """The interval of ``a`` in ``[a_lo, a_hi]`` where ``U(a) <= L(a) + eps``."""
+        cuts = np.unique(np.concatenate([U.breaks, L.breaks]))
+        cuts = cuts[(cuts > a_lo) & (cuts < a_hi)]
+        lo_edges = np.concatenate([[a_lo], cuts])
+        hi_edges = np.concatenate([cuts, [a_hi]])
+        # a representative point of each piece picks its active lines
+        mid = np.where(np.isfinite(lo_edges) & np.isfinite(hi_edges), (lo_edges + hi_edges) / 2,
+                       np.where(np.isfinite(lo_edges), lo_edges + 1.0,
+                                np.where(np.isfinite(hi_edges), hi_edges - 1.0, 0.0)))
+        iu, il = U.piece(mid), L.piece(mid)
+        slope = U.alpha[iu] - L.alpha[il]
+        icpt = U.beta[iu] - L.beta[il]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = -icpt / slope
+        start = np.where(slope < 0, np.maximum(lo_edges, root), lo_edges)
+        end = np.where(slope > 0, np.minimum(hi_edges, root), hi_edges)
+        # roots are exact line crossings; the tolerance only decides whether a piece that
+        # closes to a point (or a zero-width segment) still counts
+        flat_bad = (np.abs(slope) <= 1e-15) & (icpt > eps)
+        width_tol = eps / np.maximum(np.abs(slope), 1.0)
+        ok = (start <= end + width_tol) & ~flat_bad
+        if not np.any(ok):
+            return None
+        lo, hi = float(np.min(start[ok])), float(np.max(end[ok]))
+        return lo, max(lo, hi)
+
+    @classmethod
+    def _assemble(cls, N, c, d, e, U, L, a_lo, a_hi, eps) -> ConvexPolygon:
+        def world(a, b):
+            return np.outer(a, e) + np.outer(b, d)
+
+        def chain(env: _Envelope | None, forward: bool) -> np.ndarray:
+            if env is None:
+                return _EMPTY2
+            inner = env.breaks[(env.breaks > a_lo) & (env.breaks < a_hi)]
+            a = np.concatenate([[a_lo], inner, [a_hi]])
+            a = a[np.isfinite(a)]
+            if not forward:
+                a = a[::-1]
+            return world(a, env(a))
+
+        verts = np.vstack([chain(U, True), chain(L, False)])
+        if len(verts):
+            # drop repeats (a point or segment meets itself), keeping the cyclic order
+            keep = np.ones(len(verts), bool)
+            last = verts[0]
+            for i in range(1, len(verts)):
+                if np.max(np.abs(verts[i] - last)) <= eps * 10:
+                    keep[i] = False
+                else:
+                    last = verts[i]
+            verts = verts[keep]
+            if len(verts) > 1 and np.max(np.abs(verts[-1] - verts[0])) <= eps * 10:
+                verts = verts[:-1]
+        rays = []
+        if U is None:
+            rays.append(-d)
+        if L is None:
+            rays.append(d)
+        for side, a_end in ((-1.0, a_lo), (1.0, a_hi)):
+            if np.isfinite(a_end):
+                continue
+            env_slopes = [env.alpha[0 if side < 0 else -1] for env in (U, L) if env is not None]
+            slope = env_slopes[0] if env_slopes else 0.0
+            rays.append(side * e + side * slope * d)
+        rays = np.array(rays).reshape(-1, 2)
+        if len(rays):
+            rays = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+        # keep only the half-planes that touch the set
+        if len(rays):
+            unbounded_dir = np.any(N @ rays.T > 1e-9, axis=1)
+        else:
+            unbounded_dir = np.zeros(len(N), bool)
+        if len(verts):
+            support = np.max(N @ verts.T, axis=1)
+        else:
+            support = np.full(len(N), -np.inf)
+        touching = unbounded_dir | (support >= c - 10 * eps)
+        if not len(verts):
+            # no vertex: a half-plane, a strip or a line; every constraint is a boundary line
+            touching = np.ones(len(N), bool)
+        Nk, ck = N[touching], c[touching]
+        key = np.round(np.column_stack([Nk, ck]), 12)
+        _, first = np.unique(key, axis=0, return_index=True)
+        Nk, ck = Nk[np.sort(first)], ck[np.sort(first)]
+        order = np.argsort(np.arctan2(Nk[:, 1], Nk[:, 0]))
+        Nk, ck = Nk[order], ck[order]
+        if len(verts):
+            anchors = verts
+        else:
+            anchors = Nk * ck[:, None] if len(Nk) else np.zeros((1, 2))
+        return cls(_frozen(Nk), _frozen(ck), _frozen(verts), _frozen(rays), False,
+                   _frozen(anchors))
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def is_bounded(self) -> bool:
+        return self.is_empty or len(self.rays) == 0
+
+    @property
+    def dimension(self) -> int:
+        """-1 empty, 0 point, 1 segment/ray/line, 2 with interior."""
+        if self.is_empty:
+            return -1
+        if len(self.rays) == 0:
+            v = self.vertices
+            if len(v) == 1:
+                return 0
+            span = v - v[0]
+            return 1 if np.linalg.matrix_rank(span, tol=1e-12 * max(1.0, np.abs(v).max())) < 2 else 2
+        pts = np.vstack([self.anchors - self.anchors[0], self.rays])
+        if np.linalg.matrix_rank(pts, tol=1e-12) < 2:
+            return 1
+        # a line or ray with both orientations of one direction is still one-dimensional
+        return 2 if not self._is_line_like() else 1
+
+    def _is_line_like(self) -> bool:
+        # two opposite half-planes with equal offsets: width zero
+        for i in range(len(self.normals)):
+            for j in range(i + 1, len(self.normals)):
+                if np.allclose(self.normals[i], -self.normals[j], atol=1e-12) and \
+                        abs(self.offsets[i] + self.offsets[j]) <= 1e-12 * max(1.0, abs(self.offsets[i])):
+                    return True
+        return False
+
+    @property
+    def area(self) -> float:
+        """Area in m^2: ``inf`` for an unbounded set with interior, 0 when degenerate."""
+        if self.is_empty:
+            return 0.0
+        if not self.is_bounded:
+            return np.inf if self.dimension == 2 else 0.0
+        v = self.vertices
+        if len(v) < 3:
+            return 0.0
+        x, y = v[:, 0], v[:, 1]
+        return float(0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+    @property
+    def centroid(self) -> np.ndarray:
+        """Centroid of a bounded set (vertex mean when degenerate)."""
+        if self.is_empty or not self.is_bounded:
+            raise StanceError("centroid: the set is empty or unbounded")
+        v = self.vertices
+        if len(v) < 3 or self.area == 0:
+            return v.mean(axis=0)
+        x, y = v[:, 0], v[:, 1]
+        xn, yn = np.roll(x, -1), np.roll(y, -1)
+        w = x * yn - xn * y
+        a = w.sum() / 2
+        return np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a)
+
+    def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
+        """Whether points ``(n, 2)`` (or one ``(2,)``) lie in the set, within ``tol`` metres."""
+        p, single = as_points(points, 2)
+        if self.is_empty:
+            inside = np.zeros(len(p), bool)
+        elif len(self.normals) == 0:
+            inside = np.ones(len(p), bool)
+        else:
+            inside = np.all(p @ self.normals.T - self.offsets <= tol, axis=1)
+        return bool(inside[0]) if single else inside
+
+    def support(self, direction: object) -> float:
+        """``max_{x in set} direction . x`` (``inf`` if unbounded that way, ``-inf`` if empty)."""
+        u = np.asarray(direction, dtype=float)
+        if self.is_empty:
+            return -np.inf
+        if len(self.rays) and np.max(self.rays @ u) > 1e-12 * np.linalg.norm(u):
+            return np.inf
+        pts = self.vertices if len(self.vertices) else self.anchors
+        return float(np.max(pts @ u))
+
+    def max_height(self) -> float:
+        """The highest point of the set (``max y``)."""
+        return self.support((0.0, 1.0))
+
+    def distance(self, points: object) -> np.ndarray | float:
+        """Euclidean distance from points to the set (0 inside)."""
+        p, single = as_points(points, 2)
+        if self.is_empty:
+            out = np.full(len(p), np.inf)
+        elif not self.is_bounded:
+            out = self._distance_unbounded(p)
+        else:
+            out = _distance_to_chain(p, self.vertices)
+            out[self.contains(p, tol=0.0)] = 0.0
+        return float(out[0]) if single else out
+
+    def _distance_unbounded(self, p: np.ndarray) -> np.ndarray:
+        # project onto the set by a tiny QP: min |x - p|^2 s.t. N x <= c (active-set over edges)
+        from scipy.optimize import minimize
+
+        out = np.empty(len(p))
+        for i, q in enumerate(p):
+            if self.contains(q, tol=0.0):
+                out[i] = 0.0
+                continue
+            cons = {"type": "ineq", "fun": lambda x: self.offsets - self.normals @ x,
+                    "jac": lambda x: -self.normals}
+            res = minimize(lambda x, q=q: 0.5 * np.sum((x - q) ** 2), q,
+                           jac=lambda x, q=q: x - q, constraints=[cons], method="SLSQP",
+                           options={"ftol": 1e-15, "maxiter": 200})
+            out[i] = float(np.linalg.norm(res.x - q))
+        return out
+
+    def hausdorff(self, other: ConvexPolygon) -> float:
+        """Hausdorff distance in metres.
+
+        For convex sets the distance to a convex set is convex, so its maximum over a bounded
+        polygon is at a vertex; for unbounded sets with the same recession cone the maximum is
+        at a finite vertex (or a boundary point when there is none), and with different cones
+        the distance is infinite.
+        """
+        if self.is_empty and other.is_empty:
+            return 0.0
+        if self.is_empty or other.is_empty:
+            return np.inf
+        if self.is_bounded != other.is_bounded:
+            return np.inf
+        if not self.is_bounded and not _same_cone(self.rays, other.rays):
+            return np.inf
+        a = self.vertices if len(self.vertices) else self.anchors
+        b = other.vertices if len(other.vertices) else other.anchors
+        return float(max(np.max(other.distance(a)), np.max(self.distance(b))))
+
+    def intersection(self, other: ConvexPolygon) -> ConvexPolygon:
+        """The intersection of two convex sets."""
+        if self.is_empty or other.is_empty:
+            return ConvexPolygon.empty()
+        return ConvexPolygon.from_halfplanes(np.vstack([self.normals, other.normals]),
+                                             np.concatenate([self.offsets, other.offsets]))
+
+    def translated(self, offset: object) -> ConvexPolygon:
+        """The set moved by ``offset`` ``(2,)``."""
+        t = np.asarray(offset, dtype=float)
+        if self.is_empty:
+            return self
+        return ConvexPolygon(self.normals, _frozen(self.offsets + self.normals @ t),
+                             _frozen(self.vertices + t), self.rays, False,
+                             _frozen(self.anchors + t))
+
+    def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> ConvexPolygon:
+        """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix``."""
+        R = np.asarray(matrix, dtype=float)
+        t = np.asarray(offset, dtype=float)
+        if self.is_empty:
+            return self
+        normals = self.normals @ R.T
+        return ConvexPolygon(_frozen(normals), _frozen(self.offsets + normals @ t),
+                             _frozen(self.vertices @ R.T + t), _frozen(self.rays @ R.T), False,
+                             _frozen(self.anchors @ R.T + t))
+
+    def __repr__(self) -> str:
+        if self.is_empty:
+            return "ConvexPolygon(empty)"
+        if not self.is_bounded:
+            return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
+        return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _distance_to_chain(p: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Distance from points ``(n, 2)`` to the closed polygonal boundary through ``v``."""
+    if len(v) == 1:
+        return np.linalg.norm(p - v[0], axis=1)
+    a = v
+    b = np.roll(v, -1, axis=0)
+    ab = b - a
+    L2 = np.einsum("ij,ij->i", ab, ab)
+    L2 = np.where(L2 > 0, L2, 1.0)
+    t = np.clip(np.einsum("nij,ij->ni", p[:, None, :] - a[None], ab) / L2, 0.0, 1.0)
+    closest = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(p[:, None, :] - closest, axis=2), axis=1)
+
+
+def _same_cone(r1: np.ndarray, r2: np.ndarray, tol: float = 1e-9) -> bool:
+    """Whether two finite sets of rays generate the same 2D cone (compared by angular extent)."""
+    def describe(r: np.ndarray):
+        ang = np.sort(np.mod(np.arctan2(r[:, 1], r[:, 0]), 2 * np.pi))
+        gaps = np.diff(np.append(ang, ang[0] + 2 * np.pi))
+        g = np.argmax(gaps)
+        if gaps[g] < np.pi - tol:
+            return ("plane",)
+        start = ang[(g + 1) % len(ang)]
+        width = 2 * np.pi - gaps[g]
+        return ("cone", start, width)
+
+    a, b = describe(r1), describe(r2)
+    if a[0] != b[0]:
+        return False
+    if a[0] == "plane":
+        return True
+    ds = abs(np.mod(a[1] - b[1] + np.pi, 2 * np.pi) - np.pi)
+    return ds <= 1e-7 and abs(a[2] - b[2]) <= 1e-7

@@ -1,0 +1,1 @@
+"""3D stances (in progress)."""
