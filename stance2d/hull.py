@@ -35,8 +35,9 @@ def _pair_extremes(g: np.ndarray, c: np.ndarray, b: np.ndarray, tol: float):
         best_min = min(best_min, (float(val.min()), (int(idx[val.argmin()]),)))
         best_max = max(best_max, (float(val.max()), (int(idx[val.argmax()]),)))
     cb = cross(g, b)  # cross(g_a, b)
-    for start in range(0, m, _BLOCK):
-        a = np.arange(start, min(m, start + _BLOCK))
+    block = max(1, _BLOCK // max(1, m // 1024))  # keep each block near 2M pairs
+    for start in range(0, m, block):
+        a = np.arange(start, min(m, start + block))
         det = cross(g[a][:, None, :], g[None, :, :])  # cross(g_a, g_b)
         with np.errstate(divide="ignore", invalid="ignore"):
             alpha = -cb[None, :] / det  # cross(b, g_b) / det
