@@ -411,33 +411,29 @@ class ConvexPolygon:
         return self.support((0.0, 1.0))
 
     def distance(self, points: object) -> np.ndarray | float:
-        """Euclidean distance from points to the set (0 inside)."""
+        """Euclidean distance from points ``(n, 2)`` (or one ``(2,)``) to the set (0 inside).
+
+        The nearest point of a convex polygon to an outside point is a vertex or the foot of
+        the perpendicular on a boundary line that lies in the set, so the minimum over those
+        candidates is exact, bounded or not.
+        """
         p, single = as_points(points, 2)
         if self.is_empty:
             out = np.full(len(p), np.inf)
-        elif not self.is_bounded:
-            out = self._distance_unbounded(p)
+        elif len(self.normals) == 0:
+            out = np.zeros(len(p))
         else:
-            out = _distance_to_chain(p, self.vertices)
-            out[self.contains(p, tol=0.0)] = 0.0
+            N, c = self.normals, self.offsets
+            excess = p @ N.T - c  # (n, m)
+            feet = p[:, None, :] - excess[..., None] * N[None]  # projections on each line
+            scale = max(1.0, float(np.max(np.abs(c))))
+            ok = np.all(feet @ N.T - c <= 1e-12 * scale, axis=2)
+            d = np.where(ok, np.abs(excess), np.inf).min(axis=1)
+            if len(self.vertices):
+                dv = np.linalg.norm(p[:, None, :] - self.vertices[None], axis=2).min(axis=1)
+                d = np.minimum(d, dv)
+            out = np.where(np.all(excess <= 0, axis=1), 0.0, d)
         return float(out[0]) if single else out
-
-    def _distance_unbounded(self, p: np.ndarray) -> np.ndarray:
-        # project onto the set by a tiny QP: min |x - p|^2 s.t. N x <= c (active-set over edges)
-        from scipy.optimize import minimize
-
-        out = np.empty(len(p))
-        for i, q in enumerate(p):
-            if self.contains(q, tol=0.0):
-                out[i] = 0.0
-                continue
-            cons = {"type": "ineq", "fun": lambda x: self.offsets - self.normals @ x,
-                    "jac": lambda x: -self.normals}
-            res = minimize(lambda x, q=q: 0.5 * np.sum((x - q) ** 2), q,
-                           jac=lambda x, q=q: x - q, constraints=[cons], method="SLSQP",
-                           options={"ftol": 1e-15, "maxiter": 200})
-            out[i] = float(np.linalg.norm(res.x - q))
-        return out
 
     def hausdorff(self, other: ConvexPolygon) -> float:
         """Hausdorff distance in metres.
@@ -492,20 +488,6 @@ class ConvexPolygon:
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
-
-
-def _distance_to_chain(p: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Distance from points ``(n, 2)`` to the closed polygonal boundary through ``v``."""
-    if len(v) == 1:
-        return np.linalg.norm(p - v[0], axis=1)
-    a = v
-    b = np.roll(v, -1, axis=0)
-    ab = b - a
-    L2 = np.einsum("ij,ij->i", ab, ab)
-    L2 = np.where(L2 > 0, L2, 1.0)
-    t = np.clip(np.einsum("nij,ij->ni", p[:, None, :] - a[None], ab) / L2, 0.0, 1.0)
-    closest = a[None] + t[..., None] * ab[None]
-    return np.min(np.linalg.norm(p[:, None, :] - closest, axis=2), axis=1)
 
 
 def _same_cone(r1: np.ndarray, r2: np.ndarray, tol: float = 1e-9) -> bool:
