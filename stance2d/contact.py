@@ -80,27 +80,52 @@ class Stance:
                     raise StanceError(f"contact {i}: expected a Contact, got {c!r}") from exc
         if not items:
             raise StanceError("a stance needs at least one contact, got none")
-        pos = np.array([c.position for c in items])
-        nor = np.array([c.normal for c in items])
-        mu = np.array([c.mu for c in items])
+        cls = type(self)
+        cls._fill(self, np.array([c.position for c in items]), np.array([c.normal for c in items]),
+                  np.array([c.mu for c in items]))
+
+    @staticmethod
+    def _fill(self: Stance, pos: np.ndarray, nor: np.ndarray, mu: np.ndarray) -> None:
         g = np.arctan(mu)
         for name, val in (("positions", pos), ("normals", nor), ("mu", mu),
                           ("left", rotate(nor, g)), ("right", rotate(nor, -g))):
+            val = np.ascontiguousarray(val, dtype=float)
             val.setflags(write=False)
             object.__setattr__(self, name, val)
 
     @classmethod
     def from_arrays(cls, positions: object, normals: object, mu: object) -> Stance:
-        """Build from ``(k, 2)`` positions, ``(k, 2)`` normals and ``(k,)`` (or scalar) mu."""
-        pos = np.asarray(positions, dtype=float)
-        nor = np.asarray(normals, dtype=float)
-        if pos.ndim != 2 or pos.shape[1] != 2:
-            raise StanceError(f"positions must have shape (k, 2), got {pos.shape}")
+        """Build from ``(k, 2)`` positions, ``(k, 2)`` normals and ``(k,)`` (or scalar) mu.
+
+        Validated row by row, vectorised: the error names the first offending contact.
+        """
+        try:
+            pos = np.array(positions, dtype=float)
+            nor = np.array(normals, dtype=float)
+            mus = np.array(mu, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise StanceError(f"positions, normals and mu must be numeric arrays: {exc}") from exc
+        if pos.ndim != 2 or pos.shape[1] != 2 or len(pos) == 0:
+            raise StanceError(f"positions must have shape (k, 2) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
             raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
-        mus = np.broadcast_to(np.asarray(mu, dtype=float), (len(pos),))
-        return cls(Contact(p, n, m, name=f"contact {i}")
-                   for i, (p, n, m) in enumerate(zip(pos, nor, mus, strict=True)))
+        if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
+            raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
+        mus = np.broadcast_to(mus, (len(pos),)).copy()
+        norms = np.linalg.norm(nor, axis=1)
+        checks = (("position", ~np.all(np.isfinite(pos), axis=1), "must be finite"),
+                  ("normal", ~np.all(np.isfinite(nor), axis=1), "must be finite"),
+                  ("normal", ~(norms > 1e-12), "must be non-zero"),
+                  ("mu", ~np.isfinite(mus), "must be finite"),
+                  ("mu", mus < 0, "must be >= 0.0"))
+        for fieldname, bad, what in checks:
+            if np.any(bad):
+                i = int(np.flatnonzero(bad)[0])
+                value = {"position": pos, "normal": nor, "mu": mus}[fieldname][i]
+                raise StanceError(f"contact {i}: {fieldname} {what}, got {np.asarray(value).tolist()}")
+        self = object.__new__(cls)
+        cls._fill(self, pos, nor / norms[:, None], mus)
+        return self
 
     def __len__(self) -> int:
         return len(self.positions)

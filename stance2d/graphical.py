@@ -36,14 +36,16 @@ def check_upward(stance: Stance, up: np.ndarray, indices=None, tol: float = 1e-1
     """Raise :class:`NotUpwardError` unless every cone edge has a positive component along
     ``up`` (the paper's upward-pointing assumption, made strict: a horizontal edge lets two
     contacts squeeze the body with unbounded torque, which only the LP handles)."""
-    idx = range(len(stance)) if indices is None else indices
-    for i in idx:
-        lo = min(float(stance.left[i] @ up), float(stance.right[i] @ up))
-        if lo <= tol:
-            raise NotUpwardError(
-                f"contact {i}: cone is not upward pointing relative to -f_ext (an edge makes "
-                f"{np.degrees(np.arccos(np.clip(lo, -1, 1))):.1f} deg with it); the graphical "
-                "construction and the line sweep need upward cones, use feasible_strip", i)
+    idx = np.arange(len(stance)) if indices is None else np.asarray(indices, dtype=int)
+    lo = np.minimum(stance.left[idx] @ up, stance.right[idx] @ up)
+    bad = np.flatnonzero(lo <= tol)
+    if len(bad):
+        i = int(idx[bad[0]])
+        angle = np.degrees(np.arccos(np.clip(lo[bad[0]], -1, 1)))
+        raise NotUpwardError(
+            f"contact {i}: cone is not upward pointing relative to -f_ext (an edge makes "
+            f"{angle:.1f} deg with it); the graphical construction and the line sweep need "
+            "upward cones, use feasible_strip", i)
 
 
 def cone_polygon(apex: np.ndarray, left: np.ndarray, right: np.ndarray, normal: np.ndarray,

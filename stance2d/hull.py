@@ -38,23 +38,24 @@ def _pair_extremes(g: np.ndarray, c: np.ndarray, b: np.ndarray, tol: float):
     block = max(1, _BLOCK // max(1, m // 1024))  # keep each block near 2M pairs
     for start in range(0, m, block):
         a = np.arange(start, min(m, start + block))
-        det = cross(g[a][:, None, :], g[None, :, :])  # cross(g_a, g_b)
+        cols = np.arange(start, m)  # only pairs a < b
+        det = cross(g[a][:, None, :], g[cols][None, :, :])  # cross(g_a, g_b)
         with np.errstate(divide="ignore", invalid="ignore"):
-            alpha = -cb[None, :] / det  # cross(b, g_b) / det
+            alpha = -cb[cols][None, :] / det  # cross(b, g_b) / det
             beta = cb[a][:, None] / det  # cross(g_a, b) / det
         ok = (np.abs(det) > tol) & (alpha >= -tol) & (beta >= -tol)
-        ok &= a[:, None] < np.arange(m)[None, :]
+        ok &= a[:, None] < cols[None, :]
         if not np.any(ok):
             continue
         with np.errstate(invalid="ignore"):
-            val = np.where(ok, np.maximum(alpha, 0) * c[a][:, None] + np.maximum(beta, 0) * c[None, :],
-                           np.nan)
+            val = np.where(ok, np.maximum(alpha, 0) * c[a][:, None]
+                           + np.maximum(beta, 0) * c[cols][None, :], np.nan)
         i_min = np.nanargmin(val)
         i_max = np.nanargmax(val)
-        r, s = divmod(int(i_min), m)
-        best_min = min(best_min, (float(val.flat[i_min]), (int(a[r]), s)))
-        r, s = divmod(int(i_max), m)
-        best_max = max(best_max, (float(val.flat[i_max]), (int(a[r]), s)))
+        r, s = divmod(int(i_min), len(cols))
+        best_min = min(best_min, (float(val.flat[i_min]), (int(a[r]), int(cols[s]))))
+        r, s = divmod(int(i_max), len(cols))
+        best_max = max(best_max, (float(val.flat[i_max]), (int(a[r]), int(cols[s]))))
     return best_min, best_max
 
 
