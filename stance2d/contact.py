@@ -28,6 +28,14 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def as_stance(stance: object) -> Stance:
+    """``stance`` itself, or a clear error when it is not a :class:`Stance`."""
+    if not isinstance(stance, Stance):
+        raise StanceError(f"stance must be a Stance, got {type(stance).__name__}; build one with "
+                          "Stance([...]) or Stance.from_arrays(positions, normals, mu)")
+    return stance
+
+
 @dataclass(frozen=True)
 class Contact:
     """A frictional point contact in the plane.
@@ -71,13 +79,15 @@ class Stance:
         for i, c in enumerate(contacts):
             if isinstance(c, Contact):
                 items.append(c)
-            elif isinstance(c, dict):
-                items.append(Contact(**c, name=f"contact {i}"))
-            else:
-                try:
+                continue
+            try:
+                if isinstance(c, dict):
+                    items.append(Contact(**c, name=f"contact {i}"))
+                else:
                     items.append(Contact(*c, name=f"contact {i}"))
-                except TypeError as exc:
-                    raise StanceError(f"contact {i}: expected a Contact, got {c!r}") from exc
+            except TypeError as exc:
+                raise StanceError(f"contact {i}: expected a Contact, a (position, normal, mu) tuple "
+                                  f"or a dict with those keys, got {c!r}") from exc
         if not items:
             raise StanceError("a stance needs at least one contact, got none")
         cls = type(self)

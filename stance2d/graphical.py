@@ -8,11 +8,13 @@ offset. Then (eq. 5 and Lemma 3.2)
 
     R(w) = ((S^{++} ∪ S^{--}) ∩ Π) ∪ ((S^{+-} ∪ S^{-+}) ∩ closure(complement Π)).
 
-Two cases the lemma's concurrency argument leaves implicit are made explicit here: when the
+Three cases the lemma's concurrency argument leaves implicit are made explicit here: when the
 three force lines meet at infinity (both cones contain ``-f_ext``, e.g. frictionless flat
 ground) every line parallel to ``f_ext`` passes through the meeting point, so ``S^{++}`` is the
-whole plane; and when the two contacts coincide the forces act at one point, whose cone is the
-sum ``C_1 + C_2``.
+whole plane; where the CoM's line of action passes through a contact the lemma's force
+directions are undefined and a direct test at that apex decides (the other force is zero or
+along the line joining the contacts); and when the two contacts coincide the forces act at
+one point, whose cone is the sum ``C_1 + C_2``.
 
 Everything is measured in the strip coordinate ``u = n . x`` of :mod:`stance2d.strip`.
 """
@@ -23,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import Stance, cross
+from .contact import Stance, as_stance, cross
 from .errors import NotUpwardError, StanceError
 from .polygon import ConvexPolygon
 from .strip import FeasibleStrip, feasible_strip
@@ -57,6 +59,16 @@ def cone_polygon(apex: np.ndarray, left: np.ndarray, right: np.ndarray, normal: 
     return ConvexPolygon.from_halfplanes(N, N @ apex)
 
 
+def _holds(g: np.ndarray, up: np.ndarray, tol: float) -> bool:
+    """Whether ``up`` lies in the conic hull of the vectors ``g`` ``(m, 2)``: the nearest
+    generator on each side of ``up`` must be less than half a turn apart (or one on it)."""
+    ang = np.arctan2(cross(g, up), g @ up)  # signed angle of each generator from up
+    if np.any(np.abs(ang) <= tol):
+        return True
+    left, right = ang[ang > 0], ang[ang < 0]
+    return bool(len(left) and len(right) and left.min() - right.max() < np.pi - tol)
+
+
 def _span(poly: ConvexPolygon, n: np.ndarray) -> Interval | None:
     if poly.is_empty:
         return None
@@ -70,9 +82,10 @@ def _cut(intervals: list[Interval], lo: float, hi: float, inside: bool, tol: flo
     for a, b in intervals:
         if inside:
             s, e = max(a, lo), min(b, hi)
-            # a longer piece that only touches Π at an end point adds nothing: that point is
-            # the apex of a cone (z = x_i), where the lemma's force directions are undefined
-            if s < e - tol or (b - a <= tol and lo - tol <= a <= hi + tol):
+            # a piece that only touches Π at an end point adds nothing: that point is the
+            # apex of a cone (z = x_i), where the lemma's force directions are undefined and
+            # _apex_balances decides
+            if s < e - tol or (b - a <= tol and lo + tol < a < hi - tol):
                 out.append((s, max(s, e)))
         else:
             if hi - lo <= tol:  # Π is a line: its complement's closure is everything
@@ -114,6 +127,20 @@ class PairwiseStrip:
     at_infinity: bool = False
 
 
+def _apex_balances(stance: Stance, k: int, m: int, up: np.ndarray, tol: float) -> bool:
+    """With the CoM's line of action through contact ``k``, the torque about ``x_k`` forces
+    ``f_m`` onto the line ``x_k x_m`` (or to zero) while ``f_k`` is free in ``C_k``: balanced iff
+    ``-f_ext`` lies in ``C_k`` plus the directions of that line inside ``C_m``."""
+    g = [stance.left[k], stance.right[k]]
+    e = stance.positions[k] - stance.positions[m]
+    e = e / np.linalg.norm(e)
+    for v in (e, -e):
+        inside = cross(stance.right[m], v) >= -tol and cross(v, stance.left[m]) >= -tol
+        if inside and v @ stance.normals[m] > 0:
+            g.append(v)
+    return _holds(np.array(g), up, tol)
+
+
 def _graphical(stance: Stance, i: int, j: int, w: Wrench) -> PairwiseStrip:
     mag = float(np.linalg.norm(w.force))
     d = np.asarray(w.force) / mag
@@ -137,8 +164,7 @@ def _graphical(stance: Stance, i: int, j: int, w: Wrench) -> PairwiseStrip:
     if np.linalg.norm(pts[0] - pts[1]) <= tol:
         # one point, cone C_i + C_j: balanced iff up lies in the conic hull of the four edges
         g = np.array([stance.left[i], stance.right[i], stance.left[j], stance.right[j]])
-        ang = np.arctan2(cross(g, up), g @ up)  # signed angle of each edge from up
-        inside = ang.min() <= tol and ang.max() >= -tol
+        inside = _holds(g, up, tol)
         return PairwiseStrip(strip_from((u1 + shift, u1 + shift) if inside else None),
                              (i, j), "graphical", {"Pi": pi}, {}, shift)
 
@@ -160,6 +186,10 @@ def _graphical(stance: Stance, i: int, j: int, w: Wrench) -> PairwiseStrip:
     same = [p for p in (parts["S++"], parts["S--"]) if p is not None]
     cross_ = [p for p in (parts["S+-"], parts["S-+"]) if p is not None]
     pieces = _cut(same, *pi, inside=True, tol=tol) + _cut(cross_, *pi, inside=False, tol=tol)
+    # the lemma's force directions are undefined where the CoM's line of action passes through
+    # a contact (an end of Π): there the apex test decides
+    pieces += [(u + shift, u + shift) for k, m, u in ((i, j, u1), (j, i, u2))
+               if _apex_balances(stance, k, m, up, tol)]
     merged = _union(pieces, tol)
     if not merged:
         return PairwiseStrip(strip_from(None), (i, j), "graphical", parts, polys, shift, at_inf)
@@ -175,11 +205,11 @@ def pairwise_strip(stance: Stance, i: int, j: int, wrench: Wrench | None = None,
     ``method="graphical"``: Lemmas 3.1/3.2 (upward-pointing cones, ``i != j``); ``"lp"``: the
     LPs of Theorem 1 on the two contacts; ``"hull"``: the closed-form pair enumeration.
     """
+    stance, w = as_stance(stance), as_wrench(wrench)
     k = len(stance)
     for name, idx in (("i", i), ("j", j)):
         if not (isinstance(idx, int | np.integer) and 0 <= idx < k):
             raise StanceError(f"pairwise_strip: {name}={idx!r} is not a contact index (0..{k - 1})")
-    w = as_wrench(wrench)
     if method == "graphical":
         if i == j:
             raise StanceError("pairwise_strip: the graphical construction needs two contacts (i != j)")

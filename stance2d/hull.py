@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import Stance, cross
+from .contact import Stance, as_stance, cross
 from .strip import FeasibleStrip
 from .wrench import Wrench, as_wrench
 
@@ -97,7 +97,7 @@ def _recession_signs(g: np.ndarray, c: np.ndarray, tol: float) -> tuple[bool, bo
 
 def hull_strip(stance: Stance, wrench: Wrench | None = None, tol: float = 1e-12) -> FeasibleStrip:
     """``R(w)`` as the convex hull of all pairwise strips (Prop. 2.1), without an LP."""
-    w = as_wrench(wrench)
+    stance, w = as_stance(stance), as_wrench(wrench)
     mag = float(np.linalg.norm(w.force))
     b = -np.asarray(w.force) / mag
     o = stance.positions.mean(axis=0)

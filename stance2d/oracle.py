@@ -7,42 +7,64 @@ sweep in between.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
 
 from ._validate import points as as_points
-from .contact import Stance, cross
+from .contact import Stance, as_stance, cross
 from .errors import SolverError
-from .wrench import Wrench, WrenchPolygon, as_wrench
+from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
+
+# Residual, relative to |f_ext| = 1, under which the NNLS fallback calls a stance balanced: the
+# same order as HiGHS' primal feasibility tolerance, so both paths draw the boundary alike.
+_NNLS_TOL = 1e-9
+
+
+def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
+    if res.status == 0:
+        return res.x
+    if res.status == 2:
+        return None
+    # HiGHS gives up (status 4, model status unknown) on nearly parallel generators; the
+    # active-set NNLS answers the same question, min |A x - b| over x >= 0, without pivoting rules
+    try:
+        x, residual = nnls(A, b, maxiter=50 * A.shape[1])
+    except RuntimeError as exc:
+        raise SolverError(f"{res.message}; NNLS fallback: {exc}", res.status, "HiGHS") from exc
+    return x if residual <= _NNLS_TOL else None
 
 
 def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) -> np.ndarray | None:
     """Contact forces ``(k, 2)`` in the cones that balance ``wrench`` with the CoM at ``com``,
     or ``None`` if there are none (eq. 1 solved as an LP feasibility problem)."""
-    w = as_wrench(wrench)
+    stance, w = as_stance(stance), as_wrench(wrench)
     x, _ = as_points(com, 2, "com")
     g = stance.generators
     rel = stance.generator_points - x[0]
     mag = float(np.linalg.norm(w.force))
-    A = np.vstack([g.T, cross(rel, g)[None, :]])
-    b = -np.concatenate([w.force, [w.torque]]) / mag
-    res = linprog(np.zeros(len(g)), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
-    if res.status == 2:
+    d = w.force / mag
+    # force balance along and across f_ext: HiGHS drops coefficients below 1e-9, which in world
+    # axes can be a real component of a slightly tilted scene (see strip.torque_range)
+    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel, g)])
+    b = np.array([-1.0, 0.0, -w.torque / mag])
+    sol = _nonnegative_solution(A, b)
+    if sol is None:
         return None
-    if res.status != 0:
-        raise SolverError(res.message, res.status, "HiGHS")
-    coef = res.x.reshape(-1, 2) * mag
+    coef = sol.reshape(-1, 2) * mag
     return coef[:, :1] * stance.left + coef[:, 1:] * stance.right
 
 
 def is_feasible(stance: Stance, com: object, wrench: Wrench | None = None) -> np.ndarray | bool:
     """Whether each CoM location ``(n, 2)`` (or one ``(2,)``) balances ``wrench``."""
+    stance, w = as_stance(stance), as_wrench(wrench)
     p, single = as_points(com, 2, "com")
-    out = np.array([balancing_forces(stance, q, wrench) is not None for q in p])
+    out = np.array([balancing_forces(stance, q, w) is not None for q in p])
     return bool(out[0]) if single else out
 
 
 def is_robust(stance: Stance, com: object, W: WrenchPolygon) -> np.ndarray | bool:
     """Whether each CoM location balances every vertex wrench of ``W``."""
+    stance, W = as_stance(stance), as_wrench_polygon(W)
     p, single = as_points(com, 2, "com")
     out = np.ones(len(p), bool)
     for w in W.wrenches():

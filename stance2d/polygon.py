@@ -37,11 +37,18 @@ def _upper_envelope(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np
     Returns the indices of the active lines (slopes increasing) and the ``a`` breakpoints
     between consecutive ones (length one less).
     """
-    order = np.lexsort((beta, alpha))  # by slope, then intercept
-    alpha, beta, order = alpha[order], beta[order], order
+    # Slopes equal to rounding (parallel normals normalised separately differ by ~1e-17) are
+    # one slope: meeting far away, such lines would make a spurious vertex at ~1e15 m.
+    by_slope = np.argsort(alpha, kind="stable")
+    a_sorted = alpha[by_slope]
+    run = np.concatenate([[0], np.cumsum(np.diff(a_sorted) > 1e-12 * (1.0 + np.abs(a_sorted[1:])))])
+    slope_id = np.empty(len(alpha), dtype=int)
+    slope_id[by_slope] = run
+    order = np.lexsort((beta, slope_id))  # by slope, then intercept
     # among equal slopes only the highest intercept matters: it is the last of each run
-    keep = np.append(alpha[1:] != alpha[:-1], True)
-    alpha, beta, order = alpha[keep], beta[keep], order[keep]
+    keep = np.append(slope_id[order][1:] != slope_id[order][:-1], True)
+    order = order[keep]
+    alpha, beta = alpha[order], beta[order]
     stack: list[int] = []
     for j in range(len(alpha)):
         while len(stack) >= 2:
@@ -312,8 +319,13 @@ class ConvexPolygon:
             support = np.full(len(N), -np.inf)
         touching = unbounded_dir | (support >= c - 10 * eps)
         if not len(verts):
-            # no vertex: a half-plane, a strip or a line; every constraint is a boundary line
-            touching = np.ones(len(N), bool)
+            # no vertex: a half-plane, a strip or a line, so every normal is +-n (two non-parallel
+            # lines would meet in a vertex); of each side only the tightest line is boundary
+            side = N @ N[0] > 0
+            touching = np.zeros(len(N), bool)
+            for group in (side, ~side):
+                if np.any(group):
+                    touching[np.flatnonzero(group)[np.argmin(c[group])]] = True
         Nk, ck = N[touching], c[touching]
         key = np.round(np.column_stack([Nk, ck]), 12)
         _, first = np.unique(key, axis=0, return_index=True)

@@ -16,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import Stance
+from .contact import Stance, as_stance
 from .errors import StanceError
 from .polygon import ConvexPolygon
 from .strip import FeasibleStrip, feasible_strip
-from .wrench import Wrench, WrenchBox, WrenchPolygon
+from .wrench import Wrench, WrenchBox, WrenchPolygon, as_wrench_polygon
 
 
 @dataclass(frozen=True, repr=False)
@@ -77,10 +77,7 @@ def robust_region(stance: Stance, W: WrenchPolygon, method: str = "lp",
     (default: on for ``"sweep"``) uses one strip per distinct ``p``, as in the paper's faster
     variant. An empty result means ``W`` is too large for any CoM location.
     """
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a Stance, got {type(stance).__name__}")
-    if not isinstance(W, WrenchPolygon):
-        raise StanceError(f"W must be a WrenchBox or WrenchPolygon, got {type(W).__name__}")
+    stance, W = as_stance(stance), as_wrench_polygon(W)
     strips = vertex_strips(stance, W, method, shared=(method == "sweep") if shared is None else shared)
     region = ConvexPolygon.plane()
     for s in strips:

@@ -21,7 +21,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ._validate import points as as_points
-from .contact import Stance, cross
+from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .polygon import ConvexPolygon
 from .wrench import Wrench, as_wrench
@@ -91,7 +91,7 @@ class FeasibleStrip:
     @property
     def is_line(self) -> bool:
         """The strip has degenerated to a line parallel to ``f_ext`` (section 2.2's remark)."""
-        return (not self.is_empty) and self.width <= 1e-12 * max(1.0, abs(self.lo))
+        return self.is_bounded and self.width <= 1e-12 * max(1.0, abs(self.lo))
 
     @property
     def is_bounded(self) -> bool:
@@ -182,9 +182,14 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
     A, _ = wrench_matrix(stance)
     mag = float(np.linalg.norm(force))
     b = -np.asarray(force, dtype=float) / mag
+    # Force balance in the frame (d, n) of f_ext: HiGHS drops coefficients below 1e-9, which
+    # in world axes can be a real component of a slightly tilted scene; in this frame a tiny
+    # entry is a generator within 1e-9 rad of parallel to f_ext, where dropping it is harmless.
+    frame = np.array([-b, [b[1], -b[0]]])
+    A, b = frame @ A, np.array([-1.0, 0.0])
     o = stance.positions.mean(axis=0)
     c = cross(stance.generator_points - o, stance.generators)
-    shift = float(cross(o, b))  # T_origin = T_o + cross(o, sum f) with sum f = b
+    shift = float(cross(o, -np.asarray(force, dtype=float) / mag))  # T_origin = T_o + o x sum f
     out = []
     iters = 0
     for sign in (1.0, -1.0):
@@ -213,8 +218,7 @@ def feasible_strip(stance: Stance, wrench: Wrench | None = None) -> FeasibleStri
     cones pointing anywhere); an infeasible LP gives an empty strip and an unbounded one an
     infinite edge.
     """
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a Stance, got {type(stance).__name__}")
+    stance = as_stance(stance)
     w = as_wrench(wrench)
     t_min, t_max, s_min, s_max, iters, empty = torque_range(stance, w.force)
     to_contacts = [tuple(sorted({i // 2 for i in s})) for s in (s_min, s_max)]

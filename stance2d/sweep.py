@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import Stance
+from .contact import Stance, as_stance
 from .graphical import check_upward
 from .strip import FeasibleStrip
 from .wrench import Wrench, as_wrench
@@ -93,7 +93,7 @@ def line_sweep(stance: Stance, wrench: Wrench | None = None) -> FeasibleStrip:
     The result's ``iterations`` counts the repeat-loop iterations of both edges, and
     ``extra["iterations"]`` gives them per edge as ``{"left": ..., "right": ...}``.
     """
-    w = as_wrench(wrench)
+    stance, w = as_stance(stance), as_wrench(wrench)
     mag = float(np.linalg.norm(w.force))
     d = np.asarray(w.force) / mag
     up = -d

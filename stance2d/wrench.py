@@ -120,3 +120,10 @@ class WrenchBox(WrenchPolygon):
     def symmetric(cls, kappa: float, nu: float) -> WrenchBox:
         """``[-kappa, kappa] x [-nu, nu]`` as in Example 3."""
         return cls((-kappa, kappa), (-nu, nu))
+
+
+def as_wrench_polygon(W: object) -> WrenchPolygon:
+    """``W`` itself, or a clear error when it is not a :class:`WrenchPolygon` (or ``WrenchBox``)."""
+    if not isinstance(W, WrenchPolygon):
+        raise StanceError(f"W must be a WrenchBox or WrenchPolygon, got {type(W).__name__}")
+    return W
