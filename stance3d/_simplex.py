@@ -1,0 +1,352 @@
+"""Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.shadow` for the method).
+
+One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows; a batch is a loop over
+problems inside the compiled code, so a stance costs microseconds, not the ~3 us of each numpy
+call a Python-level pivot would need. Status codes: 0 bounded, 1 infeasible, 2 unbounded at
+``theta = 0`` (the caller turns the problem and retries), 3 unbounded (two end rays), 4 the
+iteration cap was hit (cycling; the caller raises).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * np.pi
+PIVOT_TOL = 1e-9  # smaller column entries never pivot: entries are O(1) (unit generators), and a
+# 1e-11 pivot is usually a rounded zero that would leave a singular basis
+COST_TOL = 1e-12  # reduced costs, relative to the problem scale
+FEAS_TOL = 1e-9  # phase-1 infeasibility (forces normalised to |f| = 1)
+WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that just happened
+
+
+@njit(cache=True)
+def _pivot(T, X, D, basis, inb, r, j):
+    rows, n = T.shape
+    piv = T[r, j]
+    for q in range(n):
+        T[r, q] /= piv
+    X[r] /= piv
+    for i in range(rows):
+        if i != r:
+            f = T[i, j]
+            if f != 0.0:
+                for q in range(n):
+                    T[i, q] -= f * T[r, q]
+                X[i] -= f * X[r]
+    for i in range(D.shape[0]):
+        f = D[i, j]
+        if f != 0.0:
+            for q in range(n):
+                D[i, q] -= f * T[r, q]
+    inb[basis[r]] = False
+    inb[j] = True
+    basis[r] = j
+
+
+@njit(cache=True)
+def _ratio(T, X, j, basis, bland):
+    """Leaving row for entering column ``j`` (-1 when unbounded). Ties in the minimum ratio go to
+    the largest pivot (the stablest) or, with ``bland``, to the smallest basic index (Bland's
+    rule, which cannot cycle)."""
+    best = np.inf
+    r = -1
+    for i in range(T.shape[0]):
+        a = T[i, j]
+        if a > PIVOT_TOL:
+            t = max(X[i], 0.0) / a
+            if r < 0 or t < best - 1e-12 * (1.0 + best):
+                best = t
+                r = i
+            elif t <= best + 1e-12 * (1.0 + best):
+                if (basis[i] < basis[r]) if bland else (a > T[r, j]):
+                    r = i
+    return r
+
+
+@njit(cache=True)
+def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
+    """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
+    and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
+    cap = bases.shape[0]
+    for q in range(4):
+        bases[0, q] = basis[q]
+    angles[0] = 0.0
+    count = 1
+    theta = 0.0
+    pivots = 0
+    c0, c1 = 1.0, 0.0  # the objective direction (cos theta, sin theta)
+    for _ in range(4 * cap):
+        # the upward zero of r_j(theta + delta) = a cos(delta) + b sin(delta), a = r_j(theta) <= 0,
+        # is at delta = atan2(-a, b) in [0, pi]; a pseudo-angle of (b, -a) orders the candidates
+        # without a trigonometric call per column
+        best = np.inf
+        jbest = -1
+        for j in range(m):
+            if inb[j]:
+                continue
+            d1 = D[1, j]
+            d2 = sgn * D[2, j]
+            if abs(d1) + abs(d2) <= COST_TOL * scale:
+                continue
+            a = c0 * d1 + c1 * d2
+            bb_ = c0 * d2 - c1 * d1
+            if a > -1e-12 * (abs(d1) + abs(d2)):
+                # at zero (to rounding): entering now if rising, else just left (half a turn).
+                # Entering now means moving along the face optimal at theta; the smallest such
+                # index (Bland's rule) keeps those pivots from cycling
+                key = 0.0 if bb_ > 0.0 else 2.0
+            else:
+                key = 1.0 - bb_ / (abs(bb_) - a)
+            if key < best:
+                best = key
+                jbest = j
+                if key == 0.0:
+                    break
+        if jbest < 0:
+            return count, np.nan, 0.0, 0.0, pivots, True
+        d1 = D[1, jbest]
+        d2 = sgn * D[2, jbest]
+        a = c0 * d1 + c1 * d2
+        bb_ = c0 * d2 - c1 * d1
+        if a > -1e-12 * (abs(d1) + abs(d2)):
+            delta = 0.0 if bb_ > 0.0 else np.pi
+        else:
+            delta = np.arctan2(-a, bb_)
+        if delta < 0.0:
+            delta = 0.0
+        best = delta
+        if theta + best >= TWO_PI:
+            return count, np.nan, 0.0, 0.0, pivots, True
+        at = theta + best
+        r = _ratio(T, X, jbest, basis, delta == 0.0)
+        if r < 0:
+            d1 = D[1, jbest]
+            d2 = sgn * D[2, jbest]
+            nrm = np.hypot(d1, d2)
+            return count, at, d1 / nrm, d2 / nrm, pivots, True
+        _pivot(T, X, D, basis, inb, r, jbest)
+        pivots += 1
+        theta = at
+        c0, c1 = np.cos(at), np.sin(at)
+        if count >= cap:
+            return count, np.nan, 0.0, 0.0, pivots, False
+        for q in range(4):
+            bases[count, q] = basis[q]
+        angles[count] = at
+        count += 1
+    return count, np.nan, 0.0, 0.0, pivots, False
+
+
+@njit(cache=True)
+def _gauss(M, v):
+    """Solve the small dense system ``M x = v`` by Gaussian elimination with partial pivoting."""
+    n = M.shape[0]
+    a = M.copy()
+    x = v.copy()
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(a[i, c]) > abs(a[p, c]):
+                p = i
+        if p != c:
+            for q in range(n):
+                a[c, q], a[p, q] = a[p, q], a[c, q]
+            x[c], x[p] = x[p], x[c]
+        for i in range(c + 1, n):
+            f = a[i, c] / a[c, c]
+            if f != 0.0:
+                for q in range(c, n):
+                    a[i, q] -= f * a[c, q]
+                x[i] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for q in range(c + 1, n):
+            acc -= a[c, q] * x[q]
+        x[c] = acc / a[c, c]
+    return x
+
+
+@njit(cache=True)
+def _certify(A, b, L, bases, angles, count, last, sgn, verts):
+    """Recompute each recorded basis by a fresh solve (vertex into ``verts``) and return the
+    worst primal or dual violation of the bases over their angular ranges."""
+    rows, m = A.shape
+    worst = 0.0
+    B = np.zeros((rows, rows))
+    rhs = np.zeros(rows)
+    sg = np.zeros(rows)
+    for i in range(rows):
+        sg[i] = -1.0 if b[i] < 0 else 1.0
+        rhs[i] = abs(b[i])
+    for k in range(count):
+        for q in range(rows):
+            j = bases[k, q]
+            for i in range(rows):
+                if j < m:
+                    B[i, q] = sg[i] * A[i, j]
+                else:
+                    B[i, q] = 1.0 if j - m == i else 0.0
+        x = _gauss(B, rhs)
+        v0 = 0.0
+        v1 = 0.0
+        for q in range(rows):
+            j = bases[k, q]
+            if x[q] < -worst:
+                worst = -x[q]
+            if j < m:
+                v0 += L[0, j] * x[q]
+                v1 += L[1, j] * x[q]
+        verts[k, 0] = v0
+        verts[k, 1] = v1
+        for i in range(rows):
+            acc = -rhs[i]
+            for q in range(rows):
+                acc += B[i, q] * x[q]
+            worst = max(worst, abs(acc))
+        for e in range(2):
+            th = angles[k] if e == 0 else (angles[k + 1] if k + 1 < count else last)
+            c0 = np.cos(th)
+            c1 = sgn * np.sin(th)
+            cb = np.zeros(rows)
+            for q in range(rows):
+                j = bases[k, q]
+                if j < m:
+                    cb[q] = c0 * L[0, j] + c1 * L[1, j]
+            y = _gauss(B.T.copy(), cb)
+            for j in range(m):
+                red = c0 * L[0, j] + c1 * L[1, j]
+                for i in range(rows):
+                    red -= y[i] * sg[i] * A[i, j]
+                worst = max(worst, red)
+    return worst
+
+
+@njit(cache=True)
+def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
+    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``) and, when
+    unbounded, backward (``bb``, ``ba``, ``bv``) histories; ``info`` = (status, forward count,
+    backward count, pivots), ``ends`` = (forward end angle, ray x, ray y, backward end angle,
+    ray x, ray y, worst certificate violation)."""
+    rows, m = A.shape
+    n = m + rows
+    T = np.zeros((rows, n))
+    X = np.zeros(rows)
+    D = np.zeros((3, n))
+    basis = np.empty(rows, dtype=np.int64)
+    inb = np.zeros(n, dtype=np.bool_)
+    scale = 1.0
+    for i in range(rows):
+        s = -1.0 if b[i] < 0 else 1.0
+        for j in range(m):
+            T[i, j] = s * A[i, j]
+            scale = max(scale, abs(A[i, j]))
+        T[i, m + i] = 1.0
+        X[i] = abs(b[i])
+        basis[i] = m + i
+        inb[m + i] = True
+    for j in range(m):
+        acc = 0.0
+        for i in range(rows):
+            acc += T[i, j]
+        D[0, j] = -acc
+        D[1, j] = L[0, j]
+        D[2, j] = L[1, j]
+        scale = max(scale, abs(L[0, j]), abs(L[1, j]))
+    pivots = 0
+    # phase 1: minimise the artificials (Dantzig's rule)
+    done = False
+    for _ in range(50 * n):
+        jbest = -1
+        dbest = -COST_TOL * scale
+        for j in range(m):
+            if not inb[j] and D[0, j] < dbest:
+                dbest = D[0, j]
+                jbest = j
+        if jbest < 0:
+            done = True
+            break
+        r = _ratio(T, X, jbest, basis, True)
+        if r < 0:
+            D[0, jbest] = 0.0  # rounding: a column that cannot move cannot lower phase 1
+            continue
+        _pivot(T, X, D, basis, inb, r, jbest)
+        pivots += 1
+    if not done:
+        info[0] = 4
+        return
+    infeas = 0.0
+    for i in range(rows):
+        if basis[i] >= m:
+            infeas += X[i]
+    if infeas > FEAS_TOL:
+        info[0] = 1
+        info[3] = pivots
+        return
+    # artificials left at level zero leave where a structural column can replace them; a row
+    # with no structural entry is a redundant equation and keeps its artificial
+    for r in range(rows):
+        if basis[r] < m:
+            continue
+        jbest = -1
+        big = 1e-9
+        for j in range(m):
+            if not inb[j] and abs(T[r, j]) > big:
+                big = abs(T[r, j])
+                jbest = j
+        if jbest >= 0:
+            _pivot(T, X, D, basis, inb, r, jbest)
+    # phase 2 at theta = 0: maximise the first row of L
+    done = False
+    for _ in range(50 * n):
+        jbest = -1
+        dbest = COST_TOL * scale
+        for j in range(m):
+            if not inb[j] and D[1, j] > dbest:
+                dbest = D[1, j]
+                jbest = j
+        if jbest < 0:
+            done = True
+            break
+        r = _ratio(T, X, jbest, basis, True)
+        if r < 0:
+            info[0] = 2
+            info[3] = pivots
+            return
+        _pivot(T, X, D, basis, inb, r, jbest)
+        pivots += 1
+    if not done:
+        info[0] = 4
+        return
+    T0, X0, D0, basis0, inb0 = T.copy(), X.copy(), D.copy(), basis.copy(), inb.copy()
+    count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, 1.0, fb, fa)
+    pivots += piv
+    info[1] = count
+    if not ok:
+        info[0] = 4
+        return
+    if np.isnan(end):
+        info[0] = 0
+        info[3] = pivots
+        ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv)
+        return
+    ends[0], ends[1], ends[2] = end, rx, ry
+    ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv)
+    count, end, rx, ry, piv, ok = _sweep(T0, X0, D0, basis0, inb0, m, scale, -1.0, bb, ba)
+    pivots += piv
+    info[2] = count
+    if not ok or np.isnan(end):
+        info[0] = 4  # a sweep that left the bounded arc one way must leave it the other way
+        return
+    ends[3], ends[4], ends[5] = end, rx, ry
+    ends[6] = max(ends[6], _certify(A, b, L, bb, ba, count, end, -1.0, bv))
+    info[0] = 3
+    info[3] = pivots
+
+
+@njit(cache=True)
+def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
+    """:func:`solve_one` over a batch: ``A`` ``(S, 4, m)``, histories ``(S, cap, 4)``,
+    ``(S, cap)`` and ``(S, cap, 2)``."""
+    for s in range(A.shape[0]):
+        solve_one(A[s], b[s], L[s], fb[s], fa[s], bb[s], ba[s], fv[s], bv[s], info[s], ends[s])

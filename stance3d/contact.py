@@ -1,0 +1,183 @@
+"""3D contacts, stances and their friction cones (section 6).
+
+A contact is a point, an inward unit normal and ``mu >= 0``; its Coulomb cone is
+``{f : ||f_t|| <= mu f.n}``. Polyhedral cones use the documented tangent frame
+
+    t1 = unit projection of e_x on the tangent plane (e_y if the normal is within ~25 deg of e_x),
+    t2 = n x t1,
+
+and ``N`` edges ``g_j = n + mu' (cos phi_j t1 + sin phi_j t2)``:
+
+* inscribed: ``mu' = mu``, ``phi_j = 2 pi j / N`` (edges on the exact cone). The edge angles of
+  ``N`` are among those of ``2N``, so refining 4 -> 8 -> 16 nests the inscribed cones.
+* circumscribed: ``mu' = mu / cos(pi/N)``, ``phi_j = (2j + 1) pi / N``: each facet touches the
+  exact cone along an inscribed edge, so the circumscribed cones nest the other way and
+  ``inscribed(N) ⊆ exact ⊆ circumscribed(N)``.
+
+A contact may carry explicit ``generators`` (``(m, 3)``, any positive scale), for another
+library's linearisation or a foot's corner cones; they win over ``edges``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from stance2d._validate import scalar, unit, vector
+from stance2d.errors import StanceError
+
+
+def tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The documented tangent frame ``(t1, t2)`` of unit normals ``(k, 3)``."""
+    n = np.atleast_2d(normals)
+    ref = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    t1 = ref - np.sum(ref * n, axis=1, keepdims=True) * n
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return t1, np.cross(n, t1)
+
+
+def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
+               cone: str = "inscribed") -> np.ndarray:
+    """Polyhedral cone edges ``(k, N, 3)`` for unit ``normals`` ``(k, 3)`` and ``mu`` ``(k,)``."""
+    if not (isinstance(edges, int | np.integer) and edges >= 3):
+        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
+    if cone == "inscribed":
+        scale, phase = 1.0, 0.0
+    elif cone == "circumscribed":
+        scale, phase = 1.0 / np.cos(np.pi / edges), np.pi / edges
+    else:
+        raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+    t1, t2 = tangent_frame(normals)
+    phi = phase + 2 * np.pi * np.arange(edges) / edges
+    radial = np.cos(phi)[None, :, None] * t1[:, None, :] + np.sin(phi)[None, :, None] * t2[:, None, :]
+    return normals[:, None, :] + (scale * np.asarray(mu))[:, None, None] * radial
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
+    and optional explicit cone ``generators`` ``(m, 3)``."""
+
+    position: np.ndarray
+    normal: np.ndarray
+    mu: float = 0.0
+    generators: np.ndarray | None = None
+
+    def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
+                 generators: object = None, *, name: str = "contact"):
+        object.__setattr__(self, "position", vector(position, 3, "position", name))
+        object.__setattr__(self, "normal", unit(normal, 3, "normal", name))
+        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
+        if generators is not None:
+            g = np.asarray(generators, dtype=float)
+            if g.ndim != 2 or g.shape[1] != 3 or len(g) == 0:
+                raise StanceError(f"{name}: generators must have shape (m, 3), got {g.shape}")
+            if not np.all(np.isfinite(g)):
+                raise StanceError(f"{name}: generators must be finite")
+            norms = np.linalg.norm(g, axis=1)
+            if not np.all(norms > 1e-12):
+                raise StanceError(f"{name}: generators must be non-zero vectors")
+            g = g / norms[:, None]
+            g.setflags(write=False)
+        object.__setattr__(self, "generators", None if generators is None else g)
+
+
+@dataclass(frozen=True)
+class Stance:
+    """``k`` contacts in 3D, stored as arrays.
+
+    ``positions`` ``(k, 3)``, ``normals`` ``(k, 3)`` unit, ``mu`` ``(k,)``, ``explicit`` a tuple
+    of per-contact generator arrays or ``None``.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    mu: np.ndarray
+    explicit: tuple
+
+    def __init__(self, contacts: Iterable[Contact | dict | tuple]):
+        items = []
+        for i, c in enumerate(contacts):
+            if isinstance(c, Contact):
+                items.append(c)
+            elif isinstance(c, dict):
+                items.append(Contact(**c, name=f"contact {i}"))
+            else:
+                try:
+                    items.append(Contact(*c, name=f"contact {i}"))
+                except TypeError as exc:
+                    raise StanceError(f"contact {i}: expected a Contact, got {c!r}") from exc
+        if not items:
+            raise StanceError("a stance needs at least one contact, got none")
+        for name, val in (("positions", np.array([c.position for c in items])),
+                          ("normals", np.array([c.normal for c in items])),
+                          ("mu", np.array([c.mu for c in items]))):
+            val.setflags(write=False)
+            object.__setattr__(self, name, val)
+        object.__setattr__(self, "explicit", tuple(c.generators for c in items))
+
+    @classmethod
+    def from_arrays(cls, positions: object, normals: object, mu: object,
+                    generators: Sequence | None = None) -> Stance:
+        """Build from ``(k, 3)`` positions and normals and ``(k,)`` (or scalar) mu."""
+        pos = np.asarray(positions, dtype=float)
+        nor = np.asarray(normals, dtype=float)
+        if pos.ndim != 2 or pos.shape[1] != 3:
+            raise StanceError(f"positions must have shape (k, 3), got {pos.shape}")
+        if nor.shape != pos.shape:
+            raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
+        mus = np.broadcast_to(np.asarray(mu, dtype=float), (len(pos),))
+        gens = [None] * len(pos) if generators is None else list(generators)
+        if len(gens) != len(pos):
+            raise StanceError(f"generators must be given for all {len(pos)} contacts")
+        return cls(Contact(p, n, m, g, name=f"contact {i}")
+                   for i, (p, n, m, g) in enumerate(zip(pos, nor, mus, gens, strict=True)))
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+    def __getitem__(self, i: int) -> Contact:
+        return Contact(self.positions[i], self.normals[i], float(self.mu[i]), self.explicit[i])
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def generators(self, edges: int = 8, cone: str = "inscribed") -> tuple[np.ndarray, np.ndarray]:
+        """All cone edges ``(m, 3)`` and the contact index of each ``(m,)``; explicit
+        generators win over the polyhedral cone of ``edges`` edges."""
+        if all(g is None for g in self.explicit):
+            g = cone_edges(self.normals, self.mu, edges, cone)
+            return g.reshape(-1, 3), np.repeat(np.arange(len(self)), g.shape[1])
+        parts, owner = [], []
+        poly = None
+        for i, gi in enumerate(self.explicit):
+            if gi is None:
+                if poly is None:
+                    poly = cone_edges(self.normals, self.mu, edges, cone)
+                gi = poly[i]
+            parts.append(gi)
+            owner.append(np.full(len(gi), i))
+        return np.vstack(parts), np.concatenate(owner)
+
+    def transformed(self, rotation: object = None, translation: Sequence[float] = (0, 0, 0)) -> Stance:
+        """The stance moved rigidly: ``x -> R x + t`` (``R`` a 3x3 rotation). Explicit
+        generators rotate with it; polyhedral cones are rebuilt in the new tangent frame."""
+        R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+        t = vector(translation, 3, "translation")
+        gens = [None if g is None else g @ R.T for g in self.explicit]
+        return Stance.from_arrays(self.positions @ R.T + t, self.normals @ R.T, self.mu, gens)
+
+    def with_generators(self, edges: int = 8, cone: str = "inscribed") -> Stance:
+        """The same stance with its polyhedral cones frozen as explicit generators (so that a
+        rigid motion moves the cones with the contacts)."""
+        g, owner = self.generators(edges, cone)
+        return Stance.from_arrays(self.positions, self.normals, self.mu,
+                                  [g[owner == i] for i in range(len(self))])
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    """Rotation by ``angle`` radians about the vertical axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -1,0 +1,182 @@
+"""The cross-section of the equilibrium prism with polyhedral friction cones (section 6).
+
+``cross_section`` returns a :class:`CrossSection`, a :class:`stance2d.ConvexPolygon` in the
+section frame of :mod:`stance3d.problem` (under gravity: world ``(x, y)``), computed by one of
+
+* ``"shadow"`` (default): the exact projection by the parametric simplex of
+  :mod:`stance3d.shadow`, certified basis by basis;
+* ``"vertex-enumeration"``: double description (cdd) of the 6D contact wrench cone, cut by the
+  equilibrium plane (:mod:`stance3d.vertex`);
+* ``"projection"``: Bretl & Lall's iterative inner/outer projection with LPs, to a certified
+  Hausdorff tolerance (:mod:`stance3d.projection`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stance2d import ConvexPolygon
+from stance2d.errors import StanceError
+
+from .contact import Stance, cone_edges
+from .problem import Projection, Wrench3, as_stance, as_wrench3, projection, section_frame
+from .shadow import Shadow, shadow
+
+METHODS = ("shadow", "vertex-enumeration", "projection")
+
+
+@dataclass(frozen=True, repr=False)
+class CrossSection(ConvexPolygon):
+    """A cross-section: the polygon, plus how it was obtained.
+
+    ``frame`` rows ``(u1, u2, a)``: section coordinates ``(s, t)`` are the world point
+    ``s u1 + t u2`` (plus any multiple of ``a``, the up direction ``-f / |f|``). ``method``,
+    ``edges``, ``cone``; ``pivots`` (shadow) or ``lp_solves`` (projection) in ``stats``;
+    ``certificate`` the worst primal/dual violation (shadow) or the certified Hausdorff gap
+    (projection), in the units of the problem (forces normalised to ``|f| = 1``, metres).
+    """
+
+    frame: np.ndarray = field(default_factory=lambda: np.eye(3))
+    method: str = "shadow"
+    edges: int = 8
+    cone: str = "inscribed"
+    certificate: float = 0.0
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def status(self) -> str:
+        """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` (bounded, 2D) or ``"unbounded"``."""
+        if self.is_empty:
+            return "empty"
+        if not self.is_bounded:
+            return "unbounded"
+        return ("point", "segment", "polygon")[self.dimension]
+
+    def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
+        """Section points ``(n, 2)`` as world points ``(n, 3)``, ``height`` metres along ``a``."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        return p[:, :1] * self.frame[0] + p[:, 1:2] * self.frame[1] + height * self.frame[2]
+
+    def from_world(self, points: object) -> np.ndarray:
+        """World points ``(n, 3)`` (e.g. CoM positions) in section coordinates ``(n, 2)``."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        return p @ self.frame[:2].T
+
+    def __repr__(self) -> str:
+        base = super().__repr__()
+        return f"CrossSection[{self.method}, {self.status}]({base[base.index('(') + 1:]}"
+
+
+def _wrap(poly: ConvexPolygon, frame, method, edges, cone, certificate, stats) -> CrossSection:
+    return CrossSection(poly.normals, poly.offsets, poly.vertices, poly.rays, poly.is_empty, poly.anchors,
+                        frame, method, edges, cone, float(certificate), stats)
+
+
+def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
+    if res.status == "empty":
+        return ConvexPolygon.empty()
+    if res.status == "plane":
+        return ConvexPolygon.plane()
+    if res.status == "bounded":
+        return ConvexPolygon.from_points(res.vertices + offset)
+    return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
+
+
+def _check(stance, friction, method, edges, cone):
+    if friction != "polyhedral":
+        if friction == "exact":
+            raise StanceError("cross_section: friction='exact' is not available yet (issue 4)")
+        raise StanceError(f"cross_section: friction must be 'polyhedral' or 'exact', got {friction!r}")
+    if method not in METHODS:
+        raise StanceError(f"cross_section: unknown method {method!r} (one of {', '.join(METHODS)})")
+    if not (isinstance(edges, int | np.integer) and edges >= 3):
+        raise StanceError(f"cross_section: edges must be an integer >= 3, got {edges!r}")
+    if cone not in ("inscribed", "circumscribed"):
+        raise StanceError(f"cross_section: cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+
+
+def cross_section(stance: Stance, friction: str = "polyhedral", edges: int = 8, cone: str = "inscribed",
+                  method: str = "shadow", wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
+    """The set of CoM positions (across the external force) at which the contacts, with
+    polyhedral cones of ``edges`` edges, balance ``wrench`` (``None``: gravity).
+
+    ``tol`` is the certified Hausdorff tolerance (m) of ``method="projection"``; the other two
+    methods are exact. Empty, point, segment, polygon and unbounded regions are all results.
+    """
+    stance, w = as_stance(stance), as_wrench3(wrench)
+    _check(stance, friction, method, edges, cone)
+    P = projection(stance, w, edges, cone)
+    if method == "shadow":
+        res = shadow(P.A[None], P.b[None], P.L[None])[0]
+        poly = _polygon_from_shadow(res, P.offset)
+        return _wrap(poly, P.frame, method, edges, cone, res.certificate, {"pivots": res.pivots})
+    if method == "vertex-enumeration":
+        from .vertex import vertex_enumeration
+
+        poly, stats = vertex_enumeration(P)
+        return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
+    from .projection import bretl_projection
+
+    poly, gap, stats = bretl_projection(P, tol)
+    return _wrap(poly, P.frame, method, edges, cone, gap, stats)
+
+
+def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
+    """``A, b, L, offset`` for stances of one size without explicit generators, vectorised."""
+    pos = np.array([s.positions for s in stances])  # (S, k, 3)
+    nor = np.array([s.normals for s in stances])
+    mu = np.array([s.mu for s in stances])
+    S, k, _ = pos.shape
+    g = cone_edges(nor.reshape(-1, 3), mu.reshape(-1), edges, cone).reshape(S, k * edges, 3)
+    g = g / np.linalg.norm(g, axis=2, keepdims=True)
+    frame = section_frame(w.force)
+    u1, u2, a = frame
+    mag = float(np.linalg.norm(w.force))
+    o = pos.mean(axis=1)  # (S, 3)
+    r = np.repeat(pos - o[:, None, :], edges, axis=1)
+    moment = np.cross(r, g)
+    tau = w.torque / mag
+    A = np.concatenate([g.transpose(0, 2, 1), (moment @ a)[:, None, :]], axis=1)
+    b = np.broadcast_to(np.concatenate([a, [-(tau @ a)]]), (S, 4)).copy()
+    L = np.stack([-(moment @ u2), moment @ u1], axis=1)
+    offset = np.stack([-(tau @ u2) + o @ u1, tau @ u1 + o @ u2], axis=1)
+    return A, b, L, offset, frame
+
+
+def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edges: int = 8,
+                   cone: str = "inscribed", wrench: Wrench3 | None = None) -> list[CrossSection]:
+    """:func:`cross_section` (shadow method) for many stances in one call: stances of equal
+    size are built and solved as one batch."""
+    stances = list(stances)
+    if not stances:
+        return []
+    for i, s in enumerate(stances):
+        if not isinstance(s, Stance):
+            raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
+    w = as_wrench3(wrench)
+    _check(stances[0], friction, "shadow", edges, cone)
+    out: list[CrossSection | None] = [None] * len(stances)
+    groups: dict[int, list[int]] = {}
+    for i, s in enumerate(stances):
+        if any(g is not None for g in s.explicit):
+            out[i] = cross_section(s, friction, edges, cone, "shadow", w)
+        else:
+            groups.setdefault(len(s), []).append(i)
+    for idx in groups.values():
+        A, b, L, offset, frame = _batch_problems([stances[i] for i in idx], w, edges, cone)
+        for i, res, off in zip(idx, shadow(A, b, L), offset, strict=True):
+            out[i] = _wrap(_polygon_from_shadow(res, off), frame, "shadow", edges, cone, res.certificate,
+                           {"pivots": res.pivots})
+    return out  # type: ignore[return-value]
+
+
+def support_polygon(stance: Stance) -> ConvexPolygon:
+    """The classical support polygon: the convex hull of the contacts' horizontal projections."""
+    stance = as_stance(stance)
+    return ConvexPolygon.from_points(stance.positions[:, :2])
+
+
+__all__ = ["CrossSection", "Projection", "Wrench3", "cross_section", "cross_sections", "support_polygon"]

@@ -1,0 +1,226 @@
+"""Exact 2D projection of ``{lambda >= 0 : A lambda = b}`` by a parametric (shadow-vertex) simplex.
+
+The support function of the projection ``P = {L lambda}`` in the direction ``c(theta) = (cos
+theta, sin theta)`` is the LP ``max c(theta)^T L lambda``. A basis optimal at ``theta`` stays
+optimal while every non-basic reduced cost ``r_j(theta) = cos(theta) d1_j + sin(theta) d2_j``
+(``d1``, ``d2`` the reduced costs of the two rows of ``L``) is ``<= 0``; the first one to turn
+positive enters, a ratio test picks the leaving column, and the new basis is optimal from there
+on. Turning ``theta`` once around visits every vertex of ``P``, one pivot per vertex (plus
+degenerate pivots that change the basis at a fixed vertex). The reduced costs ``(d1_j, d2_j)``
+are the projection of the edge direction of ``lambda_j``: when no column bounds the ratio test
+that is a recession ray of ``P``.
+
+The pivoting runs in a compiled kernel (:mod:`stance3d._simplex`), a batch of problems in one
+call. Each vertex is then recomputed from its basis by a fresh solve and each basis is
+certified optimal at both ends of its angular range (primal and dual feasibility, vectorised
+over all bases of the batch), so a returned polygon is exact to rounding or the call raises
+:class:`~stance2d.errors.SolverError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from stance2d.errors import SolverError
+
+from . import _simplex
+
+TWO_PI = 2.0 * np.pi
+CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
+_CODES = {0: "bounded", 1: "empty", 2: "unbounded_start", 3: "unbounded"}
+
+
+@dataclass(frozen=True)
+class Shadow:
+    """One projected polygon: ``vertices`` ``(K, 2)`` in angular order (repeats removed),
+    ``normals`` ``(E, 2)`` and ``supports`` ``(E,)`` of the supporting lines found at the
+    breakpoints, ``rays`` ``(0 | 2, 2)`` (incoming, outgoing) when unbounded, ``status`` one of
+    ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"``; ``pivots`` the simplex pivots and
+    ``certificate`` the worst primal or dual violation found when re-checking every basis."""
+
+    status: str
+    vertices: np.ndarray
+    normals: np.ndarray
+    supports: np.ndarray
+    rays: np.ndarray
+    pivots: int
+    certificate: float
+
+
+def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
+    """Project ``{lambda >= 0 : A_s lambda = b_s}`` by ``L_s`` for a batch of problems.
+
+    ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``. Returns one :class:`Shadow` per
+    problem (before the caller's offset).
+    """
+    A = np.ascontiguousarray(A, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    L = np.ascontiguousarray(L, dtype=float)
+    S, rows, m = A.shape
+    cap = 8 * m + 16
+    fb = np.zeros((S, cap, rows), dtype=np.int64)
+    bb = np.zeros((S, cap, rows), dtype=np.int64)
+    fa = np.zeros((S, cap))
+    ba = np.zeros((S, cap))
+    fv = np.zeros((S, cap, 2))
+    bv = np.zeros((S, cap, 2))
+    info = np.zeros((S, 4), dtype=np.int64)
+    ends = np.zeros((S, 7))
+    _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, info, ends)
+    if np.any(info[:, 0] == 4):
+        s = int(np.flatnonzero(info[:, 0] == 4)[0])
+        raise SolverError(f"shadow: problem {s} hit the iteration cap (cycling?)", 4, "shadow")
+    scale = np.maximum(1.0, np.maximum(np.abs(A).max(axis=(1, 2)), np.abs(L).max(axis=(1, 2))))
+    status = info[:, 0]
+    worst = ends[:, 6]
+    if np.any(worst > CERT_TOL * scale):
+        s = int(np.argmax(worst / scale))
+        raise SolverError(f"shadow: problem {s}: a basis failed its optimality re-check "
+                          f"(violation {worst[s]:.2e})", 3, "shadow")
+    nf, nb = info[:, 1], info[:, 2]
+    out = []
+    for s in range(S):
+        code = _CODES[int(status[s])]
+        if code == "empty":
+            out.append(_empty())
+        elif code == "unbounded_start":
+            out.append(_unbounded_start(A[s], b[s], L[s]))
+        else:
+            vf = fv[s, :nf[s]]
+            angf = fa[s, :nf[s]]
+            if code == "bounded":
+                out.append(_finish("bounded", vf, angf, None, None, None, int(info[s, 3]), worst[s],
+                                   scale[s]))
+            else:
+                vb = bv[s, :nb[s]]
+                out.append(_finish("unbounded", vf, angf, vb, ba[s, :nb[s]], ends[s], int(info[s, 3]),
+                                   worst[s], scale[s]))
+    return out
+
+
+def _empty() -> Shadow:
+    z = np.zeros((0, 2))
+    return Shadow("empty", z, z, np.zeros(0), z, 0, 0.0)
+
+
+def _finish(status, vf, angf, vb, angb, ends, pivots, cert, scale) -> Shadow:
+    normals = np.stack([np.cos(angf), np.sin(angf)], axis=1)
+    if status == "bounded":
+        verts = vf
+        rays = np.zeros((0, 2))
+        supports = np.einsum("kd,kd->k", normals, verts)
+    else:
+        b_normals = np.stack([np.cos(angb), -np.sin(angb)], axis=1)
+        # supporting lines: every breakpoint plus the two ends where the LP turns unbounded
+        end_normals = np.array([[np.cos(ends[0]), np.sin(ends[0])], [np.cos(ends[3]), -np.sin(ends[3])]])
+        end_verts = np.array([vf[-1], vb[-1]])
+        verts = np.vstack([vb[::-1][:-1], vf])
+        normals = np.vstack([b_normals[::-1][:-1], normals, end_normals])
+        supports = np.einsum("kd,kd->k", normals, np.vstack([verts, end_verts]))
+        # both are the LP's edge directions, recession rays of the section; the backward one
+        # was found in mirrored coordinates
+        rays = np.array([[ends[4], -ends[5]], [ends[1], ends[2]]])
+    keep = np.ones(len(verts), bool)
+    keep[1:] = np.max(np.abs(np.diff(verts, axis=0)), axis=1) > 1e-13 * scale
+    if status == "bounded" and len(verts) > 1 and np.max(np.abs(verts[-1] - verts[0])) <= 1e-13 * scale:
+        keep[-1] = False
+    return Shadow(status, verts[keep], normals, supports, rays, pivots, float(cert))
+
+
+def _unbounded_start(A, b, L) -> Shadow:
+    """The LP is unbounded at theta = 0: look for a direction where it is not (inside the polar
+    of the rays found so far) and sweep from there; when the rays span half a turn the section
+    is a half-plane, a strip, a line or the plane."""
+    rays: list[np.ndarray] = []
+    theta = 0.0
+    for _ in range(16):
+        res = _rotated(A, b, L, theta)
+        if res.status != "unbounded_start":
+            return res
+        rays.append(res.rays[0])
+        ang = np.arctan2([r[1] for r in rays], [r[0] for r in rays])
+        theta = _opposite_of_cone(ang)
+        if theta is None:
+            return _wide_cone(A, b, L, ang)
+    raise SolverError("shadow: could not find a bounded direction", 4, "shadow")
+
+
+def _unbounded_ray(A, b, L) -> np.ndarray:
+    """A recession ray of the projection along which ``L[0] . lambda`` grows without bound:
+    the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``."""
+    from scipy.optimize import linprog
+
+    rows, m = A.shape
+    res = linprog(-L[0], A_eq=np.vstack([A, np.ones((1, m))]), b_eq=np.append(np.zeros(rows), 1.0),
+                  bounds=(0, None), method="highs")
+    if res.status != 0:
+        raise SolverError(f"shadow: no recession ray found ({res.message})", res.status, "HiGHS")
+    ray = L @ res.x
+    return ray / np.linalg.norm(ray)
+
+
+def _rotated(A, b, L, theta):
+    """Shadow of the problem seen in a frame turned by ``theta`` (so its theta = 0 is the
+    world's ``theta``), mapped back to world coordinates; ``status="unbounded_start"`` with a
+    world ray in ``rays[0]`` when the LP is unbounded there too."""
+    c, s = np.cos(theta), np.sin(theta)
+    R = np.array([[c, s], [-s, c]])  # world -> rotated
+    RL = R @ L
+    S1 = _solve_raw(A, b, RL)
+    if S1 == 2:
+        ray = R.T @ _unbounded_ray(A, b, RL)
+        z = np.zeros((0, 2))
+        return Shadow("unbounded_start", z, z, np.zeros(0), ray[None], 0, 0.0)
+    res = shadow(A[None], b[None], RL[None])[0]
+    return Shadow(res.status, res.vertices @ R, res.normals @ R, res.supports, res.rays @ R,
+                  res.pivots, res.certificate)
+
+
+def _solve_raw(A, b, L) -> int:
+    rows, m = A.shape
+    cap = 8 * m + 16
+    info = np.zeros(4, dtype=np.int64)
+    _simplex.solve_one(np.ascontiguousarray(A), np.ascontiguousarray(b), np.ascontiguousarray(L),
+                       np.zeros((cap, rows), dtype=np.int64), np.zeros(cap),
+                       np.zeros((cap, rows), dtype=np.int64), np.zeros(cap), np.zeros((cap, 2)),
+                       np.zeros((cap, 2)), info, np.zeros(7))
+    return int(info[0])
+
+
+def _opposite_of_cone(ang: np.ndarray) -> float | None:
+    """A direction strictly inside the polar of the cone spanned by rays at angles ``ang``, or
+    ``None`` when they span half a turn or more."""
+    if len(ang) == 0:
+        return 0.0
+    a = np.sort(np.mod(ang, TWO_PI))
+    gaps = np.diff(np.append(a, a[0] + TWO_PI))
+    g = int(np.argmax(gaps))
+    width = TWO_PI - gaps[g]
+    if width >= np.pi - 1e-9:
+        return None
+    mid = a[(g + 1) % len(a)] + width / 2
+    return float(np.mod(mid + np.pi, TWO_PI))
+
+
+def _wide_cone(A, b, L, ang) -> Shadow:
+    """The rays found span half a turn or more: the projection is a half-plane, a strip, a line
+    or the plane. Test the two directions normal to the cone's boundary."""
+    a = np.sort(np.mod(ang, TWO_PI))
+    gaps = np.diff(np.append(a, a[0] + TWO_PI))
+    g = int(np.argmax(gaps))
+    start = a[(g + 1) % len(a)]
+    normals, supports, verts = [], [], []
+    for theta in (start - np.pi / 2, start + np.pi / 2):
+        res = _rotated(A, b, L, theta)
+        if res.status == "unbounded_start":
+            continue
+        n = np.array([np.cos(theta), np.sin(theta)])
+        normals.append(n)
+        supports.append(float(n @ res.vertices[0]))
+        verts.append(res.vertices[0])
+    z = np.zeros((0, 2))
+    if not normals:
+        return Shadow("plane", z, z, np.zeros(0), z, 0, 0.0)
+    return Shadow("unbounded", np.array(verts), np.array(normals), np.array(supports), z, 0, 0.0)
