@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from ._validate import points as as_points
@@ -136,18 +138,22 @@ class ConvexPolygon:
         if len(p) <= 2:
             hull = p
         else:
-            def chain(seq: np.ndarray) -> list[np.ndarray]:
-                out: list[np.ndarray] = []
+            def chain(seq: list) -> list:
+                out: list = []
                 for q in seq:
                     while len(out) >= 2:
-                        o, a = out[-2], out[-1]
-                        if (a[0] - o[0]) * (q[1] - o[1]) - (a[1] - o[1]) * (q[0] - o[0]) <= 0:
+                        (ox, oy), (ax, ay) = out[-2], out[-1]
+                        turn = (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox)
+                        # collinear to rounding (sine of the turn below 1e-12) is collinear: the
+                        # half-plane form could not tell such a corner from a straight edge
+                        if turn <= 1e-12 * math.hypot(ax - ox, ay - oy) * math.hypot(q[0] - ox, q[1] - oy):
                             out.pop()
                         else:
                             break
                     out.append(q)
                 return out
-            lower, upper = chain(p), chain(p[::-1])
+            seq = [tuple(q) for q in p.tolist()]
+            lower, upper = chain(seq), chain(seq[::-1])
             hull = np.array(lower[:-1] + upper[:-1])
         return cls._from_vertices(hull)
 

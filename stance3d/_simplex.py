@@ -204,8 +204,10 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts):
             for q in range(rows):
                 acc += B[i, q] * x[q]
             worst = max(worst, abs(acc))
-        for e in range(2):
-            th = angles[k] if e == 0 else (angles[k + 1] if k + 1 < count else last)
+        # optimal at its start angle (one dual solve) and, its vertex, on the previous edge's line:
+        # then every edge line supports the section, which with feasible vertices makes it exact
+        for e in range(2 if k == count - 1 else 1):
+            th = angles[k] if e == 0 else last
             c0 = np.cos(th)
             c1 = sgn * np.sin(th)
             cb = np.zeros(rows)
@@ -219,6 +221,11 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts):
                 for i in range(rows):
                     red -= y[i] * sg[i] * A[i, j]
                 worst = max(worst, red)
+        if k > 0:
+            c0 = np.cos(angles[k])
+            c1 = sgn * np.sin(angles[k])
+            step = c0 * (verts[k, 0] - verts[k - 1, 0]) + c1 * (verts[k, 1] - verts[k - 1, 1])
+            worst = max(worst, abs(step))
     return worst
 
 

@@ -81,7 +81,7 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
     if res.status == "plane":
         return ConvexPolygon.plane()
     if res.status == "bounded":
-        return ConvexPolygon.from_points(res.vertices + offset)
+        return ConvexPolygon._from_vertices(res.vertices + offset)  # already counter-clockwise
     return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
 
 
@@ -167,10 +167,39 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
             groups.setdefault(len(s), []).append(i)
     for idx in groups.values():
         A, b, L, offset, frame = _batch_problems([stances[i] for i in idx], w, edges, cone)
-        for i, res, off in zip(idx, shadow(A, b, L), offset, strict=True):
-            out[i] = _wrap(_polygon_from_shadow(res, off), frame, "shadow", edges, cone, res.certificate,
-                           {"pivots": res.pivots})
+        results = shadow(A, b, L)
+        polys = _bounded_polygons([r.vertices + off for r, off in zip(results, offset, strict=True)],
+                                  [r.status == "bounded" and len(r.vertices) >= 3 for r in results])
+        for i, res, off, poly in zip(idx, results, offset, polys, strict=True):
+            if poly is None:
+                poly = _polygon_from_shadow(res, off)
+            out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, {"pivots": res.pivots})
     return out  # type: ignore[return-value]
+
+
+def _bounded_polygons(verts: list[np.ndarray], use: list[bool]) -> list[ConvexPolygon | None]:
+    """Polygons from counter-clockwise vertex lists, edge normals computed for all at once
+    (``None`` where ``use`` is false)."""
+    out: list[ConvexPolygon | None] = [None] * len(verts)
+    sel = [i for i, u in enumerate(use) if u]
+    if not sel:
+        return out
+    V = np.concatenate([verts[i] for i in sel])
+    sizes = np.array([len(verts[i]) for i in sel])
+    ends = np.cumsum(sizes)
+    starts = ends - sizes
+    nxt = np.arange(len(V)) + 1
+    nxt[ends - 1] = starts
+    E = V[nxt] - V
+    N = np.stack([E[:, 1], -E[:, 0]], axis=1) / np.hypot(E[:, 0], E[:, 1])[:, None]
+    off = np.einsum("ij,ij->i", N, V)
+    for arr in (V, N, off):
+        arr.setflags(write=False)
+    empty = np.zeros((0, 2))
+    empty.setflags(write=False)
+    for i, a, e in zip(sel, starts, ends, strict=True):
+        out[i] = ConvexPolygon(N[a:e], off[a:e], V[a:e], empty, False, V[a:e])
+    return out
 
 
 def support_polygon(stance: Stance) -> ConvexPolygon:

@@ -35,8 +35,8 @@ _CODES = {0: "bounded", 1: "empty", 2: "unbounded_start", 3: "unbounded"}
 @dataclass(frozen=True)
 class Shadow:
     """One projected polygon: ``vertices`` ``(K, 2)`` in angular order (repeats removed),
-    ``normals`` ``(E, 2)`` and ``supports`` ``(E,)`` of the supporting lines found at the
-    breakpoints, ``rays`` ``(0 | 2, 2)`` (incoming, outgoing) when unbounded, ``status`` one of
+    counter-clockwise; for unbounded sections ``normals`` ``(E, 2)`` and ``supports`` ``(E,)``
+    of the supporting lines found at the breakpoints (empty for bounded ones), ``rays`` ``(0 | 2, 2)`` (incoming, outgoing) when unbounded, ``status`` one of
     ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"``; ``pivots`` the simplex pivots and
     ``certificate`` the worst primal or dual violation found when re-checking every basis."""
 
@@ -80,23 +80,27 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
         raise SolverError(f"shadow: problem {s}: a basis failed its optimality re-check "
                           f"(violation {worst[s]:.2e})", 3, "shadow")
     nf, nb = info[:, 1], info[:, 2]
+    # bounded sections, vectorised over the batch: drop the repeats of degenerate pivots (and
+    # the return to the first vertex), keeping the counter-clockwise order of the sweep
+    valid = np.arange(cap)[None, :] < nf[:, None]
+    same = np.all(np.abs(np.diff(fv, axis=1)) <= 1e-13 * scale[:, None, None], axis=2)
+    keep = valid.copy()
+    keep[:, 1:] &= ~same
+    # a convex polygon's sweep meets its first vertex again only at the end of the turn
+    keep[:, 1:] &= ~np.all(np.abs(fv[:, 1:] - fv[:, :1]) <= 1e-13 * scale[:, None, None], axis=2)
+    z2, z0 = np.zeros((0, 2)), np.zeros(0)
     out = []
     for s in range(S):
         code = _CODES[int(status[s])]
-        if code == "empty":
+        if code == "bounded":
+            out.append(Shadow("bounded", fv[s][keep[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
+        elif code == "empty":
             out.append(_empty())
         elif code == "unbounded_start":
             out.append(_unbounded_start(A[s], b[s], L[s]))
         else:
-            vf = fv[s, :nf[s]]
-            angf = fa[s, :nf[s]]
-            if code == "bounded":
-                out.append(_finish("bounded", vf, angf, None, None, None, int(info[s, 3]), worst[s],
-                                   scale[s]))
-            else:
-                vb = bv[s, :nb[s]]
-                out.append(_finish("unbounded", vf, angf, vb, ba[s, :nb[s]], ends[s], int(info[s, 3]),
-                                   worst[s], scale[s]))
+            out.append(_finish("unbounded", fv[s, :nf[s]], fa[s, :nf[s]], bv[s, :nb[s]], ba[s, :nb[s]],
+                               ends[s], int(info[s, 3]), worst[s], scale[s]))
     return out
 
 
