@@ -29,13 +29,21 @@ from stance2d._validate import scalar, unit, vector
 from stance2d.errors import StanceError
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis of ``(..., 3)`` arrays (np.cross costs ~20 us per call
+    in axis bookkeeping, which dominates a small stance)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The documented tangent frame ``(t1, t2)`` of unit normals ``(k, 3)``."""
     n = np.atleast_2d(normals)
     ref = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
     t1 = ref - np.sum(ref * n, axis=1, keepdims=True) * n
     t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return t1, np.cross(n, t1)
+    return t1, cross3(n, t1)
 
 
 def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
@@ -102,13 +110,15 @@ class Stance:
         for i, c in enumerate(contacts):
             if isinstance(c, Contact):
                 items.append(c)
-            elif isinstance(c, dict):
-                items.append(Contact(**c, name=f"contact {i}"))
-            else:
-                try:
+                continue
+            try:
+                if isinstance(c, dict):
+                    items.append(Contact(**c, name=f"contact {i}"))
+                else:
                     items.append(Contact(*c, name=f"contact {i}"))
-                except TypeError as exc:
-                    raise StanceError(f"contact {i}: expected a Contact, got {c!r}") from exc
+            except TypeError as exc:
+                raise StanceError(f"contact {i}: expected a Contact, a (position, normal, mu[, generators]) "
+                                  f"tuple or a dict with those keys, got {c!r}") from exc
         if not items:
             raise StanceError("a stance needs at least one contact, got none")
         for name, val in (("positions", np.array([c.position for c in items])),

@@ -32,7 +32,7 @@ import numpy as np
 from stance2d._validate import vector
 from stance2d.errors import StanceError
 
-from .contact import Stance
+from .contact import Stance, cross3
 
 
 def as_stance(stance: object) -> Stance:
@@ -78,7 +78,7 @@ def section_frame(force: np.ndarray) -> np.ndarray:
     ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     u1 = ref - (ref @ a) * a
     u1 /= np.linalg.norm(u1)
-    return np.array([u1, np.cross(a, u1), a])
+    return np.array([u1, cross3(a, u1), a])
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
     u1, u2, a = frame
     mag = float(np.linalg.norm(w.force))
     o = stance.positions.mean(axis=0)
-    moment = np.cross(stance.positions[owner] - o, g)  # (m, 3) about the centroid
+    moment = cross3(stance.positions[owner] - o, g)  # (m, 3) about the centroid
     tau = w.torque / mag
     A = np.vstack([g.T, (moment @ a)[None, :]])
     b = np.concatenate([a, [-(tau @ a)]])

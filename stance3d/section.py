@@ -21,7 +21,7 @@ import numpy as np
 from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
 
-from .contact import Stance, cone_edges
+from .contact import Stance, cone_edges, cross3
 from .problem import Projection, Wrench3, as_stance, as_wrench3, projection, section_frame
 from .shadow import Shadow, shadow
 
@@ -137,7 +137,7 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     mag = float(np.linalg.norm(w.force))
     o = pos.mean(axis=1)  # (S, 3)
     r = np.repeat(pos - o[:, None, :], edges, axis=1)
-    moment = np.cross(r, g)
+    moment = cross3(r, g)
     tau = w.torque / mag
     A = np.concatenate([g.transpose(0, 2, 1), (moment @ a)[:, None, :]], axis=1)
     b = np.broadcast_to(np.concatenate([a, [-(tau @ a)]]), (S, 4)).copy()
