@@ -34,11 +34,12 @@ _CODES = {0: "bounded", 1: "empty", 2: "unbounded_start", 3: "unbounded"}
 
 @dataclass(frozen=True)
 class Shadow:
-    """One projected polygon: ``vertices`` ``(K, 2)`` in angular order (repeats removed),
-    counter-clockwise; for unbounded sections ``normals`` ``(E, 2)`` and ``supports`` ``(E,)``
-    of the supporting lines found at the breakpoints (empty for bounded ones), ``rays`` ``(0 | 2, 2)`` (incoming, outgoing) when unbounded, ``status`` one of
-    ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"``; ``pivots`` the simplex pivots and
-    ``certificate`` the worst primal or dual violation found when re-checking every basis."""
+    """One projected polygon: ``vertices`` ``(K, 2)`` counter-clockwise (repeats removed); for
+    unbounded sections ``normals`` ``(E, 2)`` and ``supports`` ``(E,)`` of the supporting lines
+    found at the breakpoints (empty for bounded ones) and ``rays`` ``(0 | 2, 2)`` (incoming,
+    outgoing); ``status`` one of ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"``;
+    ``pivots`` the simplex pivots and ``certificate`` the worst primal or dual violation found
+    when re-checking every basis."""
 
     status: str
     vertices: np.ndarray
