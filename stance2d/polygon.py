@@ -15,9 +15,8 @@ two-envelope picture as the appendix's line sweep, and it handles unbounded sets
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
