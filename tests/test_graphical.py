@@ -187,7 +187,8 @@ def sample_polygon(poly: s2.ConvexPolygon, rng: np.random.Generator, n: int = 8)
         r = poly.rays[rng.integers(0, len(poly.rays), size=n)]
         pts.append(base + rng.uniform(0.0, 3.0, size=(n, 1)) * r)
     out = np.vstack(pts)
-    return out[poly.contains(out, tol=1e-12)]
+    # a vertex 1e4 m away (nearly parallel cone edges) carries rounding of ~1e-12 m itself
+    return out[poly.contains(out, tol=1e-12 * max(1.0, float(np.abs(out).max())))]
 
 
 @given(upward_cases(min_k=2, max_k=2), st.integers(0, 2**32 - 1))
