@@ -17,6 +17,10 @@ PIVOT_TOL = 1e-9  # smaller column entries never pivot: entries are O(1) (unit g
 # 1e-11 pivot is usually a rounded zero that would leave a singular basis
 COST_TOL = 1e-12  # reduced costs, relative to the problem scale
 FEAS_TOL = 1e-9  # phase-1 infeasibility (forces normalised to |f| = 1)
+# A basis optimal over a narrower arc of angles is a degenerate step (rounding of the breakpoint
+# angles reaches ~1e-12 rad where reduced costs are small); dropping a true corner that sharp
+# moves the polygon by less than 1e-9 of its edge length.
+RANGE_TOL = 1e-9
 WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that just happened
 
 
@@ -168,17 +172,28 @@ def _gauss(M, v):
 
 
 @njit(cache=True)
-def _certify(A, b, L, bases, angles, count, last, sgn, verts):
-    """Recompute each recorded basis by a fresh solve (vertex into ``verts``) and return the
-    worst primal or dual violation of the bases over their angular ranges."""
+def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
+    """Recompute each recorded basis by a fresh solve (vertex into ``verts``) and certify the
+    bases that are optimal over an arc of positive width (``keep``): feasible, and dual feasible
+    at both ends of their arc. Bases met at a single angle (degenerate pivots, or walks along an
+    edge whose normal is that angle) are not needed: the certified ones already give every
+    vertex and every edge's supporting line. Returns the worst violation."""
     rows, m = A.shape
     worst = 0.0
     B = np.zeros((rows, rows))
     rhs = np.zeros(rows)
     sg = np.zeros(rows)
+    cb = np.zeros(rows)
     for i in range(rows):
         sg[i] = -1.0 if b[i] < 0 else 1.0
         rhs[i] = abs(b[i])
+    anywide = False
+    for k in range(count):
+        end = angles[k + 1] if k + 1 < count else last
+        keep[k] = end - angles[k] > RANGE_TOL
+        anywide = anywide or keep[k]
+    if not anywide:
+        keep[0] = True  # a sweep that turned unbounded where it started: its one optimal basis
     for k in range(count):
         for q in range(rows):
             j = bases[k, q]
@@ -192,49 +207,43 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts):
         v1 = 0.0
         for q in range(rows):
             j = bases[k, q]
-            if x[q] < -worst:
-                worst = -x[q]
             if j < m:
                 v0 += L[0, j] * x[q]
                 v1 += L[1, j] * x[q]
         verts[k, 0] = v0
         verts[k, 1] = v1
+        if not keep[k]:
+            continue
+        for q in range(rows):
+            worst = max(worst, -x[q])
         for i in range(rows):
             acc = -rhs[i]
             for q in range(rows):
                 acc += B[i, q] * x[q]
             worst = max(worst, abs(acc))
-        # optimal at its start angle (one dual solve) and, its vertex, on the previous edge's line:
-        # then every edge line supports the section, which with feasible vertices makes it exact
-        for e in range(2 if k == count - 1 else 1):
-            th = angles[k] if e == 0 else last
+        BT = B.T.copy()
+        for e in range(2):
+            th = angles[k] if e == 0 else (angles[k + 1] if k + 1 < count else last)
             c0 = np.cos(th)
             c1 = sgn * np.sin(th)
-            cb = np.zeros(rows)
             for q in range(rows):
                 j = bases[k, q]
-                if j < m:
-                    cb[q] = c0 * L[0, j] + c1 * L[1, j]
-            y = _gauss(B.T.copy(), cb)
+                cb[q] = c0 * L[0, j] + c1 * L[1, j] if j < m else 0.0
+            y = _gauss(BT, cb)
             for j in range(m):
                 red = c0 * L[0, j] + c1 * L[1, j]
                 for i in range(rows):
                     red -= y[i] * sg[i] * A[i, j]
                 worst = max(worst, red)
-        if k > 0:
-            c0 = np.cos(angles[k])
-            c1 = sgn * np.sin(angles[k])
-            step = c0 * (verts[k, 0] - verts[k - 1, 0]) + c1 * (verts[k, 1] - verts[k - 1, 1])
-            worst = max(worst, abs(step))
     return worst
 
 
 @njit(cache=True)
-def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
-    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``) and, when
-    unbounded, backward (``bb``, ``ba``, ``bv``) histories; ``info`` = (status, forward count,
-    backward count, pivots), ``ends`` = (forward end angle, ray x, ray y, backward end angle,
-    ray x, ray y, worst certificate violation)."""
+def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
+    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``, certified
+    ``fk``) and, when unbounded, backward (``bb``, ``ba``, ``bv``, ``bk``) histories; ``info`` =
+    (status, forward count, backward count, pivots), ``ends`` = (forward end angle, ray x, ray y,
+    backward end angle, ray x, ray y, worst certificate violation)."""
     rows, m = A.shape
     n = m + rows
     T = np.zeros((rows, n))
@@ -335,10 +344,10 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
     if np.isnan(end):
         info[0] = 0
         info[3] = pivots
-        ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv)
+        ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv, fk)
         return
     ends[0], ends[1], ends[2] = end, rx, ry
-    ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv)
+    ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv, fk)
     count, end, rx, ry, piv, ok = _sweep(T0, X0, D0, basis0, inb0, m, scale, -1.0, bb, ba)
     pivots += piv
     info[2] = count
@@ -346,14 +355,14 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
         info[0] = 4  # a sweep that left the bounded arc one way must leave it the other way
         return
     ends[3], ends[4], ends[5] = end, rx, ry
-    ends[6] = max(ends[6], _certify(A, b, L, bb, ba, count, end, -1.0, bv))
+    ends[6] = max(ends[6], _certify(A, b, L, bb, ba, count, end, -1.0, bv, bk))
     info[0] = 3
     info[3] = pivots
 
 
 @njit(cache=True)
-def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, info, ends):
+def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     """:func:`solve_one` over a batch: ``A`` ``(S, 4, m)``, histories ``(S, cap, 4)``,
     ``(S, cap)`` and ``(S, cap, 2)``."""
     for s in range(A.shape[0]):
-        solve_one(A[s], b[s], L[s], fb[s], fa[s], bb[s], ba[s], fv[s], bv[s], info[s], ends[s])
+        solve_one(A[s], b[s], L[s], fb[s], fa[s], bb[s], ba[s], fv[s], bv[s], fk[s], bk[s], info[s], ends[s])

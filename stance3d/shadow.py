@@ -67,9 +67,11 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
     ba = np.zeros((S, cap))
     fv = np.zeros((S, cap, 2))
     bv = np.zeros((S, cap, 2))
+    fk = np.zeros((S, cap), dtype=np.bool_)
+    bk = np.zeros((S, cap), dtype=np.bool_)
     info = np.zeros((S, 4), dtype=np.int64)
     ends = np.zeros((S, 7))
-    _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, info, ends)
+    _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
     if np.any(info[:, 0] == 4):
         s = int(np.flatnonzero(info[:, 0] == 4)[0])
         raise SolverError(f"shadow: problem {s} hit the iteration cap (cycling?)", 4, "shadow")
@@ -81,14 +83,20 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
         raise SolverError(f"shadow: problem {s}: a basis failed its optimality re-check "
                           f"(violation {worst[s]:.2e})", 3, "shadow")
     nf, nb = info[:, 1], info[:, 2]
-    # bounded sections, vectorised over the batch: drop the repeats of degenerate pivots (and
-    # the return to the first vertex), keeping the counter-clockwise order of the sweep
-    valid = np.arange(cap)[None, :] < nf[:, None]
-    same = np.all(np.abs(np.diff(fv, axis=1)) <= 1e-13 * scale[:, None, None], axis=2)
-    keep = valid.copy()
-    keep[:, 1:] &= ~same
-    # a convex polygon's sweep meets its first vertex again only at the end of the turn
-    keep[:, 1:] &= ~np.all(np.abs(fv[:, 1:] - fv[:, :1]) <= 1e-13 * scale[:, None, None], axis=2)
+    # bounded sections, vectorised over the batch: the vertices of the certified bases (optimal
+    # over an arc), consecutive repeats and the return to the first vertex dropped, in the
+    # counter-clockwise order of the sweep
+    keep = fk.copy()
+    tol = 1e-13 * scale[:, None, None]
+    # compare each certified vertex with the previous certified one (repeats are transitive, so
+    # one pass drops every run)
+    prev = np.maximum.accumulate(np.where(keep, np.arange(cap)[None, :], -1), axis=1)
+    prev = np.concatenate([np.full((S, 1), -1), prev[:, :-1]], axis=1)
+    prev_v = fv[np.arange(S)[:, None], np.maximum(prev, 0)]
+    keep &= ~((prev >= 0) & np.all(np.abs(fv - prev_v) <= tol, axis=2))
+    first = np.argmax(keep, axis=1)
+    later = np.arange(cap)[None, :] > first[:, None]
+    keep &= ~(later & np.all(np.abs(fv - fv[np.arange(S), first][:, None, :]) <= tol, axis=2))
     z2, z0 = np.zeros((0, 2)), np.zeros(0)
     out = []
     for s in range(S):
@@ -100,8 +108,9 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
         elif code == "unbounded_start":
             out.append(_unbounded_start(A[s], b[s], L[s]))
         else:
-            out.append(_finish("unbounded", fv[s, :nf[s]], fa[s, :nf[s]], bv[s, :nb[s]], ba[s, :nb[s]],
-                               ends[s], int(info[s, 3]), worst[s], scale[s]))
+            kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
+            out.append(_finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
+                               ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s]))
     return out
 
 
@@ -190,7 +199,8 @@ def _solve_raw(A, b, L) -> int:
     _simplex.solve_one(np.ascontiguousarray(A), np.ascontiguousarray(b), np.ascontiguousarray(L),
                        np.zeros((cap, rows), dtype=np.int64), np.zeros(cap),
                        np.zeros((cap, rows), dtype=np.int64), np.zeros(cap), np.zeros((cap, 2)),
-                       np.zeros((cap, 2)), info, np.zeros(7))
+                       np.zeros((cap, 2)), np.zeros(cap, dtype=np.bool_), np.zeros(cap, dtype=np.bool_),
+                       info, np.zeros(7))
     return int(info[0])
 
 
