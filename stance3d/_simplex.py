@@ -239,6 +239,26 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
 
 
 @njit(cache=True)
+def _compact(verts, keep, count, tol):
+    """Move the certified vertices of a bounded sweep to the front of ``verts``, dropping
+    repeats and the return to the first one; returns how many remain (counter-clockwise)."""
+    nv = 0
+    for k in range(count):
+        if not keep[k]:
+            continue
+        if nv > 0:
+            x, y = verts[k, 0], verts[k, 1]
+            if abs(x - verts[nv - 1, 0]) <= tol and abs(y - verts[nv - 1, 1]) <= tol:
+                continue
+            if abs(x - verts[0, 0]) <= tol and abs(y - verts[0, 1]) <= tol:
+                continue
+        verts[nv, 0] = verts[k, 0]
+        verts[nv, 1] = verts[k, 1]
+        nv += 1
+    return nv
+
+
+@njit(cache=True)
 def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``, certified
     ``fk``) and, when unbounded, backward (``bb``, ``ba``, ``bv``, ``bk``) histories; ``info`` =
@@ -345,6 +365,7 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         info[0] = 0
         info[3] = pivots
         ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv, fk)
+        info[2] = _compact(fv, fk, count, 1e-13 * scale)
         return
     ends[0], ends[1], ends[2] = end, rx, ry
     ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv, fk)

@@ -20,19 +20,22 @@ e_y)`` and ``(s, t) = (x, y)``, the design's ``(-M_y, M_x) / mg``.
 
 Generators and moments are taken about the contacts' centroid ``o`` (for conditioning: the
 torque rows then scale with the stance's size, not its distance from the origin) and the
-section is shifted back by ``o``'s component across ``f``.
+section is shifted back by ``o``'s component across ``f``. The rows are built by compiled loops:
+for a small stance numpy's per-call overhead would cost more than the whole simplex.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from stance2d._validate import vector
 from stance2d.errors import StanceError
 
-from .contact import Stance, cross3
+from .contact import Stance
 
 
 def as_stance(stance: object) -> Stance:
@@ -63,9 +66,12 @@ class Wrench3:
         return cls()
 
 
+_GRAVITY = Wrench3()  # immutable; built once because validating it costs more than a small section
+
+
 def as_wrench3(wrench: object) -> Wrench3:
     if wrench is None:
-        return Wrench3()
+        return _GRAVITY
     if not isinstance(wrench, Wrench3):
         raise StanceError(f"wrench must be a stance3d.Wrench3 or None, got {type(wrench).__name__}")
     return wrench
@@ -73,12 +79,16 @@ def as_wrench3(wrench: object) -> Wrench3:
 
 def section_frame(force: np.ndarray) -> np.ndarray:
     """Rows ``(u1, u2, a)``: the orthonormal frame of the section across ``force`` ``(3,)``."""
-    a = -np.asarray(force, dtype=float)
-    a = a / np.linalg.norm(a)
-    ref = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u1 = ref - (ref @ a) * a
-    u1 /= np.linalg.norm(u1)
-    return np.array([u1, cross3(a, u1), a])
+    fx, fy, fz = (float(v) for v in force)
+    nrm = math.sqrt(fx * fx + fy * fy + fz * fz)
+    a = (-fx / nrm, -fy / nrm, -fz / nrm)
+    ref = (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0)
+    d = ref[0] * a[0] + ref[1] * a[1] + ref[2] * a[2]
+    u = (ref[0] - d * a[0], ref[1] - d * a[1], ref[2] - d * a[2])
+    nu = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    u1 = (u[0] / nu, u[1] / nu, u[2] / nu)
+    u2 = (a[1] * u1[2] - a[2] * u1[1], a[2] * u1[0] - a[0] * u1[2], a[0] * u1[1] - a[1] * u1[0])
+    return np.array([u1, u2, a])
 
 
 @dataclass(frozen=True)
@@ -109,21 +119,94 @@ def generator_set(stance: Stance, edges: int = 8, cone: str = "inscribed") -> tu
     return g / np.linalg.norm(g, axis=1, keepdims=True), owner
 
 
+@njit(cache=True)
+def _polyhedral(normals, mu, edges, scale, phase):
+    """:func:`stance3d.contact.cone_edges`, normalised, compiled (same tangent frame and phase)."""
+    k = normals.shape[0]
+    g = np.empty((k * edges, 3))
+    for i in range(k):
+        n0, n1, n2 = normals[i, 0], normals[i, 1], normals[i, 2]
+        r0, r1 = (1.0, 0.0) if abs(n0) < 0.9 else (0.0, 1.0)
+        d = r0 * n0 + r1 * n1
+        t0, t1, t2 = r0 - d * n0, r1 - d * n1, -d * n2
+        nt = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        t0, t1, t2 = t0 / nt, t1 / nt, t2 / nt
+        s0, s1, s2 = n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0
+        for j in range(edges):
+            phi = phase + 2.0 * np.pi * j / edges
+            c, sn = np.cos(phi), np.sin(phi)
+            rad = scale * mu[i]
+            x = n0 + rad * (c * t0 + sn * s0)
+            y = n1 + rad * (c * t1 + sn * s1)
+            z = n2 + rad * (c * t2 + sn * s2)
+            ng = np.sqrt(x * x + y * y + z * z)
+            g[i * edges + j, 0] = x / ng
+            g[i * edges + j, 1] = y / ng
+            g[i * edges + j, 2] = z / ng
+    return g
+
+
+@njit(cache=True)
+def _rows(points, g, frame, tau):
+    """``A``, ``b``, ``L``, ``offset`` for generators ``g`` ``(m, 3)`` at ``points`` ``(m, 3)``,
+    moments about the points' centroid ``o`` and ``tau`` the torque over ``|f|``."""
+    m = g.shape[0]
+    o = np.zeros(3)
+    for j in range(m):
+        for q in range(3):
+            o[q] += points[j, q] / m
+    A = np.empty((4, m))
+    L = np.empty((2, m))
+    for j in range(m):
+        r0, r1, r2 = points[j, 0] - o[0], points[j, 1] - o[1], points[j, 2] - o[2]
+        x0 = r1 * g[j, 2] - r2 * g[j, 1]
+        x1 = r2 * g[j, 0] - r0 * g[j, 2]
+        x2 = r0 * g[j, 1] - r1 * g[j, 0]
+        for q in range(3):
+            A[q, j] = g[j, q]
+        A[3, j] = x0 * frame[2, 0] + x1 * frame[2, 1] + x2 * frame[2, 2]
+        L[0, j] = -(x0 * frame[1, 0] + x1 * frame[1, 1] + x2 * frame[1, 2])
+        L[1, j] = x0 * frame[0, 0] + x1 * frame[0, 1] + x2 * frame[0, 2]
+    b = np.empty(4)
+    for q in range(3):
+        b[q] = frame[2, q]
+    ta = tau[0] * frame[2, 0] + tau[1] * frame[2, 1] + tau[2] * frame[2, 2]
+    b[3] = -ta
+    off = np.empty(2)
+    t1 = tau[0] * frame[0, 0] + tau[1] * frame[0, 1] + tau[2] * frame[0, 2]
+    t2 = tau[0] * frame[1, 0] + tau[1] * frame[1, 1] + tau[2] * frame[1, 2]
+    off[0] = -t2 + o[0] * frame[0, 0] + o[1] * frame[0, 1] + o[2] * frame[0, 2]
+    off[1] = t1 + o[0] * frame[1, 0] + o[1] * frame[1, 1] + o[2] * frame[1, 2]
+    return A, b, L, off
+
+
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
                cone: str = "inscribed") -> Projection:
-    """The polytope and map whose image is the cross-section (module docstring)."""
+    """The polytope and map whose image is the cross-section (module docstring).
+
+    Moments are taken about the centroid of the generators' points (the contacts' centroid
+    when every contact has the same number of generators)."""
     stance, w = as_stance(stance), as_wrench3(wrench)
-    g, owner = generator_set(stance, edges, cone)
+    if all(g is None for g in stance.explicit):
+        scale, phase = _cone_kind(edges, cone)
+        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
+        owner = np.repeat(np.arange(len(stance)), edges)
+    else:
+        g, owner = generator_set(stance, edges, cone)
     frame = section_frame(w.force)
-    u1, u2, a = frame
-    mag = float(np.linalg.norm(w.force))
-    o = stance.positions.mean(axis=0)
-    moment = cross3(stance.positions[owner] - o, g)  # (m, 3) about the centroid
-    tau = w.torque / mag
-    A = np.vstack([g.T, (moment @ a)[None, :]])
-    b = np.concatenate([a, [-(tau @ a)]])
-    L = np.vstack([-(moment @ u2), moment @ u1])
-    offset = np.array([-(tau @ u2) + o @ u1, tau @ u1 + o @ u2])
+    tau = w.torque / math.hypot(*w.force)
+    points = np.ascontiguousarray(stance.positions[owner])
+    A, b, L, offset = _rows(points, np.ascontiguousarray(g), frame, tau)
     for arr in (A, b, L, offset, frame, g, owner):
         arr.setflags(write=False)
     return Projection(A, b, L, offset, frame, g, owner)
+
+
+def _cone_kind(edges: int, cone: str) -> tuple[float, float]:
+    if not (isinstance(edges, int | np.integer) and edges >= 3):
+        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
+    if cone == "inscribed":
+        return 1.0, 0.0
+    if cone == "circumscribed":
+        return 1.0 / np.cos(np.pi / edges), np.pi / edges
+    raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")

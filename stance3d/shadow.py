@@ -83,26 +83,13 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
         raise SolverError(f"shadow: problem {s}: a basis failed its optimality re-check "
                           f"(violation {worst[s]:.2e})", 3, "shadow")
     nf, nb = info[:, 1], info[:, 2]
-    # bounded sections, vectorised over the batch: the vertices of the certified bases (optimal
-    # over an arc), consecutive repeats and the return to the first vertex dropped, in the
-    # counter-clockwise order of the sweep
-    keep = fk.copy()
-    tol = 1e-13 * scale[:, None, None]
-    # compare each certified vertex with the previous certified one (repeats are transitive, so
-    # one pass drops every run)
-    prev = np.maximum.accumulate(np.where(keep, np.arange(cap)[None, :], -1), axis=1)
-    prev = np.concatenate([np.full((S, 1), -1), prev[:, :-1]], axis=1)
-    prev_v = fv[np.arange(S)[:, None], np.maximum(prev, 0)]
-    keep &= ~((prev >= 0) & np.all(np.abs(fv - prev_v) <= tol, axis=2))
-    first = np.argmax(keep, axis=1)
-    later = np.arange(cap)[None, :] > first[:, None]
-    keep &= ~(later & np.all(np.abs(fv - fv[np.arange(S), first][:, None, :]) <= tol, axis=2))
     z2, z0 = np.zeros((0, 2)), np.zeros(0)
     out = []
     for s in range(S):
         code = _CODES[int(status[s])]
         if code == "bounded":
-            out.append(Shadow("bounded", fv[s][keep[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
+            # the kernel compacted the certified vertices to the front (count in info[s, 2])
+            out.append(Shadow("bounded", fv[s, :nb[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
         elif code == "empty":
             out.append(_empty())
         elif code == "unbounded_start":
