@@ -40,7 +40,8 @@ def _pair_extremes(g: np.ndarray, c: np.ndarray, b: np.ndarray, tol: float):
         a = np.arange(start, min(m, start + block))
         cols = np.arange(start, m)  # only pairs a < b
         det = cross(g[a][:, None, :], g[cols][None, :, :])  # cross(g_a, g_b)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        # pairs with |det| <= tol are masked out below, whatever their quotients (0, inf, nan)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             alpha = -cb[cols][None, :] / det  # cross(b, g_b) / det
             beta = cb[a][:, None] / det  # cross(g_a, b) / det
         ok = (np.abs(det) > tol) & (alpha >= -tol) & (beta >= -tol)
