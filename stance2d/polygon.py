@@ -145,7 +145,11 @@ class ConvexPolygon:
                         turn = (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox)
                         # collinear to rounding (sine of the turn below 1e-12) is collinear: the
                         # half-plane form could not tell such a corner from a straight edge
-                        if turn <= 1e-12 * math.hypot(ax - ox, ay - oy) * math.hypot(q[0] - ox, q[1] - oy):
+                        # ... but only going on: a hairpin back along the line (ties in x broken
+                        # by 1e-17) leaves an extreme point that must stay
+                        forward = (ax - ox) * (q[0] - ax) + (ay - oy) * (q[1] - ay) > 0
+                        if turn <= 0 or (forward and turn <= 1e-12 * math.hypot(ax - ox, ay - oy)
+                                         * math.hypot(q[0] - ox, q[1] - oy)):
                             out.pop()
                         else:
                             break
@@ -515,6 +519,9 @@ def _same_cone(r1: np.ndarray, r2: np.ndarray, tol: float = 1e-9) -> bool:
         g = np.argmax(gaps)
         if gaps[g] < np.pi - tol:
             return ("plane",)
+        if len(gaps) > 1 and np.sort(gaps)[-2] >= np.pi - 1e-7:
+            # two opposite rays: a line, whose two half-turn gaps tie to rounding
+            return ("line", float(np.mod(ang[0], np.pi)))
         start = ang[(g + 1) % len(ang)]
         width = 2 * np.pi - gaps[g]
         return ("cone", start, width)
@@ -524,5 +531,7 @@ def _same_cone(r1: np.ndarray, r2: np.ndarray, tol: float = 1e-9) -> bool:
         return False
     if a[0] == "plane":
         return True
+    if a[0] == "line":
+        return abs(np.mod(a[1] - b[1] + np.pi / 2, np.pi) - np.pi / 2) <= 1e-7
     ds = abs(np.mod(a[1] - b[1] + np.pi, 2 * np.pi) - np.pi)
     return ds <= 1e-7 and abs(a[2] - b[2]) <= 1e-7

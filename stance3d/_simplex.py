@@ -157,6 +157,9 @@ def _gauss(M, v):
             for q in range(n):
                 a[c, q], a[p, q] = a[p, q], a[c, q]
             x[c], x[p] = x[p], x[c]
+        if a[c, c] == 0.0:  # singular basis: no answer, and the certificate will say so
+            x[:] = np.inf
+            return x
         for i in range(c + 1, n):
             f = a[i, c] / a[c, c]
             if f != 0.0:
@@ -365,7 +368,7 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         info[0] = 0
         info[3] = pivots
         ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv, fk)
-        info[2] = _compact(fv, fk, count, 1e-13 * scale)
+        info[2] = _compact(fv, fk, count, 1e-10 * scale)  # closer vertices give noise normals
         return
     ends[0], ends[1], ends[2] = end, rx, ry
     ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv, fk)

@@ -180,6 +180,26 @@ def _rows(points, g, frame, tau):
     return A, b, L, off
 
 
+@njit(cache=True)
+def _rows_batch(positions, normals, mu, edges, scale, phase, frame, tau):
+    """:func:`projection`'s rows for ``S`` stances of ``k`` polyhedral contacts each, by the same
+    compiled arithmetic (so batch and single results agree to the last bit)."""
+    S, k, _ = positions.shape
+    m = k * edges
+    A = np.empty((S, 4, m))
+    b = np.empty((S, 4))
+    L = np.empty((S, 2, m))
+    off = np.empty((S, 2))
+    points = np.empty((m, 3))
+    for s in range(S):
+        g = _polyhedral(normals[s], mu[s], edges, scale, phase)
+        for j in range(m):
+            for q in range(3):
+                points[j, q] = positions[s, j // edges, q]
+        A[s], b[s], L[s], off[s] = _rows(points, g, frame, tau)
+    return A, b, L, off
+
+
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
                cone: str = "inscribed") -> Projection:
     """The polytope and map whose image is the cross-section (module docstring).

@@ -8,7 +8,7 @@ section frame of :mod:`stance3d.problem` (under gravity: world ``(x, y)``), comp
 * ``"vertex-enumeration"``: double description (cdd) of the 6D contact wrench cone, cut by the
   equilibrium plane (:mod:`stance3d.vertex`);
 * ``"projection"``: Bretl & Lall's iterative inner/outer projection with LPs, to a certified
-  Hausdorff tolerance (:mod:`stance3d.projection`).
+  Hausdorff tolerance (:mod:`stance3d.bretl`).
 """
 
 from __future__ import annotations
@@ -21,8 +21,17 @@ import numpy as np
 from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
 
-from .contact import Stance, cone_edges, cross3
-from .problem import Projection, Wrench3, as_stance, as_wrench3, projection, section_frame
+from .contact import Stance
+from .problem import (
+    Projection,
+    Wrench3,
+    _cone_kind,
+    _rows_batch,
+    as_stance,
+    as_wrench3,
+    projection,
+    section_frame,
+)
 from .shadow import Shadow, shadow
 
 METHODS = ("shadow", "vertex-enumeration", "projection")
@@ -111,6 +120,8 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int = 8, 
     P = projection(stance, w, edges, cone)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
+        if res.status == "failed":
+            return _fallback(P, edges, cone, res)
         poly = _polygon_from_shadow(res, P.offset)
         return _wrap(poly, P.frame, method, edges, cone, res.certificate, {"pivots": res.pivots})
     if method == "vertex-enumeration":
@@ -118,31 +129,33 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int = 8, 
 
         poly, stats = vertex_enumeration(P)
         return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
-    from .projection import bretl_projection
+    from .bretl import bretl_projection
 
     poly, gap, stats = bretl_projection(P, tol)
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
 
 
+def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection:
+    """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
+    e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
+    say so in ``method`` and ``stats``."""
+    from .bretl import bretl_projection
+
+    poly, gap, stats = bretl_projection(P, 1e-10)
+    stats = dict(stats, requested="shadow", fallback_reason=res.reason)
+    return _wrap(poly, P.frame, "projection", edges, cone, gap, stats)
+
+
 def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """``A, b, L, offset`` for stances of one size without explicit generators, vectorised."""
+    """``A, b, L, offset`` for stances of one size without explicit generators, built by the
+    compiled code of :func:`stance3d.problem.projection` in one call."""
     pos = np.array([s.positions for s in stances])  # (S, k, 3)
     nor = np.array([s.normals for s in stances])
     mu = np.array([s.mu for s in stances])
-    S, k, _ = pos.shape
-    g = cone_edges(nor.reshape(-1, 3), mu.reshape(-1), edges, cone).reshape(S, k * edges, 3)
-    g = g / np.linalg.norm(g, axis=2, keepdims=True)
+    scale, phase = _cone_kind(edges, cone)
     frame = section_frame(w.force)
-    u1, u2, a = frame
-    mag = float(np.linalg.norm(w.force))
-    o = pos.mean(axis=1)  # (S, 3)
-    r = np.repeat(pos - o[:, None, :], edges, axis=1)
-    moment = cross3(r, g)
-    tau = w.torque / mag
-    A = np.concatenate([g.transpose(0, 2, 1), (moment @ a)[:, None, :]], axis=1)
-    b = np.broadcast_to(np.concatenate([a, [-(tau @ a)]]), (S, 4)).copy()
-    L = np.stack([-(moment @ u2), moment @ u1], axis=1)
-    offset = np.stack([-(tau @ u2) + o @ u1, tau @ u1 + o @ u2], axis=1)
+    tau = w.torque / float(np.linalg.norm(w.force))
+    A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)
     return A, b, L, offset, frame
 
 
@@ -171,6 +184,9 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
         polys = _bounded_polygons([r.vertices + off for r, off in zip(results, offset, strict=True)],
                                   [r.status == "bounded" and len(r.vertices) >= 3 for r in results])
         for i, res, off, poly in zip(idx, results, offset, polys, strict=True):
+            if res.status == "failed":
+                out[i] = cross_section(stances[i], friction, edges, cone, "shadow", w)
+                continue
             if poly is None:
                 poly = _polygon_from_shadow(res, off)
             out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, {"pivots": res.pivots})

@@ -37,7 +37,9 @@ class Shadow:
     """One projected polygon: ``vertices`` ``(K, 2)`` counter-clockwise (repeats removed); for
     unbounded sections ``normals`` ``(E, 2)`` and ``supports`` ``(E,)`` of the supporting lines
     found at the breakpoints (empty for bounded ones) and ``rays`` ``(0 | 2, 2)`` (incoming,
-    outgoing); ``status`` one of ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"``;
+    outgoing); ``status`` one of ``"empty"``, ``"bounded"``, ``"unbounded"``, ``"plane"`` or
+    ``"failed"`` (numerical trouble the certificate caught, with the ``reason``: the caller must
+    use another method);
     ``pivots`` the simplex pivots and ``certificate`` the worst primal or dual violation found
     when re-checking every basis."""
 
@@ -48,6 +50,7 @@ class Shadow:
     rays: np.ndarray
     pivots: int
     certificate: float
+    reason: str = ""
 
 
 def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
@@ -72,33 +75,39 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
     info = np.zeros((S, 4), dtype=np.int64)
     ends = np.zeros((S, 7))
     _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
-    if np.any(info[:, 0] == 4):
-        s = int(np.flatnonzero(info[:, 0] == 4)[0])
-        raise SolverError(f"shadow: problem {s} hit the iteration cap (cycling?)", 4, "shadow")
     scale = np.maximum(1.0, np.maximum(np.abs(A).max(axis=(1, 2)), np.abs(L).max(axis=(1, 2))))
     status = info[:, 0]
-    worst = ends[:, 6]
-    if np.any(worst > CERT_TOL * scale):
-        s = int(np.argmax(worst / scale))
-        raise SolverError(f"shadow: problem {s}: a basis failed its optimality re-check "
-                          f"(violation {worst[s]:.2e})", 3, "shadow")
+    worst = np.where(np.isfinite(ends[:, 6]), ends[:, 6], np.inf)
+    failed = (status == 4) | ~(worst <= CERT_TOL * scale)
     nf, nb = info[:, 1], info[:, 2]
     z2, z0 = np.zeros((0, 2)), np.zeros(0)
     out = []
     for s in range(S):
         code = _CODES[int(status[s])]
-        if code == "bounded":
+        if failed[s]:
+            why = ("hit the iteration cap (cycling?)" if status[s] == 4 else
+                   f"a basis failed its optimality re-check (violation {worst[s]:.2e})")
+            out.append(_failed(why, int(info[s, 3]), float(worst[s])))
+        elif code == "bounded":
             # the kernel compacted the certified vertices to the front (count in info[s, 2])
             out.append(Shadow("bounded", fv[s, :nb[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
         elif code == "empty":
             out.append(_empty())
         elif code == "unbounded_start":
-            out.append(_unbounded_start(A[s], b[s], L[s]))
+            try:
+                out.append(_unbounded_start(A[s], b[s], L[s]))
+            except SolverError as exc:
+                out.append(_failed(str(exc), int(info[s, 3]), np.inf))
         else:
             kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
             out.append(_finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
                                ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s]))
     return out
+
+
+def _failed(why: str, pivots: int, cert: float) -> Shadow:
+    z = np.zeros((0, 2))
+    return Shadow("failed", z, z, np.zeros(0), z, pivots, cert, why)
 
 
 def _empty() -> Shadow:
@@ -216,6 +225,8 @@ def _wide_cone(A, b, L, ang) -> Shadow:
     normals, supports, verts = [], [], []
     for theta in (start - np.pi / 2, start + np.pi / 2):
         res = _rotated(A, b, L, theta)
+        if res.status == "failed":
+            return res
         if res.status == "unbounded_start":
             continue
         n = np.array([np.cos(theta), np.sin(theta)])

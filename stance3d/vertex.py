@@ -9,16 +9,30 @@ is the set of half-planes ``-h_y . y <= h_b . b``. cdd's V->H conversion gives t
 Conditioning: the moment rows are divided by the largest moment entry (a metre-sized stance
 then has entries of order one) and every generator is normalised; facets are normalised before
 they are split into their ``b`` and ``y`` parts. Rows without a ``y`` part decide emptiness.
+The hundreds of facets cut the plane in mostly redundant, nearly parallel lines; cdd's
+canonicalisation keeps the few that bound the polygon (and any line a vertex of the result
+violates is put back) before :meth:`ConvexPolygon.from_halfplanes` assembles it.
 
 cdd works in floating point (``pycddlib-standalone`` has no exact arithmetic) and is known to
 return wrong polygons *without any error* on nearly degenerate stances (two soles whose corner
 contacts are nearly, but not exactly, coplanar; docs/notes/3d-reference-libraries.md §3.3).
-Every result is therefore checked against independent LP support values (HiGHS) in eight
-directions, including infeasible and unbounded answers. On a mismatch the conversion is redone
-once, with exact rational arithmetic when the installed cdd offers it (``cdd.gmp``, full
-pycddlib) and otherwise in floating point on a rotated and reordered copy of the generators; if
-that answer fails the check too, :class:`~stance2d.errors.SolverError` is raised (use
-``method="shadow"`` or ``method="projection"`` for such stances).
+Every result is therefore verified by two LPs (HiGHS), each one block-diagonal problem with a
+block per item, so the check costs two solver calls rather than one per vertex:
+
+* the polygon lies in the section: every vertex (or boundary anchor) is balanced, ``A lam = b``
+  and ``L lam + offset`` within 1e-9 m of it, and every ray is a recession direction,
+  ``A d = 0``, ``L d`` the ray;
+* the section lies in the polygon: its support in each edge normal (optima recomputed from
+  their support, exact to rounding) is at most the edge's offset plus 1e-9 m;
+
+(1e-9 m, relative beyond 1 m from the origin), or, for an empty polygon, the LP finds no
+balancing force. Together these bound the Hausdorff distance to the true section. On a
+failure the conversion is redone once: with exact rational arithmetic when the installed cdd
+offers it (``cdd.gmp``, full pycddlib), otherwise in floating point on a rotated and reordered
+copy of the generators. If that answer fails the check too, :class:`~stance2d.errors.SolverError`
+is raised (use ``method="shadow"`` or ``method="projection"`` for such stances). Support values
+in eight directions, as in the reference notes, are not enough: they let cdd errors of 5e-8 m
+through on tilted soles.
 """
 
 from __future__ import annotations
@@ -26,17 +40,17 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy import sparse
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError
 
+from ._lp import polish, solve
 from .problem import Projection
 
 ZERO_Y = 1e-10  # |h_y| (of a unit facet row) below which a facet does not involve y
 EMPTY_TOL = 1e-9  # a y-free facet violated by more than this (unit row) makes the section empty
-CHECK_TOL = 1e-7  # support values must agree to this, relative to the problem's scale
-CHECK_ANGLES = (np.arange(8) + 0.3719) * (2 * np.pi / 8)  # generic: no ray is orthogonal to one
+CHECK_TOL = 1e-9  # m (relative beyond 1 m): how far cdd's polygon may be from the section
 
 
 def _import_cdd():
@@ -86,7 +100,7 @@ def _facets(W: np.ndarray, exact: bool, variant: int) -> tuple[np.ndarray, np.nd
         if exact:
             gmp = _exact_cdd()
             arr = [[Fraction(x) for x in row] for row in rows.tolist()]
-            mat = gmp.matrix_from_array(arr, rep_type=gmp.RepType.GENERATOR)
+            mat = gmp.matrix_from_array(arr, rep_type=cdd.RepType.GENERATOR)  # enums live in cdd
             H = gmp.copy_inequalities(gmp.polyhedron_from_matrix(mat))
         else:
             mat = cdd.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)
@@ -145,38 +159,113 @@ def _section(ineq: np.ndarray, eq: np.ndarray, bvec: np.ndarray, s: float,
     if len(N) == 0:
         return ConvexPolygon.plane()
     # y = s y': N . y <= s c; then z = y + offset
-    return ConvexPolygon.from_halfplanes(N, s * c + N @ offset)
+    return _polygon(N, s * c + N @ offset)
 
 
-def _lp_support(P: Projection, direction: np.ndarray) -> tuple[str, float]:
-    """``("optimal", max d . (L lam + offset))``, ``("empty", -inf)`` or ``("unbounded", inf)``."""
-    res = linprog(-(direction @ P.L), A_eq=P.A, b_eq=P.b, bounds=(0, None), method="highs",
-                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
-    if res.status == 0:
-        return "optimal", float(-res.fun + direction @ P.offset)
-    if res.status == 2:
-        return "empty", -np.inf
-    if res.status == 3:
-        return "unbounded", np.inf
-    raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
+def _polygon(N: np.ndarray, c: np.ndarray) -> ConvexPolygon:
+    """``{z : N z <= c}`` from the few half-planes that matter.
+
+    The cone's hundreds of facets cut the plane in nearly parallel lines, which the half-plane
+    intersection of :class:`ConvexPolygon` does not always assemble into the right vertex list
+    (``_consistent`` in the check catches that). cdd's canonicalisation removes the redundant
+    ones first, but with its floating-point tolerance it also drops lines that cut the polygon
+    by ~1e-8 m: every line that a vertex (or ray) of the result violates is put back.
+    """
+    full = ConvexPolygon.from_halfplanes
+    if len(N) <= 3:
+        return full(N, c)
+    keep_N, keep_c = _irredundant(N, c)
+    unit = np.linalg.norm(N, axis=1)
+    Nu, cu = N / unit[:, None], c / unit
+    tol = 1e-12 * max(1.0, float(np.abs(cu).max()))
+    for _ in range(8):
+        poly = full(keep_N, keep_c)
+        if poly.is_empty:
+            return full(N, c)
+        pts = poly.vertices if len(poly.vertices) else poly.anchors
+        bad = np.max(Nu @ pts.T, axis=1) - cu > tol
+        if len(poly.rays):
+            bad |= np.max(Nu @ poly.rays.T, axis=1) > 1e-12
+        if not np.any(bad):
+            return poly
+        keep_N, keep_c = np.vstack([keep_N, N[bad]]), np.concatenate([keep_c, c[bad]])
+    return full(N, c)
 
 
-def _mismatch(P: Projection, poly: ConvexPolygon, reference: list) -> str | None:
-    """A description of the first direction where ``poly`` and the LP disagree, or ``None``."""
+def _irredundant(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The half-planes ``normals . y <= offsets`` without the redundant ones (cdd's LP-based
+    canonicalisation); implicit equalities come back as pairs of opposite half-planes."""
+    if len(normals) <= 3:
+        return normals, offsets
+    cdd = _import_cdd()
+    mat = cdd.matrix_from_array(np.column_stack([offsets, -normals]), rep_type=cdd.RepType.INEQUALITY)
+    try:
+        cdd.matrix_canonicalize(mat)
+    except (RuntimeError, MemoryError):
+        return normals, offsets
+    arr = np.array([[float(x) for x in row] for row in mat.array], dtype=float).reshape(-1, 3)
+    lin = sorted(mat.lin_set)
+    N, c = -arr[:, 1:], arr[:, 0]
+    return np.vstack([N, -N[lin]]), np.concatenate([c, -c[lin]])
+
+
+def _consistent(poly: ConvexPolygon, tol: float) -> bool:
+    """Whether every half-plane of a bounded polygon touches its vertex list (to ``tol``)."""
+    if poly.is_empty or not poly.is_bounded or len(poly.vertices) < 3:
+        return True
+    reach = np.max(poly.normals @ poly.vertices.T, axis=1)
+    return bool(np.all(reach >= poly.offsets - tol))
+
+
+def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
+    """Why ``poly`` is not the section of ``P`` to 1e-9 m (module docstring), or ``None``."""
+    A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
+    rows, m = A.shape
     tol = CHECK_TOL * max(P.scale, float(np.abs(P.offset).max(initial=0.0)))
-    for theta, (status, value) in zip(CHECK_ANGLES, reference, strict=True):
-        d = np.array([np.cos(theta), np.sin(theta)])
-        got = poly.support(d)
-        if status == "empty" or poly.is_empty:
-            if not (status == "empty" and poly.is_empty):
-                return f"LP says {status}, cdd's polygon is {'empty' if poly.is_empty else 'non-empty'}"
-            continue
-        if np.isinf(value) or np.isinf(got):
-            if value != got:
-                return f"support at {theta:.3f} rad: LP {value!r}, cdd {got!r}"
-            continue
-        if abs(got - value) > tol:
-            return f"support at {theta:.3f} rad: LP {value:.12g}, cdd {got:.12g}"
+    if not _consistent(poly, tol):
+        return "the polygon assembled from cdd's half-planes has half-planes its vertices do not touch"
+    if poly.is_empty:
+        res = solve(np.zeros(m), A, b)
+        if res.status == 2:
+            return None
+        if res.status == 0:
+            return "cdd's polygon is empty but the LP finds balancing forces"
+        raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
+    # 1. vertices (anchors) balanced and rays recession directions, to within an L1 slack
+    pts = poly.vertices if len(poly.vertices) else poly.anchors
+    items = [(b, p - P.offset) for p in pts] + [(np.zeros(rows), r) for r in poly.rays]
+    block = sparse.bmat([[A, None, None], [L, sparse.eye(2), -sparse.eye(2)]])
+    E = sparse.block_diag([block] * len(items), format="csr")
+    rhs = np.concatenate([np.concatenate(it) for it in items])
+    cost = np.tile(np.concatenate([np.zeros(m), np.ones(4)]), len(items))
+    res = solve(cost, E, rhs)
+    if res.status != 0:
+        raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
+    slack = res.x.reshape(len(items), m + 4)[:, m:].sum(axis=1)
+    worst = int(np.argmax(slack))
+    limit = np.concatenate([tol * np.maximum(1.0, np.abs(pts).max(axis=1)),  # relative beyond 1 m
+                            np.full(len(poly.rays), CHECK_TOL)])
+    if slack[worst] > limit[worst]:
+        what = f"vertex {pts[worst].tolist()}" if worst < len(pts) else f"ray {poly.rays[worst - len(pts)]}"
+        return f"cdd's {what} is {slack[worst]:.3g} m from the section (L1)"
+    # 2. the section's support in every edge normal within the edge's offset
+    n = len(poly.normals)
+    if n == 0:
+        return None
+    costs = -(poly.normals @ L)  # (n, m): block i maximises normal_i . L lam_i
+    res = solve(costs.reshape(-1), sparse.block_diag([A] * n, format="csr"), np.tile(b, n))
+    if res.status in (2, 3):
+        kind = "unbounded" if res.status == 3 or "unbounded" in (res.message or "").lower() else "infeasible"
+        return f"the section's support LP over cdd's edge normals is {kind}"
+    if res.status != 0:
+        raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
+    lam = res.x.reshape(n, m)
+    h = np.array([-(costs[i] @ polish(A, b, costs[i], lam[i])) for i in range(n)])
+    excess = (h + poly.normals @ P.offset - poly.offsets) / np.maximum(1.0, np.abs(poly.offsets))
+    worst = int(np.argmax(excess))
+    if excess[worst] > tol:
+        return (f"the section reaches {excess[worst]:.3g} m (relative beyond 1 m) beyond cdd's edge "
+                f"with normal {poly.normals[worst].tolist()}")
     return None
 
 
@@ -186,7 +275,6 @@ def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
     ``facets`` (inequality rows of the cone), ``equalities``, ``generators`` (distinct unit
     generators given to cdd), ``exact`` (whether exact arithmetic was used), ``attempts``."""
     W, s = _generators(P)
-    reference = [_lp_support(P, np.array([np.cos(t), np.sin(t)])) for t in CHECK_ANGLES]
     exact_available = _exact_cdd() is not None
     attempts = [(False, 0), (True, 0) if exact_available else (False, 1)]
     problems = []
@@ -197,7 +285,7 @@ def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
             problems.append(f"{'exact' if exact else 'floating-point'} cdd failed: {exc.__cause__}")
             continue
         poly = _section(ineq, eq, P.b, s, P.offset)
-        bad = _mismatch(P, poly, reference)
+        bad = _verify(P, poly)
         if bad is None:
             stats = {"facets": len(ineq), "equalities": len(eq), "generators": len(W), "exact": exact,
                      "attempts": len(problems) + 1}

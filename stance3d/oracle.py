@@ -1,0 +1,124 @@
+"""Direct feasibility checks at a given centre of mass: the oracle the 3D cross-sections are
+tested against.
+
+For one CoM ``c`` this solves the 6D equilibrium itself, with the stance's cone generators
+``g_j`` at contact points ``r_j`` and weights ``lambda_j >= 0``:
+
+    sum lambda_j g_j + f = 0,    sum lambda_j (r_j - c) x g_j + tau = 0,
+
+as an LP feasibility problem (HiGHS), with no projection, section frame or polygon in between
+(it does not use :func:`stance3d.problem.projection`). Forces are divided by ``|f|``, and the
+rows are written in an orthonormal frame whose third axis is ``-f / |f|``: HiGHS drops matrix
+entries below 1e-9, which in world axes could be a real component of a slightly tilted cone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog, nnls
+
+from stance2d.errors import SolverError, StanceError
+
+from .contact import Stance
+from .problem import Wrench3, as_stance, as_wrench3
+
+# Residual (forces normalised to |f| = 1) under which the NNLS fallback calls a CoM balanced:
+# the order of HiGHS' feasibility tolerance, so both paths draw the boundary alike.
+_NNLS_TOL = 1e-9
+_LP_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+
+
+def _frame(force: np.ndarray) -> np.ndarray:
+    """Rows: an orthonormal frame ``(e1, e2, up)`` with ``up = -force / |force|``."""
+    up = -force / np.linalg.norm(force)
+    helper = np.eye(3)[int(np.argmin(np.abs(up)))]
+    e1 = np.cross(up, helper)
+    e1 /= np.linalg.norm(e1)
+    return np.array([e1, np.cross(up, e1), up])
+
+
+def _com_points(com: object) -> tuple[np.ndarray, bool]:
+    """``com`` as world points ``(n, 3)``: ``(3,)``/``(n, 3)``, or ``(2,)``/``(n, 2)`` meaning
+    ``(x, y)`` at height 0. The flag says whether one point was given."""
+    try:
+        arr = np.asarray(com, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"com must be numbers, got {com!r}") from exc
+    single = arr.ndim == 1
+    arr = np.atleast_2d(arr)
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
+        raise StanceError(f"com must have shape (3,), (n, 3), (2,) or (n, 2), got {np.shape(com)}")
+    if not np.all(np.isfinite(arr)):
+        shown = arr.tolist() if arr.size <= 12 else "non-finite entries"
+        raise StanceError(f"com must be finite, got {shown}")
+    if arr.shape[1] == 2:
+        arr = np.hstack([arr, np.zeros((len(arr), 1))])
+    return arr, single
+
+
+def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs",
+                  options=_LP_OPTIONS)
+    if res.status == 0:
+        return res.x
+    if res.status == 2:
+        return None
+    # HiGHS gives up (status 4, model status unknown) on nearly parallel generators; the
+    # active-set NNLS answers the same question, min |A x - b| over x >= 0, without pivoting rules
+    try:
+        x, residual = nnls(A, b, maxiter=50 * A.shape[1])
+    except RuntimeError as exc:
+        raise SolverError(f"{res.message}; NNLS fallback: {exc}", res.status, "HiGHS") from exc
+    return x if residual <= _NNLS_TOL else None
+
+
+class _System:
+    """The equilibrium rows of one stance and wrench, for any CoM."""
+
+    def __init__(self, stance: Stance, wrench: Wrench3 | None, edges: int, cone: str):
+        self.stance, w = as_stance(stance), as_wrench3(wrench)
+        g, owner = self.stance.generators(edges, cone)
+        self.g = g / np.linalg.norm(g, axis=1, keepdims=True)
+        self.owner = owner
+        self.mag = float(np.linalg.norm(w.force))
+        self.R = _frame(w.force)
+        self.r = self.stance.positions[owner]
+        self.force_rows = self.g @ self.R.T  # (m, 3) generators in the frame
+        self.rhs = np.concatenate([-(self.R @ w.force), -(self.R @ w.torque)]) / self.mag  # (6,)
+
+    def solve(self, c: np.ndarray) -> np.ndarray | None:
+        moment = np.cross(self.r - c, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
+        A = np.vstack([self.force_rows.T, moment.T])
+        return _nonnegative_solution(A, self.rhs)
+
+    def forces(self, lam: np.ndarray) -> np.ndarray:
+        out = np.zeros((len(self.stance), 3))
+        np.add.at(out, self.owner, lam[:, None] * self.g)
+        return out * self.mag
+
+
+def balancing_forces(stance: Stance, com: object, wrench: Wrench3 | None = None, edges: int = 8,
+                     cone: str = "inscribed") -> np.ndarray | None:
+    """Contact forces ``(k, 3)`` (N, in the polyhedral cones of ``edges`` edges) that balance
+    ``wrench`` (``None``: unit gravity) with the CoM at ``com`` (one point: ``(3,)`` world, or
+    ``(2,)`` meaning ``(x, y, 0)``), or ``None`` if there are none."""
+    system = _System(stance, wrench, edges, cone)
+    c, single = _com_points(com)
+    if not single and len(c) != 1:
+        raise StanceError(f"balancing_forces: com must be one point, got {len(c)}")
+    lam = system.solve(c[0])
+    return None if lam is None else system.forces(lam)
+
+
+def is_feasible(stance: Stance, com: object, wrench: Wrench3 | None = None, edges: int = 8,
+                cone: str = "inscribed") -> bool | np.ndarray:
+    """Whether each CoM location balances ``wrench``: ``com`` ``(3,)``/``(n, 3)`` world points,
+    or ``(2,)``/``(n, 2)`` meaning ``(x, y)`` at height 0 (the region is a cylinder along the
+    external force, so under gravity the height does not matter)."""
+    system = _System(stance, wrench, edges, cone)
+    c, single = _com_points(com)
+    out = np.array([system.solve(p) is not None for p in c], dtype=bool)
+    return bool(out[0]) if single else out
+
+
+__all__ = ["balancing_forces", "is_feasible"]
