@@ -143,11 +143,14 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
 
 
 @njit(cache=True)
-def _gauss(M, v):
-    """Solve the small dense system ``M x = v`` by Gaussian elimination with partial pivoting."""
+def _gauss(M, v, a, x):
+    """Solve the small dense system ``M x = v`` by Gaussian elimination with partial pivoting,
+    in the work arrays ``a`` (a copy of ``M``) and ``x`` (returned)."""
     n = M.shape[0]
-    a = M.copy()
-    x = v.copy()
+    for i in range(n):
+        x[i] = v[i]
+        for q in range(n):
+            a[i, q] = M[i, q]
     for c in range(n):
         p = c
         for i in range(c + 1, n):
@@ -176,8 +179,8 @@ def _gauss(M, v):
 
 @njit(cache=True)
 def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
-    """Recompute each recorded basis by a fresh solve (vertex into ``verts``) and certify the
-    bases that are optimal over an arc of positive width (``keep``): feasible, and dual feasible
+    """Recompute by a fresh solve the vertex of each basis that is optimal over an arc of
+    positive width (``keep``; vertex into ``verts``) and certify those bases: feasible, and dual feasible
     at both ends of their arc. Bases met at a single angle (degenerate pivots, or walks along an
     edge whose normal is that angle) are not needed: the certified ones already give every
     vertex and every edge's supporting line. Returns the worst violation."""
@@ -187,6 +190,10 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     rhs = np.zeros(rows)
     sg = np.zeros(rows)
     cb = np.zeros(rows)
+    BT = np.zeros((rows, rows))
+    work = np.zeros((rows, rows))
+    x = np.zeros(rows)
+    y = np.zeros(rows)
     for i in range(rows):
         sg[i] = -1.0 if b[i] < 0 else 1.0
         rhs[i] = abs(b[i])
@@ -198,6 +205,8 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     if not anywide:
         keep[0] = True  # a sweep that turned unbounded where it started: its one optimal basis
     for k in range(count):
+        if not keep[k]:
+            continue  # its vertex is never used
         for q in range(rows):
             j = bases[k, q]
             for i in range(rows):
@@ -205,7 +214,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                     B[i, q] = sg[i] * A[i, j]
                 else:
                     B[i, q] = 1.0 if j - m == i else 0.0
-        x = _gauss(B, rhs)
+        _gauss(B, rhs, work, x)
         v0 = 0.0
         v1 = 0.0
         for q in range(rows):
@@ -215,8 +224,6 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                 v1 += L[1, j] * x[q]
         verts[k, 0] = v0
         verts[k, 1] = v1
-        if not keep[k]:
-            continue
         for q in range(rows):
             worst = max(worst, -x[q])
         for i in range(rows):
@@ -224,7 +231,9 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             for q in range(rows):
                 acc += B[i, q] * x[q]
             worst = max(worst, abs(acc))
-        BT = B.T.copy()
+        for i in range(rows):
+            for q in range(rows):
+                BT[i, q] = B[q, i]
         for e in range(2):
             th = angles[k] if e == 0 else (angles[k + 1] if k + 1 < count else last)
             c0 = np.cos(th)
@@ -232,7 +241,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             for q in range(rows):
                 j = bases[k, q]
                 cb[q] = c0 * L[0, j] + c1 * L[1, j] if j < m else 0.0
-            y = _gauss(BT, cb)
+            _gauss(BT, cb, work, y)
             for j in range(m):
                 red = c0 * L[0, j] + c1 * L[1, j]
                 for i in range(rows):
