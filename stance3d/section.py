@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
@@ -84,13 +85,38 @@ def _wrap(poly: ConvexPolygon, frame, method, edges, cone, certificate, stats) -
                         frame, method, edges, cone, float(certificate), stats)
 
 
+_NO_RAYS = np.zeros((0, 2))
+_NO_RAYS.setflags(write=False)
+
+
+@njit(cache=True)
+def _edge_lines(V):
+    """Outward unit normals and offsets of the edges of a counter-clockwise polygon ``V``."""
+    n = V.shape[0]
+    N = np.empty((n, 2))
+    off = np.empty(n)
+    for i in range(n):
+        j = (i + 1) % n
+        ex, ey = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
+        h = np.hypot(ex, ey)
+        N[i, 0], N[i, 1] = ey / h, -ex / h
+        off[i] = N[i, 0] * V[i, 0] + N[i, 1] * V[i, 1]
+    return N, off
+
+
 def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
     if res.status == "empty":
         return ConvexPolygon.empty()
     if res.status == "plane":
         return ConvexPolygon.plane()
     if res.status == "bounded":
-        return ConvexPolygon._from_vertices(res.vertices + offset)  # already counter-clockwise
+        V = res.vertices + offset  # already counter-clockwise
+        if len(V) < 3:
+            return ConvexPolygon._from_vertices(V)
+        N, off = _edge_lines(V)
+        for arr in (V, N, off):
+            arr.setflags(write=False)
+        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)
     return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
 
 
