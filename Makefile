@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+BENCH_STAMP := $(VENV)/.installed-bench
 
 .PHONY: demo test lint bench clean
 
@@ -22,8 +23,16 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-bench: $(STAMP)
+# the benchmarks' reference libraries: the bench extra, plus pypoman without its declared
+# dependency pycddlib (its sdist does not build here; pycddlib-standalone provides the same cdd module)
+$(BENCH_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	$(BIN)/python -m pip install --quiet --no-deps 'pypoman>=2.0,<3'
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_2d.py
+	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_3d_polyhedral.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
