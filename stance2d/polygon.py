@@ -414,7 +414,13 @@ class ConvexPolygon:
         elif len(self.normals) == 0:
             inside = np.ones(len(p), bool)
         else:
-            inside = np.all(p @ self.normals.T - self.offsets <= tol, axis=1)
+            slack = np.max(p @ self.normals.T - self.offsets, axis=1)
+            inside = slack <= 0.0
+            # within tol of every half-plane is not within tol of the set near a sharp vertex
+            # (or along a sliver): those points are decided by the exact distance
+            band = ~inside & (slack <= tol)
+            if np.any(band):
+                inside[band] = np.atleast_1d(self.distance(p[band])) <= tol
         return bool(inside[0]) if single else inside
 
     def support(self, direction: object) -> float:

@@ -234,8 +234,15 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
         for i in range(rows):
             for q in range(rows):
                 BT[i, q] = B[q, i]
-        for e in range(2):
-            th = angles[k] if e == 0 else (angles[k + 1] if k + 1 < count else last)
+        # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
+        # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
+        # every quarter turn at most (an arc wider than half a turn is valid only for a point,
+        # where every reduced cost vanishes)
+        th0 = angles[k]
+        th1 = angles[k + 1] if k + 1 < count else last
+        pieces = max(1, int(np.ceil((th1 - th0) / (0.5 * np.pi))))
+        for e in range(pieces + 1):
+            th = th0 + (th1 - th0) * e / pieces
             c0 = np.cos(th)
             c1 = sgn * np.sin(th)
             for q in range(rows):
@@ -247,6 +254,12 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                 for i in range(rows):
                     red -= y[i] * sg[i] * A[i, j]
                 worst = max(worst, red)
+            # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
+            # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
+            yb = 0.0
+            for i in range(rows):
+                yb += y[i] * rhs[i]
+            worst = max(worst, abs(yb - (c0 * v0 + c1 * v1)))
     return worst
 
 

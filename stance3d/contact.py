@@ -138,7 +138,10 @@ class Stance:
             raise StanceError(f"positions must have shape (k, 3), got {pos.shape}")
         if nor.shape != pos.shape:
             raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
-        mus = np.broadcast_to(np.asarray(mu, dtype=float), (len(pos),))
+        mus = np.asarray(mu, dtype=float)
+        if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
+            raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
+        mus = np.broadcast_to(mus, (len(pos),))
         gens = [None] * len(pos) if generators is None else list(generators)
         if len(gens) != len(pos):
             raise StanceError(f"generators must be given for all {len(pos)} contacts")

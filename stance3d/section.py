@@ -104,16 +104,90 @@ def _edge_lines(V):
     return N, off
 
 
+@njit(cache=True)
+def _extremes(V):
+    """The two points of ``V`` farthest apart along its longest direction (one if they coincide)."""
+    far, best = 0, -1.0
+    for q in range(V.shape[0]):
+        d = np.hypot(V[q, 0] - V[0, 0], V[q, 1] - V[0, 1])
+        if d > best:
+            far, best = q, d
+    dx, dy = V[far, 0] - V[0, 0], V[far, 1] - V[0, 1]
+    lo, hi, tlo, thi = 0, 0, np.inf, -np.inf
+    for q in range(V.shape[0]):
+        t = (V[q, 0] - V[0, 0]) * dx + (V[q, 1] - V[0, 1]) * dy
+        if t < tlo:
+            lo, tlo = q, t
+        if t > thi:
+            hi, thi = q, t
+    if lo == hi or best <= 0.0:
+        return V[:1].copy()
+    out = np.empty((2, 2))
+    out[0] = V[lo]
+    out[1] = V[hi]
+    return out
+
+
+@njit(cache=True)
+def _corners(V):
+    """The corners of a counter-clockwise vertex list: vertices closer than 1e-9 of the set's
+    size are merged, and vertices where the boundary turns by less than 1e-9 rad are dropped one
+    at a time (flattest first), since a sliver's edge lines would bound it only to rounding along
+    its length; such a corner is within 1e-9 of an edge length of the line through its
+    neighbours. Fewer than three corners left: the segment between the extreme points."""
+    n = V.shape[0]
+    size = 0.0
+    for q in range(n):
+        size = max(size, np.hypot(V[q, 0] - V[0, 0], V[q, 1] - V[0, 1]))
+    keep = np.ones(n, dtype=np.bool_)
+    last = 0
+    for q in range(1, n):
+        if np.hypot(V[q, 0] - V[last, 0], V[q, 1] - V[last, 1]) <= 1e-9 * size:
+            keep[q] = False
+        else:
+            last = q
+    while True:
+        idx = np.flatnonzero(keep)
+        k = len(idx)
+        if k < 3:
+            return _extremes(V)
+        worst, wq = np.inf, -1
+        for q in range(k):
+            a, b, c = idx[(q - 1) % k], idx[q], idx[(q + 1) % k]
+            ix, iy = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1]
+            ox, oy = V[c, 0] - V[b, 0], V[c, 1] - V[b, 1]
+            li, lo = np.hypot(ix, iy), np.hypot(ox, oy)
+            if li <= 1e-9 * size or lo <= 1e-9 * size:
+                turn = -1.0  # a closing vertex on top of the first one
+            else:
+                turn = (ix * oy - iy * ox) / (li * lo)
+            if turn < worst:
+                worst, wq = turn, q
+        if worst > 1e-9:
+            return V[idx]
+        keep[idx[wq]] = False
+
+
+@njit(cache=True)
+def _boundary(V):
+    """Corners of a counter-clockwise vertex list and, when there are three or more, their edge
+    lines (one compiled call: a section costs microseconds)."""
+    C = _corners(V)
+    if C.shape[0] < 3:
+        return C, np.empty((0, 2)), np.empty(0)
+    N, off = _edge_lines(C)
+    return C, N, off
+
+
 def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
     if res.status == "empty":
         return ConvexPolygon.empty()
     if res.status == "plane":
         return ConvexPolygon.plane()
     if res.status == "bounded":
-        V = res.vertices + offset  # already counter-clockwise
+        V, N, off = _boundary(res.vertices + offset)  # already counter-clockwise
         if len(V) < 3:
             return ConvexPolygon._from_vertices(V)
-        N, off = _edge_lines(V)
         for arr in (V, N, off):
             arr.setflags(write=False)
         return ConvexPolygon(N, off, V, _NO_RAYS, False, V)
@@ -207,41 +281,13 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
     for idx in groups.values():
         A, b, L, offset, frame = _batch_problems([stances[i] for i in idx], w, edges, cone)
         results = shadow(A, b, L)
-        polys = _bounded_polygons([r.vertices + off for r, off in zip(results, offset, strict=True)],
-                                  [r.status == "bounded" and len(r.vertices) >= 3 for r in results])
-        for i, res, off, poly in zip(idx, results, offset, polys, strict=True):
+        for i, res, off in zip(idx, results, offset, strict=True):
             if res.status == "failed":
                 out[i] = cross_section(stances[i], friction, edges, cone, "shadow", w)
                 continue
-            if poly is None:
-                poly = _polygon_from_shadow(res, off)
-            out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, {"pivots": res.pivots})
+            out[i] = _wrap(_polygon_from_shadow(res, off), frame, "shadow", edges, cone, res.certificate,
+                           {"pivots": res.pivots})
     return out  # type: ignore[return-value]
-
-
-def _bounded_polygons(verts: list[np.ndarray], use: list[bool]) -> list[ConvexPolygon | None]:
-    """Polygons from counter-clockwise vertex lists, edge normals computed for all at once
-    (``None`` where ``use`` is false)."""
-    out: list[ConvexPolygon | None] = [None] * len(verts)
-    sel = [i for i, u in enumerate(use) if u]
-    if not sel:
-        return out
-    V = np.concatenate([verts[i] for i in sel])
-    sizes = np.array([len(verts[i]) for i in sel])
-    ends = np.cumsum(sizes)
-    starts = ends - sizes
-    nxt = np.arange(len(V)) + 1
-    nxt[ends - 1] = starts
-    E = V[nxt] - V
-    N = np.stack([E[:, 1], -E[:, 0]], axis=1) / np.hypot(E[:, 0], E[:, 1])[:, None]
-    off = np.einsum("ij,ij->i", N, V)
-    for arr in (V, N, off):
-        arr.setflags(write=False)
-    empty = np.zeros((0, 2))
-    empty.setflags(write=False)
-    for i, a, e in zip(sel, starts, ends, strict=True):
-        out[i] = ConvexPolygon(N[a:e], off[a:e], V[a:e], empty, False, V[a:e])
-    return out
 
 
 def support_polygon(stance: Stance) -> ConvexPolygon:

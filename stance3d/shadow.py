@@ -83,7 +83,7 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
     z2, z0 = np.zeros((0, 2)), np.zeros(0)
     out = []
     for s in range(S):
-        code = _CODES[int(status[s])]
+        code = _CODES.get(int(status[s]), "failed")
         if failed[s]:
             why = ("hit the iteration cap (cycling?)" if status[s] == 4 else
                    f"a basis failed its optimality re-check (violation {worst[s]:.2e})")
