@@ -317,13 +317,16 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     pivots = 0
     # phase 1: minimise the artificials (Dantzig's rule)
     done = False
-    for _ in range(50 * n):
+    # Dantzig's rule, then Bland's (smallest index) once degenerate pivots may be cycling
+    for it in range(50 * n):
         jbest = -1
         dbest = -COST_TOL * scale
         for j in range(m):
             if not inb[j] and D[0, j] < dbest:
                 dbest = D[0, j]
                 jbest = j
+                if it >= 2 * n:
+                    break
         if jbest < 0:
             done = True
             break
@@ -359,13 +362,15 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             _pivot(T, X, D, basis, inb, r, jbest)
     # phase 2 at theta = 0: maximise the first row of L
     done = False
-    for _ in range(50 * n):
+    for it in range(50 * n):
         jbest = -1
         dbest = COST_TOL * scale
         for j in range(m):
             if not inb[j] and D[1, j] > dbest:
                 dbest = D[1, j]
                 jbest = j
+                if it >= 2 * n:
+                    break
         if jbest < 0:
             done = True
             break

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from stance2d import ConvexPolygon
-from stance2d.errors import StanceError
+from stance2d.errors import SolverError, StanceError
 
 from .contact import Stance
 from .problem import (
@@ -169,14 +169,37 @@ def _corners(V):
 
 
 @njit(cache=True)
+def _outside(V, C, N, off):
+    """How far the farthest certified vertex ``V`` lies outside the polygon of corners ``C``
+    (edge lines ``N``, ``off``; a point or segment when ``C`` has one or two rows)."""
+    worst = 0.0
+    for q in range(V.shape[0]):
+        if C.shape[0] >= 3:
+            d = -np.inf
+            for e in range(N.shape[0]):
+                d = max(d, N[e, 0] * V[q, 0] + N[e, 1] * V[q, 1] - off[e])
+        elif C.shape[0] == 2:
+            ex, ey = C[1, 0] - C[0, 0], C[1, 1] - C[0, 1]
+            t = ((V[q, 0] - C[0, 0]) * ex + (V[q, 1] - C[0, 1]) * ey) / (ex * ex + ey * ey)
+            t = min(1.0, max(0.0, t))
+            d = np.hypot(V[q, 0] - C[0, 0] - t * ex, V[q, 1] - C[0, 1] - t * ey)
+        else:
+            d = np.hypot(V[q, 0] - C[0, 0], V[q, 1] - C[0, 1])
+        worst = max(worst, d)
+    return worst
+
+
+@njit(cache=True)
 def _boundary(V):
-    """Corners of a counter-clockwise vertex list and, when there are three or more, their edge
-    lines (one compiled call: a section costs microseconds)."""
+    """Corners of a counter-clockwise vertex list, their edge lines when there are three or
+    more, and how far the farthest input vertex lies outside the result (one compiled call: a
+    section costs microseconds)."""
     C = _corners(V)
     if C.shape[0] < 3:
-        return C, np.empty((0, 2)), np.empty(0)
-    N, off = _edge_lines(C)
-    return C, N, off
+        N, off = np.empty((0, 2)), np.empty(0)
+    else:
+        N, off = _edge_lines(C)
+    return C, N, off, _outside(V, C, N, off)
 
 
 def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
@@ -185,7 +208,11 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
     if res.status == "plane":
         return ConvexPolygon.plane()
     if res.status == "bounded":
-        V, N, off = _boundary(res.vertices + offset)  # already counter-clockwise
+        V, N, off, lost = _boundary(res.vertices + offset)  # already counter-clockwise
+        size = 1.0 + float(np.abs(V).max())
+        if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
+            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
+                              5, "shadow")
         if len(V) < 3:
             return ConvexPolygon._from_vertices(V)
         for arr in (V, N, off):
