@@ -22,12 +22,8 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import gc
 import json
 import os
-import platform
-import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -39,6 +35,7 @@ ROOT = HERE.parent
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
+import _common  # noqa: E402  (benchmarks/ is sys.path[0] when a script runs)
 import scipy  # noqa: E402
 
 import stance2d  # noqa: E402
@@ -115,24 +112,8 @@ def make_case(k: int, seed: int, max_attempts: int = 100):
 
 
 def time_call(fn, stance):
-    """Median wall time (s) of ``fn(stance)``: >= MIN_REPEATS runs, more until BUDGET_S total.
-    The garbage collector is off during the timed calls (as in ``timeit``)."""
-    times = []
-    result = None
-    gc.collect()
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        while len(times) < MAX_REPEATS:
-            t0 = time.perf_counter()
-            result = fn(stance)
-            times.append(time.perf_counter() - t0)
-            if len(times) >= MIN_REPEATS and sum(times) >= BUDGET_S:
-                break
-    finally:
-        if was_enabled:
-            gc.enable()
-    return statistics.median(times), len(times), result
+    """Median wall time (s) of ``fn(stance)`` (see ``_common.time_call``)."""
+    return _common.time_call(lambda: fn(stance), MIN_REPEATS, MAX_REPEATS, BUDGET_S)
 
 
 def fit_exponent(ks, ts, min_k=FIT_MIN_K):
@@ -163,34 +144,7 @@ def estimate_time(ks, ts, k):
 
 
 def machine_info():
-    info = {
-        "python": platform.python_version(),
-        "implementation": platform.python_implementation(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "cpu_count": os.cpu_count(),
-        "machine": platform.machine(),
-        "platform": platform.platform(),
-        "cpu_model": None,
-        "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
-        "loadavg_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-        "stancelab_commit": None,
-    }
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    info["cpu_model"] = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        info["cpu_model"] = platform.processor() or None
-    try:
-        info["stancelab_commit"] = subprocess.run(
-            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-            text=True, check=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return info
+    return _common.machine_info(ROOT, {"numpy": np.__version__, "scipy": scipy.__version__})
 
 
 def fmt_ms(cell):
@@ -216,17 +170,7 @@ def table_rows(rows):
     return header, body
 
 
-def text_table(header, body):
-    widths = [max(len(h), *(len(row[i]) for row in body)) for i, h in enumerate(header)]
-    lines = ["  ".join(h.rjust(w) for h, w in zip(header, widths, strict=True))]
-    lines += ["  ".join(x.rjust(w) for x, w in zip(row, widths, strict=True)) for row in body]
-    return "\n".join(lines)
-
-
-def markdown_table(header, body):
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
-    lines += ["| " + " | ".join(row) + " |" for row in body]
-    return "\n".join(lines)
+text_table, markdown_table = _common.text_table, _common.markdown_table
 
 
 def exponent_lines(fits):

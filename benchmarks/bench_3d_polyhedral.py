@@ -72,13 +72,9 @@ if __name__ == "__main__":
 
 import argparse  # noqa: E402
 import datetime as dt  # noqa: E402
-import gc  # noqa: E402
 import importlib  # noqa: E402
 import importlib.metadata as md  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
-import statistics  # noqa: E402
-import subprocess  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
 
@@ -89,6 +85,7 @@ ROOT = HERE.parent
 if str(ROOT) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(ROOT))
 
+import _common  # noqa: E402  (benchmarks/ is sys.path[0] when a script runs)
 import scipy  # noqa: E402
 from scipy.optimize import linprog  # noqa: E402
 
@@ -334,24 +331,8 @@ def is_inner(inner: ConvexPolygon, outer: ConvexPolygon, tol: float = 1e-9) -> b
 
 
 def time_call(fn):
-    """Median wall time (s) of ``fn()``: >= MIN_REPEATS runs, more until BUDGET_S total.
-    The garbage collector is off during the timed calls (as in ``timeit``)."""
-    times = []
-    result = None
-    gc.collect()
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        while len(times) < MAX_REPEATS:
-            t0 = time.perf_counter()
-            result = fn()
-            times.append(time.perf_counter() - t0)
-            if len(times) >= MIN_REPEATS and sum(times) >= BUDGET_S:
-                break
-    finally:
-        if was_enabled:
-            gc.enable()
-    return statistics.median(times), len(times), result
+    """Median wall time (s) of ``fn()`` (see ``_common.time_call``)."""
+    return _common.time_call(fn, MIN_REPEATS, MAX_REPEATS, BUDGET_S)
 
 
 def stancelab_method_available(name: str) -> str | None:
@@ -377,44 +358,10 @@ def _version(dist: str) -> str | None:
 
 
 def machine_info():
-    info = {
-        "python": platform.python_version(),
-        "implementation": platform.python_implementation(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": _version("numba"),
-        "hpp-centroidal-dynamics": _version("hpp-centroidal-dynamics"),
-        "pypoman": _version("pypoman"),
-        "pycddlib-standalone": _version("pycddlib-standalone"),
-        "cvxopt": _version("cvxopt"),
-        "cpu_count": os.cpu_count(),
-        "machine": platform.machine(),
-        "platform": platform.platform(),
-        "cpu_model": None,
-        "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
-        "loadavg_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-        "stancelab_commit": None,
-    }
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    info["cpu_model"] = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        info["cpu_model"] = platform.processor() or None
-    try:
-        info["stancelab_commit"] = subprocess.run(
-            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-            text=True, check=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(ROOT), "status", "--porcelain", "--", "stance2d", "stance3d"],
-            capture_output=True, text=True, check=True, timeout=10).stdout.strip()
-        if dirty:
-            info["stancelab_commit"] += "+dirty"
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return info
+    return _common.machine_info(ROOT, {
+        "numpy": np.__version__, "scipy": scipy.__version__, "numba": _version("numba"),
+        "hpp-centroidal-dynamics": _version("hpp-centroidal-dynamics"), "pypoman": _version("pypoman"),
+        "pycddlib-standalone": _version("pycddlib-standalone"), "cvxopt": _version("cvxopt")})
 
 
 def fmt_us(cell):
@@ -460,17 +407,7 @@ def table_rows(rows):
     return tbody, dbody
 
 
-def text_table(header, body):
-    widths = [max(len(h), *(len(row[i]) for row in body)) for i, h in enumerate(header)]
-    lines = ["  ".join(h.rjust(w) for h, w in zip(header, widths, strict=True))]
-    lines += ["  ".join(x.rjust(w) for x, w in zip(row, widths, strict=True)) for row in body]
-    return "\n".join(lines)
-
-
-def markdown_table(header, body):
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
-    lines += ["| " + " | ".join(row) + " |" for row in body]
-    return "\n".join(lines)
+text_table, markdown_table = _common.text_table, _common.markdown_table
 
 
 def evaluate_targets(rows, batch_size):

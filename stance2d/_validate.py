@@ -58,3 +58,23 @@ def points(value: object, dim: int, field: str = "points") -> tuple[np.ndarray, 
     if not np.all(np.isfinite(arr)):
         raise StanceError(f"{field} must be finite")
     return arr, single
+
+
+def contact_list(contacts: object, kind: type, fields: str) -> list:
+    """The entries of ``contacts`` as ``kind`` objects: each a ``kind`` already, a tuple of its
+    constructor's arguments or a dict of them; errors name the entry (``fields`` describes the
+    tuple form). Shared by the 2D and 3D stances."""
+    items = []
+    for i, c in enumerate(contacts):
+        if isinstance(c, kind):
+            items.append(c)
+            continue
+        try:
+            name = f"contact {i}"
+            items.append(kind(**c, name=name) if isinstance(c, dict) else kind(*c, name=name))
+        except TypeError as exc:
+            raise StanceError(f"contact {i}: expected a Contact, a ({fields}) tuple or a dict with those "
+                              f"keys, got {c!r}") from exc
+    if not items:
+        raise StanceError("a stance needs at least one contact, got none")
+    return items

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import scalar, unit, vector
+from ._validate import contact_list, scalar, unit, vector
 from .errors import StanceError
 
 
@@ -75,21 +75,7 @@ class Stance:
     right: np.ndarray = field(repr=False)
 
     def __init__(self, contacts: Iterable[Contact | dict | tuple]):
-        items = []
-        for i, c in enumerate(contacts):
-            if isinstance(c, Contact):
-                items.append(c)
-                continue
-            try:
-                if isinstance(c, dict):
-                    items.append(Contact(**c, name=f"contact {i}"))
-                else:
-                    items.append(Contact(*c, name=f"contact {i}"))
-            except TypeError as exc:
-                raise StanceError(f"contact {i}: expected a Contact, a (position, normal, mu) tuple "
-                                  f"or a dict with those keys, got {c!r}") from exc
-        if not items:
-            raise StanceError("a stance needs at least one contact, got none")
+        items = contact_list(contacts, Contact, "position, normal, mu")
         cls = type(self)
         cls._fill(self, np.array([c.position for c in items]), np.array([c.normal for c in items]),
                   np.array([c.mu for c in items]))

@@ -19,8 +19,11 @@ from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
 _NNLS_TOL = 1e-9
 
 
-def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
+def nonnegative_solution(A: np.ndarray, b: np.ndarray, options: dict | None = None) -> np.ndarray | None:
+    """Some ``x >= 0`` with ``A x = b``, or ``None`` (HiGHS, with NNLS where HiGHS gives up).
+    Shared by the 2D and 3D oracles."""
+    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs",
+                  options=options or {})
     if res.status == 0:
         return res.x
     if res.status == 2:
@@ -47,7 +50,7 @@ def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) 
     # axes can be a real component of a slightly tilted scene (see strip.torque_range)
     A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel, g)])
     b = np.array([-1.0, 0.0, -w.torque / mag])
-    sol = _nonnegative_solution(A, b)
+    sol = nonnegative_solution(A, b)
     if sol is None:
         return None
     coef = sol.reshape(-1, 2) * mag

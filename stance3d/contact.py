@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance2d._validate import scalar, unit, vector
+from stance2d._validate import contact_list, scalar, unit, vector
 from stance2d.errors import StanceError
 
 
@@ -106,21 +106,7 @@ class Stance:
     explicit: tuple
 
     def __init__(self, contacts: Iterable[Contact | dict | tuple]):
-        items = []
-        for i, c in enumerate(contacts):
-            if isinstance(c, Contact):
-                items.append(c)
-                continue
-            try:
-                if isinstance(c, dict):
-                    items.append(Contact(**c, name=f"contact {i}"))
-                else:
-                    items.append(Contact(*c, name=f"contact {i}"))
-            except TypeError as exc:
-                raise StanceError(f"contact {i}: expected a Contact, a (position, normal, mu[, generators]) "
-                                  f"tuple or a dict with those keys, got {c!r}") from exc
-        if not items:
-            raise StanceError("a stance needs at least one contact, got none")
+        items = contact_list(contacts, Contact, "position, normal, mu[, generators]")
         for name, val in (("positions", np.array([c.position for c in items])),
                           ("normals", np.array([c.normal for c in items])),
                           ("mu", np.array([c.mu for c in items]))):

@@ -15,16 +15,15 @@ entries below 1e-9, which in world axes could be a real component of a slightly 
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog, nnls
 
-from stance2d.errors import SolverError, StanceError
+from stance2d.errors import StanceError
+from stance2d.oracle import nonnegative_solution
 
 from .contact import Stance
 from .problem import Wrench3, as_stance, as_wrench3
 
 # Residual (forces normalised to |f| = 1) under which the NNLS fallback calls a CoM balanced:
 # the order of HiGHS' feasibility tolerance, so both paths draw the boundary alike.
-_NNLS_TOL = 1e-9
 _LP_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 
 
@@ -57,19 +56,7 @@ def _com_points(com: object) -> tuple[np.ndarray, bool]:
 
 
 def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs",
-                  options=_LP_OPTIONS)
-    if res.status == 0:
-        return res.x
-    if res.status == 2:
-        return None
-    # HiGHS gives up (status 4, model status unknown) on nearly parallel generators; the
-    # active-set NNLS answers the same question, min |A x - b| over x >= 0, without pivoting rules
-    try:
-        x, residual = nnls(A, b, maxiter=50 * A.shape[1])
-    except RuntimeError as exc:
-        raise SolverError(f"{res.message}; NNLS fallback: {exc}", res.status, "HiGHS") from exc
-    return x if residual <= _NNLS_TOL else None
+    return nonnegative_solution(A, b, _LP_OPTIONS)
 
 
 class _System:
