@@ -115,27 +115,34 @@ def _empty() -> Shadow:
     return Shadow("empty", z, z, np.zeros(0), z, 0, 0.0)
 
 
+def _arc_lines(verts: np.ndarray, angles: np.ndarray, end: float,
+               sign: float) -> tuple[np.ndarray, np.ndarray]:
+    """Supporting lines of a sweep: each vertex is optimal over the arc from its angle to the
+    next one (the last to ``end``), so every direction of that arc supports the section at it.
+    Arcs are sampled every quarter turn at most: two lines half a turn apart or more (a ray, a
+    strip) do not bound what lies between them. ``sign`` -1 for a clockwise (mirrored) sweep."""
+    starts = angles
+    stops = np.append(angles[1:], end)
+    pieces = np.maximum(1, np.ceil((stops - starts) / (0.5 * np.pi)).astype(int))
+    owner = np.repeat(np.arange(len(angles)), pieces + 1)
+    frac = np.concatenate([np.arange(p + 1) / p for p in pieces])
+    theta = starts[owner] + frac * (stops - starts)[owner]
+    normals = np.stack([np.cos(theta), sign * np.sin(theta)], axis=1)
+    return normals, np.einsum("kd,kd->k", normals, verts[owner])
+
+
 def _finish(status, vf, angf, vb, angb, ends, pivots, cert, scale) -> Shadow:
-    normals = np.stack([np.cos(angf), np.sin(angf)], axis=1)
-    if status == "bounded":
-        verts = vf
-        rays = np.zeros((0, 2))
-        supports = np.einsum("kd,kd->k", normals, verts)
-    else:
-        b_normals = np.stack([np.cos(angb), -np.sin(angb)], axis=1)
-        # supporting lines: every breakpoint plus the two ends where the LP turns unbounded
-        end_normals = np.array([[np.cos(ends[0]), np.sin(ends[0])], [np.cos(ends[3]), -np.sin(ends[3])]])
-        end_verts = np.array([vf[-1], vb[-1]])
-        verts = np.vstack([vb[::-1][:-1], vf])
-        normals = np.vstack([b_normals[::-1][:-1], normals, end_normals])
-        supports = np.einsum("kd,kd->k", normals, np.vstack([verts, end_verts]))
-        # both are the LP's edge directions, recession rays of the section; the backward one
-        # was found in mirrored coordinates
-        rays = np.array([[ends[4], -ends[5]], [ends[1], ends[2]]])
+    """An unbounded section from its forward and backward (mirrored) sweeps: the vertices in
+    counter-clockwise order, the supporting lines of every vertex's arc and the two end rays."""
+    nf, sf = _arc_lines(vf, angf, ends[0], 1.0)
+    nb, sb = _arc_lines(vb, angb, ends[3], -1.0)
+    normals, supports = np.vstack([nb, nf]), np.concatenate([sb, sf])
+    verts = np.vstack([vb[::-1][:-1], vf])
+    # both are the LP's edge directions, recession rays of the section; the backward one was
+    # found in mirrored coordinates
+    rays = np.array([[ends[4], -ends[5]], [ends[1], ends[2]]])
     keep = np.ones(len(verts), bool)
     keep[1:] = np.max(np.abs(np.diff(verts, axis=0)), axis=1) > 1e-13 * scale
-    if status == "bounded" and len(verts) > 1 and np.max(np.abs(verts[-1] - verts[0])) <= 1e-13 * scale:
-        keep[-1] = False
     return Shadow(status, verts[keep], normals, supports, rays, pivots, float(cert))
 
 

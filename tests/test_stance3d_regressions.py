@@ -153,3 +153,18 @@ def test_two_contacts_tilted_by_rounding_give_a_bounded_segment():
     R = section(stance, edges=4)
     assert_well_formed(R)
     assert not R.contains([1.15, 0.05])
+
+
+def test_frictionless_squeeze_is_a_ray_not_a_line():
+    """Frictionless walls facing each other along y at different heights, a floor contact off
+    their plane: the region is the ray from the floor contact along +y. The shadow's backward
+    sweep met one vertex optimal over half a turn, and the supporting lines at the two ends of
+    that arc (+-x) alone made the whole line x = 0.01."""
+    pos = [[0.0, -0.5, 0.0], [0.0, 0.5, 0.01], [0.01, 0.0, -0.5]]
+    nor = [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]
+    stance = s3.Stance.from_arrays(pos, nor, 0.0)
+    for method in ("shadow", "vertex-enumeration", "projection"):
+        R = s3.cross_section(stance, edges=4, method=method)
+        assert R.status == "unbounded" and np.allclose(R.rays, [[0.0, 1.0]], atol=1e-12), (method, R.rays)
+        assert R.contains([0.01, 5.0]) and not R.contains([0.01, -1e-3]), method
+    assert s3.is_feasible(stance, [0.01, 5.0], edges=4) and not s3.is_feasible(stance, [0.01, -1e-3], edges=4)
