@@ -28,7 +28,9 @@ def unit(value: object, size: int, field: str, where: str = "") -> np.ndarray:
     if not norm > 1e-12:
         prefix = f"{where}: " if where else ""
         raise StanceError(f"{prefix}{field} must be non-zero, got {arr.tolist()}")
-    return arr / norm
+    # a vector already unit to rounding is kept as given: normalising it again could move its
+    # last bit, so a stance rebuilt from its own arrays would not be bit-identical
+    return arr if abs(norm - 1.0) <= 4 * np.finfo(float).eps else arr / norm
 
 
 def scalar(value: object, field: str, where: str = "", minimum: float | None = None) -> float:

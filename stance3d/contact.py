@@ -87,7 +87,7 @@ class Contact:
             norms = np.linalg.norm(g, axis=1)
             if not np.all(norms > 1e-12):
                 raise StanceError(f"{name}: generators must be non-zero vectors")
-            g = g / norms[:, None]
+            g = g / np.where(np.abs(norms - 1.0) <= 4 * np.finfo(float).eps, 1.0, norms)[:, None]
             g.setflags(write=False)
         object.__setattr__(self, "generators", None if generators is None else g)
 
