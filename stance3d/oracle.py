@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stance2d._validate import points as as_points
 from stance2d.errors import StanceError
 from stance2d.oracle import nonnegative_solution
 
@@ -39,18 +40,9 @@ def _frame(force: np.ndarray) -> np.ndarray:
 def _com_points(com: object) -> tuple[np.ndarray, bool]:
     """``com`` as world points ``(n, 3)``: ``(3,)``/``(n, 3)``, or ``(2,)``/``(n, 2)`` meaning
     ``(x, y)`` at height 0. The flag says whether one point was given."""
-    try:
-        arr = np.asarray(com, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise StanceError(f"com must be numbers, got {com!r}") from exc
-    single = arr.ndim == 1
-    arr = np.atleast_2d(arr)
-    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
-        raise StanceError(f"com must have shape (3,), (n, 3), (2,) or (n, 2), got {np.shape(com)}")
-    if not np.all(np.isfinite(arr)):
-        shown = arr.tolist() if arr.size <= 12 else "non-finite entries"
-        raise StanceError(f"com must be finite, got {shown}")
-    if arr.shape[1] == 2:
+    dim = 2 if np.shape(com)[-1:] == (2,) else 3
+    arr, single = as_points(com, dim, "com")
+    if dim == 2:
         arr = np.hstack([arr, np.zeros((len(arr), 1))])
     return arr, single
 
