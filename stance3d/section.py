@@ -23,6 +23,7 @@ from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
 
 from .contact import Stance
+from .exact import ExactSection, exact_section
 from .problem import (
     Projection,
     Wrench3,
@@ -223,8 +224,6 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
 
 def _check(stance, friction, method, edges, cone):
     if friction != "polyhedral":
-        if friction == "exact":
-            raise StanceError("cross_section: friction='exact' is not available yet (issue 4)")
         raise StanceError(f"cross_section: friction must be 'polyhedral' or 'exact', got {friction!r}")
     if method not in METHODS:
         raise StanceError(f"cross_section: unknown method {method!r} (one of {', '.join(METHODS)})")
@@ -235,14 +234,22 @@ def _check(stance, friction, method, edges, cone):
 
 
 def cross_section(stance: Stance, friction: str = "polyhedral", edges: int = 8, cone: str = "inscribed",
-                  method: str = "shadow", wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
-    """The set of CoM positions (across the external force) at which the contacts, with
-    polyhedral cones of ``edges`` edges, balance ``wrench`` (``None``: gravity).
+                  method: str = "shadow", wrench: Wrench3 | None = None, tol: float | None = None,
+                  solver: str = "native") -> CrossSection | ExactSection:
+    """The set of CoM positions (across the external force) at which the contacts balance
+    ``wrench`` (``None``: gravity).
 
-    ``tol`` is the certified Hausdorff tolerance (m) of ``method="projection"``; the other two
-    methods are exact. Empty, point, segment, polygon and unbounded regions are all results.
+    ``friction="polyhedral"``: cones of ``edges`` edges, a :class:`CrossSection`; ``tol`` (default
+    1e-9 m) is the certified Hausdorff tolerance of ``method="projection"``, the other two methods
+    are exact. ``friction="exact"``: quadratic Coulomb cones, an :class:`~stance3d.exact.ExactSection`
+    bracketed by certified inner and outer polygons ``tol`` (default 1e-6 m) apart, with support
+    solves by ``solver`` (``"native"``, ``"cvxpy"`` or ``"clarabel"``); ``edges``, ``cone`` and
+    ``method`` do not apply. Empty, point, segment, polygon and unbounded regions are all results.
     """
     stance, w = as_stance(stance), as_wrench3(wrench)
+    if friction == "exact":
+        return exact_section(stance, w, 1e-6 if tol is None else tol, solver)
+    tol = 1e-9 if tol is None else tol
     _check(stance, friction, method, edges, cone)
     P = projection(stance, w, edges, cone)
     if method == "shadow":

@@ -1,0 +1,467 @@
+"""Compiled support solves for exact Coulomb cones: a log-barrier method on the small dual.
+
+Contact ``i`` in local coordinates ``w_i = (w0, w1, w2)`` has world force ``f_i = J_i^T w_i`` with
+``J_i = [n_i; mu_i t1_i; mu_i t2_i]``, so ``f_i`` is in its Coulomb cone iff ``w_i`` is in the
+Lorentz cone ``Q = {w0 >= |(w1, w2)|}`` (``mu_i = 0`` gives ``f_i = w0 n_i``, the ray, with no
+``1 / mu``). With ``B_i`` ``(3, 4)`` and ``E_i`` ``(3, 2)`` from :mod:`stance3d.exact` the support
+value of the section in direction ``c`` is ``h(c) + c . offset`` where
+
+    primal   h(c) = max  c . sum_i E_i^T w_i   s.t.  sum_i B_i^T w_i = b,   w_i in Q,
+    dual            min  b . y                 s.t.  u_i(y) = B_i y - E_i c in Q   (y in R^4)
+
+(``Q`` is self-dual). Any ``y`` with every ``u_i`` strictly inside ``Q`` bounds ``h(c)`` from above
+(weak duality); any ``w`` inside the cones with ``sum B_i^T w_i = b`` gives a point of the section.
+Both are re-checked here in floating point with margins, so a side is never decided by a solver
+tolerance. The barrier ``t b.y - sum_i log(u0^2 - |u_t|^2)`` has parameter 2 per cone: at its
+minimiser the gap is ``2k / t``.
+
+Everything is allocation-free per Newton step (work arrays are made once per batch); ``n`` is 4
+for a support solve and 5 for phase I (a common margin ``s``: ``u_i - s e0 in Q``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# (u0 - |u_t|) must exceed this multiple of the magnitude of the terms that formed u: rounding in
+# u = M x - g is ~1e-16 of that magnitude, so 1e-13 leaves three orders of safety.
+DUAL_MARGIN = 1e-13
+# primal cones: |w_t| - w0 <= PRIMAL_TOL * max_j w0_j after the final projection
+PRIMAL_TOL = 1e-12
+
+OK, UNBOUNDED, UNDECIDED, EMPTY = 0, 1, 2, 3
+# m: a dual objective this far below zero means it is unbounded (no forces balance the wrench);
+# the half-plane is kept, and opposite ones (h(c) + h(-c) >= 0 for any non-empty set) then
+# certify emptiness
+RUNAWAY = 1e6
+
+
+@njit(cache=True)
+def _fill_g(E, c, g):
+    for i in range(E.shape[0]):
+        for r in range(3):
+            g[i, r] = E[i, r, 0] * c[0] + E[i, r, 1] * c[1]
+
+
+@njit(cache=True)
+def _margins(M, g, x, n, u):
+    """``u_i = M_i x - g_i`` (first ``n`` columns of M); the smallest scaled cone margin."""
+    worst = np.inf
+    for i in range(M.shape[0]):
+        mag = 0.0
+        for r in range(3):
+            s = -g[i, r]
+            a = abs(g[i, r])
+            for q in range(n):
+                s += M[i, r, q] * x[q]
+                a += abs(M[i, r, q] * x[q])
+            u[i, r] = s
+            mag += a
+        m = (u[i, 0] - math.hypot(u[i, 1], u[i, 2])) / (1.0 + mag)
+        if m < worst:
+            worst = m
+    return worst
+
+
+@njit(cache=True)
+def _value(M, g, cost, x, n, t, u):
+    """Barrier objective at x (inf outside the cones)."""
+    if _margins(M, g, x, n, u) <= 0.0:
+        return np.inf
+    f = 0.0
+    for q in range(n):
+        f += t * cost[q] * x[q]
+    for i in range(M.shape[0]):
+        d = u[i, 0] * u[i, 0] - u[i, 1] * u[i, 1] - u[i, 2] * u[i, 2]
+        if d <= 0.0:
+            return np.inf
+        f -= math.log(d)
+    return f
+
+
+@njit(cache=True)
+def _derivatives(M, g, cost, x, n, t, u, grad, H):
+    """Gradient and Hessian of the barrier objective at x (u already filled)."""
+    k = M.shape[0]
+    for p in range(n):
+        grad[p] = t * cost[p]
+        for q in range(n):
+            H[p, q] = 0.0
+    for i in range(k):
+        d = u[i, 0] * u[i, 0] - u[i, 1] * u[i, 1] - u[i, 2] * u[i, 2]
+        j0, j1, j2 = u[i, 0], -u[i, 1], -u[i, 2]  # R u
+        s2 = 2.0 / d
+        s4 = 4.0 / (d * d)
+        for p in range(n):
+            a0, a1, a2 = M[i, 0, p], M[i, 1, p], M[i, 2, p]
+            grad[p] -= s2 * (a0 * j0 + a1 * j1 + a2 * j2)
+            ap = a0 * j0 + a1 * j1 + a2 * j2
+            for q in range(p, n):
+                b0, b1, b2 = M[i, 0, q], M[i, 1, q], M[i, 2, q]
+                H[p, q] += -s2 * (a0 * b0 - a1 * b1 - a2 * b2) + s4 * ap * (b0 * j0 + b1 * j1 + b2 * j2)
+    for p in range(n):
+        for q in range(p):
+            H[p, q] = H[q, p]
+
+
+@njit(cache=True)
+def _solve_spd(H, rhs, n, L, out):
+    """Solve ``H out = rhs`` by Cholesky with a relative ridge (singular for one or two contacts,
+    whose dual has directions that change no u); grows the ridge if a pivot fails."""
+    tr = 0.0
+    for p in range(n):
+        tr += H[p, p]
+    ridge = 1e-14 * tr + 1e-300
+    for _ in range(30):
+        ok = True
+        for p in range(n):
+            for q in range(p + 1):
+                s = H[p, q] + (ridge if p == q else 0.0)
+                for r in range(q):
+                    s -= L[p, r] * L[q, r]
+                if p == q:
+                    if s <= 0.0:
+                        ok = False
+                        break
+                    L[p, p] = math.sqrt(s)
+                else:
+                    L[p, q] = s / L[q, q]
+            if not ok:
+                break
+        if ok:
+            for p in range(n):
+                s = rhs[p]
+                for r in range(p):
+                    s -= L[p, r] * out[r]
+                out[p] = s / L[p, p]
+            for p in range(n - 1, -1, -1):
+                s = out[p]
+                for r in range(p + 1, n):
+                    s -= L[r, p] * out[r]
+                out[p] = s / L[p, p]
+            return True
+        ridge *= 100.0
+    return False
+
+
+@njit(cache=True)
+def _centre(M, g, cost, x, n, t, maxit, tol, W):
+    """Damped Newton on the barrier objective from a strictly feasible x (updated in place).
+    ``W`` is the work tuple. Returns (steps, lambda^2, converged)."""
+    u, un, grad, H, L, dx, xn = W
+    f0 = _value(M, g, cost, x, n, t, u)
+    for it in range(1, maxit + 1):
+        _derivatives(M, g, cost, x, n, t, u, grad, H)
+        for p in range(n):
+            grad[p] = -grad[p]
+        if not _solve_spd(H, grad, n, L, dx):
+            return it, np.inf, False
+        lam2 = 0.0
+        for p in range(n):
+            lam2 += grad[p] * dx[p]
+        if lam2 < tol:
+            return it, lam2, True
+        alpha = 1.0
+        while True:
+            for p in range(n):
+                xn[p] = x[p] + alpha * dx[p]
+            fn = _value(M, g, cost, xn, n, t, un)
+            if fn <= f0 - 0.25 * alpha * lam2:
+                break
+            alpha *= 0.5
+            if alpha < 1e-12:
+                return it, lam2, False
+        for p in range(n):
+            x[p] = xn[p]
+        for i in range(M.shape[0]):
+            for r in range(3):
+                u[i, r] = un[i, r]
+        f0 = fn
+        lin = 0.0
+        for p in range(n):
+            lin += cost[p] * x[p]
+        if lin < -RUNAWAY:
+            return it, lam2, False
+    return maxit, lam2, False
+
+
+@njit(cache=True)
+def _work(k, n):
+    return (np.empty((k, 3)), np.empty((k, 3)), np.empty(n), np.empty((n, n)), np.empty((n, n)),
+            np.empty(n), np.empty(n))
+
+
+@njit(cache=True)
+def _phase1(B, E, c, M5, g, x5, W5, ray_w):
+    """Maximise the common margin s: ``u_i(y) - s e0 in Q``. Returns (status, steps): OK with
+    ``x5[:4]`` strictly dual feasible as soon as s > 0; UNBOUNDED when the optimum is certified
+    negative by a primal ray (``ray_w``: ``w_i in Q``, ``sum B_i^T w_i = 0``, ``c . sum E_i^T w_i > 0``,
+    a recession direction of the section); UNDECIDED otherwise (margin ~ 0: a boundary direction)."""
+    k = B.shape[0]
+    _fill_g(E, c, g)
+    s0 = np.inf
+    for i in range(k):
+        for r in range(3):
+            for q in range(4):
+                M5[i, r, q] = B[i, r, q]
+            M5[i, r, 4] = 0.0
+        M5[i, 0, 4] = -1.0
+        s0 = min(s0, -g[i, 0] - math.hypot(g[i, 1], g[i, 2]))
+    # one more "cone" u0 = 1 - s caps s: without it, directions along which every u_i grows
+    # (a contact with no lever arm) make the margin unbounded and Newton runs off to 1e13
+    for r in range(3):
+        for q in range(5):
+            M5[k, r, q] = 0.0
+        g[k, r] = 0.0
+    M5[k, 0, 4] = -1.0
+    g[k, 0] = -1.0
+    for q in range(4):
+        x5[q] = 0.0
+    x5[4] = min(s0, 1.0) - 1.0
+    cost = np.zeros(5)
+    cost[4] = -1.0
+    t = 1.0
+    steps = 0
+    u = W5[0]
+    for _ in range(40):
+        it, _, conv = _centre(M5, g, cost, x5, 5, t, 60, 1e-8, W5)
+        steps += it
+        if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > DUAL_MARGIN:
+            return OK, steps
+        # the optimum is below x5[4] + 10/t (gap 2k/t + Newton decrement); a primal ray certifies it
+        if conv and x5[4] + 2.0 * (k + 1) / t < 0.0 and t > 10.0:
+            if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+                return UNBOUNDED, steps
+        if t > 1e14:
+            break
+        t *= 10.0
+    return UNDECIDED, steps
+
+
+@njit(cache=True)
+def _newton_primal(M, g, cost, x, n, t, W, out):
+    """Primal of one Newton step at x: ``w_i = -(grad_i + H_i M_i dx) / t`` per cone. The Newton
+    equation makes ``sum M_i^T w_i = cost`` to rounding, and ``w_i`` lies inside Q when the
+    decrement is below 1 (Dikin ellipsoid), so only a rounding-level projection remains."""
+    u, _, grad, H, L, dx, _ = W
+    k = M.shape[0]
+    _margins(M, g, x, n, u)
+    _derivatives(M, g, cost, x, n, t, u, grad, H)
+    for p in range(n):
+        grad[p] = -grad[p]
+    _solve_spd(H, grad, n, L, dx)
+    for i in range(k):
+        d = u[i, 0] * u[i, 0] - u[i, 1] * u[i, 1] - u[i, 2] * u[i, 2]
+        j0, j1, j2 = u[i, 0], -u[i, 1], -u[i, 2]
+        du0 = du1 = du2 = 0.0
+        for q in range(n):
+            du0 += M[i, 0, q] * dx[q]
+            du1 += M[i, 1, q] * dx[q]
+            du2 += M[i, 2, q] * dx[q]
+        # H_u du = -2 R du / d + 4 (Ru) (Ru . du) / d^2 ; grad_u = -2 Ru / d
+        rr = (j0 * du0 + j1 * du1 + j2 * du2) * 4.0 / (d * d)
+        out[i, 0] = -(-2.0 * j0 / d - 2.0 * du0 / d + rr * j0) / t
+        out[i, 1] = -(-2.0 * j1 / d + 2.0 * du1 / d + rr * j1) / t
+        out[i, 2] = -(-2.0 * j2 / d + 2.0 * du2 / d + rr * j2) / t
+
+
+@njit(cache=True)
+def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+    """A certified primal ray from the phase-I centre: Newton primal, projected on
+    ``sum B_i^T w_i = 0``, checked inside the cones and increasing along c."""
+    cost = np.zeros(5)
+    cost[4] = -1.0
+    _newton_primal(M5, g, cost, x5, 5, t, W5, ray_w)
+    zero = np.zeros(4)
+    rw = ray_w[:B.shape[0]]
+    project(B, zero, rw)
+    if cone_violation(B, rw) > PRIMAL_TOL:
+        return False
+    gain = 0.0
+    scale = 0.0
+    for i in range(B.shape[0]):
+        for r in range(3):
+            gain += g[i, r] * ray_w[i, r]
+            scale += abs(g[i, r] * ray_w[i, r])
+    return gain > 1e-12 * scale and gain > 0.0
+
+
+@njit(cache=True)
+def project(B, b, w):
+    """Minimal-norm correction of ``w`` ``(k, 3)`` onto ``sum_i B_i^T w_i = b`` (in place). Zero
+    rows of ``B_i`` (the tangential part of a frictionless contact) are left unchanged."""
+    k = B.shape[0]
+    r = np.empty(4)
+    G = np.zeros((4, 4))
+    for p in range(4):
+        r[p] = b[p]
+    for i in range(k):
+        for p in range(4):
+            for j in range(3):
+                r[p] -= B[i, j, p] * w[i, j]
+            for q in range(4):
+                for j in range(3):
+                    G[p, q] += B[i, j, p] * B[i, j, q]
+    lam = np.linalg.lstsq(G, r)[0]
+    for i in range(k):
+        for j in range(3):
+            s = 0.0
+            for p in range(4):
+                s += B[i, j, p] * lam[p]
+            w[i, j] += s
+
+
+@njit(cache=True)
+def cone_violation(B, w):
+    """``max_i (|w_t| - w0) / max_j |w0_j|`` over contacts (tangents of frictionless contacts do
+    not act and are ignored)."""
+    k = w.shape[0]
+    scale = 1e-300
+    for i in range(k):
+        scale = max(scale, abs(w[i, 0]))
+    worst = -np.inf
+    for i in range(k):
+        act = 0.0
+        for p in range(4):
+            act += abs(B[i, 1, p]) + abs(B[i, 2, p])
+        wt = math.hypot(w[i, 1], w[i, 2]) if act > 0.0 else 0.0
+        worst = max(worst, (wt - w[i, 0]) / scale)
+    return worst
+
+
+@njit(cache=True)
+def dual_margin(B, E, c, y):
+    """The scaled cone margin of the dual point y for direction c (> DUAL_MARGIN: certificate)."""
+    k = B.shape[0]
+    g = np.empty((k, 3))
+    u = np.empty((k, 3))
+    _fill_g(E, c, g)
+    return _margins(B, g, y, 4, u)
+
+
+@njit(cache=True)
+def point_of(E, off, w):
+    p = np.empty(2)
+    for j in range(2):
+        s = off[j]
+        for i in range(E.shape[0]):
+            for r in range(3):
+                s += E[i, r, j] * w[i, r]
+        p[j] = s
+    return p
+
+
+@njit(cache=True)
+def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays, steps):
+    """One support direction into row ``d`` of the outputs; returns whether both sides were
+    certified."""
+    g, g5, M5, x5, W5, W4, w, wlo, wm, ray_w = ws
+    k = B.shape[0]
+    if warm:
+        t = t_warm
+    else:
+        st, s1 = _phase1(B, E, c, M5, g5, x5, W5, ray_w)
+        steps[d] += s1
+        status[d] = st
+        if st != OK:
+            if st == UNBOUNDED:
+                r = point_of(E, np.zeros(2), ray_w[:k])
+                nr = math.hypot(r[0], r[1])
+                if nr > 0.0:
+                    rays[d, 0] = r[0] / nr
+                    rays[d, 1] = r[1] / nr
+            return False
+        for q in range(4):
+            y[q] = x5[q]
+        t = 1.0
+    _fill_g(E, c, g)
+    have_lo = False
+    while True:
+        t = min(t, t_final)
+        it, _, _ = _centre(B, g, b, y, 4, t, 80, 1e-9 if t >= t_final else 1e-2, W4)
+        steps[d] += it
+        if b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] < -RUNAWAY:
+            # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
+            # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
+            status[d] = EMPTY
+            for q in range(4):
+                Y[d, q] = y[q]
+            if dual_margin(B, E, c, y) > DUAL_MARGIN:
+                outer[d] = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] + c[0] * off[0] + c[1] * off[1]
+            return True
+        if t >= t_final:
+            break
+        if t * 1000.0 >= t_final and not have_lo:
+            _newton_primal(B, g, b, y, 4, t, W4, wlo)
+            project(B, b, wlo)
+            have_lo = cone_violation(B, wlo) <= 0.0
+        t *= 100.0
+    status[d] = OK
+    if dual_margin(B, E, c, y) > DUAL_MARGIN:
+        outer[d] = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] + c[0] * off[0] + c[1] * off[1]
+    for q in range(4):
+        Y[d, q] = y[q]
+    _newton_primal(B, g, b, y, 4, t, W4, w)
+    project(B, b, w)
+    v = cone_violation(B, w)
+    if v > PRIMAL_TOL and have_lo:
+        # pull towards the more interior primal of a lower t (both satisfy the equations)
+        th = 1e-6
+        while th <= 1.0:
+            for i in range(k):
+                for r in range(3):
+                    wm[i, r] = (1.0 - th) * w[i, r] + th * wlo[i, r]
+            if cone_violation(B, wm) <= PRIMAL_TOL:
+                for i in range(k):
+                    for r in range(3):
+                        w[i, r] = wm[i, r]
+                v = cone_violation(B, w)
+                break
+            th *= 10.0
+    if v <= PRIMAL_TOL:
+        for i in range(k):
+            for r in range(3):
+                Wf[d, i, r] = w[i, r]
+        p = point_of(E, off, w)
+        P[d, 0] = p[0]
+        P[d, 1] = p[1]
+    return np.isfinite(outer[d]) and v <= PRIMAL_TOL
+
+
+@njit(cache=True)
+def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
+    """Certified support data of the section for directions ``C`` ``(D, 2)`` (unit).
+
+    ``Y0`` ``(D, 4)`` strictly dual-feasible starts where ``warm`` (else phase I; a warm start
+    that does not certify both sides is redone cold). Returns ``status`` (D,) in {OK, UNBOUNDED,
+    UNDECIDED, EMPTY}; ``outer`` (D,) certified upper bounds of ``c . x`` over the section (inf
+    without a certificate); ``P`` (D, 2) certified points of the section (NaN without one);
+    ``Wf`` (D, k, 3) their forces in local coordinates; ``Y`` (D, 4) the dual points; ``rays``
+    (D, 2) recession directions found where UNBOUNDED; ``steps`` (D,) Newton steps."""
+    D = C.shape[0]
+    k = B.shape[0]
+    status = np.full(D, OK, dtype=np.int64)
+    outer = np.full(D, np.inf)
+    P = np.full((D, 2), np.nan)
+    Wf = np.zeros((D, k, 3))
+    Y = np.zeros((D, 4))
+    rays = np.full((D, 2), np.nan)
+    steps = np.zeros(D, dtype=np.int64)
+    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5), _work(k + 1, 5),
+          _work(k, 4), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)), np.empty((k + 1, 3)))
+    y = np.empty(4)
+    for d in range(D):
+        for q in range(4):
+            y[q] = Y0[d, q]
+        done = _solve_one(B, E, b, off, C[d], y, warm[d], t_final, t_warm, ws, d, status, outer, P, Wf, Y,
+                          rays, steps)
+        if warm[d] and not done:
+            outer[d] = np.inf
+            P[d, 0] = np.nan
+            P[d, 1] = np.nan
+            _solve_one(B, E, b, off, C[d], y, False, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays,
+                       steps)
+    return status, outer, P, Wf, Y, rays, steps

@@ -1,0 +1,394 @@
+"""The cross-section with exact Coulomb cones ``||f_t|| <= mu f.n``, certified from both sides.
+
+With quadratic cones the section of the equilibrium prism is a convex set with curved arcs
+(where contacts slide) that the paper (section 6) leaves uncomputed. Here it is bracketed:
+
+* ``inner`` is the convex hull of section points whose balancing forces were checked inside the
+  cones and in equilibrium (to 1e-12 after a final projection) — a subset of the true section;
+* ``outer`` is the intersection of half-planes ``c . x <= b . y + c . offset`` from dual points
+  ``y`` checked strictly feasible (weak duality) — a superset;
+* ``hausdorff_bound`` is the largest distance of an outer vertex from ``inner``, which bounds the
+  Hausdorff distance of either to the true section (distance to a convex set is convex, so its
+  maximum over ``outer`` is at a vertex).
+
+Support directions are refined where the bounds differ most: every outer vertex farther than
+``tol`` from ``inner`` asks for the direction from its nearest inner point, and all such
+directions are solved together, warm-started from the bracketing solved directions (``u`` is
+linear in ``(y, c)``, so a conic combination of feasible duals is feasible).
+
+The support solves (``solver``) are ``"native"`` (:mod:`stance3d._barrier`, a compiled barrier
+method on the 4-variable dual) or ``"cvxpy"`` / ``"clarabel"`` (:mod:`stance3d.socp`); whichever
+solved, the certificates are checked here in the same way.
+
+Unbounded sections are returned clipped to a square ``window`` about the contacts' centroid
+(``rays`` then holds the certified recession directions found); empty ones are certified by a
+empty intersection of certified half-planes (when no forces balance the wrench the dual
+objective is unbounded below, so its half-planes recede past each other).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from stance2d import ConvexPolygon
+from stance2d._validate import points as as_points
+from stance2d.errors import SolverError, StanceError
+
+from . import _barrier as kb
+from . import _plane
+from .contact import Stance, tangent_frame
+from .problem import Wrench3, _rows, as_stance, as_wrench3, section_frame
+
+SOLVERS = ("native", "cvxpy", "clarabel")
+MODES = ("sticking", "sliding", "broken")
+# relative slack below which a force counts as on its cone boundary (sliding) or zero (broken);
+# the solves end with a central-path slack of at most ~1e-5 of the force scale (see _t_final)
+MODE_EPS = 1e-3
+WINDOW = 100.0  # m: half-width of the square an unbounded section is clipped to
+MAX_ROUNDS = 80
+ANGLE_TOL = 1e-13  # rad: directions closer than this are one direction
+
+
+@dataclass(frozen=True)
+class ExactData:
+    """The exact-cone problem of a stance in the section frame (see :mod:`stance3d._barrier`).
+
+    ``B`` ``(k, 3, 4)``, ``E`` ``(k, 3, 2)``, ``b`` ``(4,)``, ``offset`` ``(2,)``; ``J`` ``(k, 3, 3)``
+    maps local forces ``w_i`` to world forces ``J_i^T w_i`` (per unit ``|f|``); ``frame`` rows
+    ``(u1, u2, a)``; ``scale`` is ``|f|``; ``centre`` the contacts' centroid in section
+    coordinates."""
+
+    B: np.ndarray
+    E: np.ndarray
+    b: np.ndarray
+    offset: np.ndarray
+    J: np.ndarray
+    frame: np.ndarray
+    scale: float
+    centre: np.ndarray
+    mu: np.ndarray
+    unreachable: float = 0.0  # |component of b| that no contact force can produce
+
+
+def exact_data(stance: Stance, wrench: Wrench3 | None = None) -> ExactData:
+    """Build :class:`ExactData` with the compiled rows of :func:`stance3d.projection`, using
+    the three world axes as "generators" of each contact (moments about the centroid)."""
+    stance, w = as_stance(stance), as_wrench3(wrench)
+    k = len(stance)
+    fnorm = float(np.linalg.norm(w.force))
+    frame = section_frame(w.force)
+    pts = np.ascontiguousarray(np.repeat(stance.positions, 3, axis=0))
+    g = np.ascontiguousarray(np.tile(np.eye(3), (k, 1)))
+    A, b, L, off = _rows(pts, g, frame, w.torque / fnorm)
+    t1, t2 = tangent_frame(stance.normals)
+    mu = stance.mu[:, None]
+    J = np.stack([stance.normals, mu * t1, mu * t2], axis=1)  # (k, 3, 3), rows
+    A3 = A.reshape(4, k, 3).transpose(1, 2, 0)  # (k, 3 axes, 4)
+    L3 = L.reshape(2, k, 3).transpose(1, 2, 0)
+    B = np.ascontiguousarray(np.einsum("irx,ixp->irp", J, A3))
+    E = np.ascontiguousarray(np.einsum("irx,ixp->irp", J, L3))
+    centre = frame[:2] @ stance.positions.mean(axis=0)
+    # Rotate the dual to the eigenvectors of sum B_i^T B_i and zero its null directions exactly
+    # (one contact, two contacts without friction, ...): there b's component is rounding when
+    # forces can balance the wrench, and the barrier would otherwise follow t b.y along a
+    # direction that changes no cone -- or it is real, and the wrench cannot be balanced at all.
+    lam, V = np.linalg.eigh(np.einsum("irp,irq->pq", B, B))
+    B = np.ascontiguousarray(B @ V)
+    b = V.T @ b
+    null = lam <= 1e-12 * lam.max()
+    unreachable = float(np.abs(b[null]).max()) if null.any() else 0.0
+    B[:, :, null] = 0.0
+    b[null] = 0.0
+    return ExactData(B, E, b, off, J, frame, fnorm, centre, stance.mu.copy(), unreachable)
+
+
+Oracle = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
+
+
+def native_oracle(data: ExactData, tol: float) -> Oracle:
+    """Support solves by :func:`stance3d._barrier.support_batch`, to a per-direction gap of
+    ``tol / 10``."""
+    t_final = _t_final(len(data.B), tol)
+    t_warm = min(1e5, t_final)
+
+    def oracle(C, Y0, warm):
+        return kb.support_batch(data.B, data.E, data.b, data.offset, C, Y0, warm, t_final, t_warm)
+
+    return oracle
+
+
+def _t_final(k: int, tol: float) -> float:
+    # central-path gap 2k/t = tol/10 per direction, and never looser than 1e-6 m so that the
+    # forces' cone slacks are well below MODE_EPS
+    return 20.0 * k / min(tol, 1e-6)
+
+
+def _uniform(n: int) -> np.ndarray:
+    a = 2.0 * np.pi * np.arange(n) / n
+    return np.column_stack([np.cos(a), np.sin(a)])
+
+
+def _warm_starts(C_old, Y_old, ok_old, C_new):
+    """For each new direction, the conic combination of the duals of the two solved directions
+    that bracket it (strictly feasible when theirs are)."""
+    Y0 = np.zeros((len(C_new), 4))
+    warm = np.zeros(len(C_new), dtype=np.bool_)
+    idx = np.flatnonzero(ok_old)
+    if len(idx) < 2:
+        return Y0, warm
+    ang = np.arctan2(C_old[idx, 1], C_old[idx, 0])
+    order = idx[np.argsort(ang)]
+    a_sorted = np.sort(ang)
+    pos = np.searchsorted(a_sorted, np.arctan2(C_new[:, 1], C_new[:, 0]))
+    i = order[(pos - 1) % len(order)]
+    j = order[pos % len(order)]
+    ca, cb = C_old[i], C_old[j]
+    det = ca[:, 0] * cb[:, 1] - ca[:, 1] * cb[:, 0]
+    good = det > 1e-12  # bracketing pair less than half a turn apart
+    al = np.where(good, (C_new[:, 0] * cb[:, 1] - C_new[:, 1] * cb[:, 0]) / np.where(good, det, 1.0), -1.0)
+    be = np.where(good, (ca[:, 0] * C_new[:, 1] - ca[:, 1] * C_new[:, 0]) / np.where(good, det, 1.0), -1.0)
+    warm = good & (al > 0) & (be > 0)
+    Y0[warm] = al[warm, None] * Y_old[i[warm]] + be[warm, None] * Y_old[j[warm]]
+    return Y0, warm
+
+
+@dataclass(frozen=True)
+class _Supports:
+    C: np.ndarray
+    status: np.ndarray
+    outer: np.ndarray
+    P: np.ndarray
+    W: np.ndarray
+    Y: np.ndarray
+    rays: np.ndarray
+    steps: np.ndarray
+
+    @classmethod
+    def join(cls, a: _Supports | None, res: tuple, C: np.ndarray) -> _Supports:
+        new = cls(C, *res)
+        if a is None:
+            return new
+        return cls(*(np.concatenate([x, y]) for x, y in zip(a.__dict__.values(), new.__dict__.values(),
+                                                             strict=True)))
+
+
+def _inner_points(S: _Supports, centre: np.ndarray) -> np.ndarray:
+    P = S.P[np.all(np.isfinite(S.P), axis=1)]
+    R = S.rays[np.all(np.isfinite(S.rays), axis=1)]
+    if len(R) and len(P):
+        # a recession direction of the section, from any of its points; long enough to leave the
+        # window, so the truncated inner set covers inner ∩ window
+        far = P[:1] + 8.0 * WINDOW * R
+        P = np.vstack([P, far])
+    return P
+
+
+def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8):
+    S = _Supports.join(None, oracle(_uniform(n0), np.zeros((n0, 4)), np.zeros(n0, np.bool_)), _uniform(n0))
+    rounds = 1
+    window = _plane.box(data.centre, WINDOW)
+    while True:
+        outer = _plane.clip(window, S.C, S.outer)
+        if len(outer) == 0:
+            return S, None, None, 0.0, rounds, "certified half-planes with an empty intersection"
+        Pin = _inner_points(S, data.centre)
+        inner = _plane.hull(np.ascontiguousarray(Pin)) if len(Pin) else np.zeros((0, 2))
+        if len(inner) >= 3:
+            inner = _plane.clip(inner, _uniform(4), _uniform(4) @ data.centre + WINDOW)
+        dist, dirs = _plane.distance(outer, inner)
+        bound = float(dist.max())
+        if bound <= tol or rounds >= MAX_ROUNDS:
+            return S, outer, inner, bound, rounds, None
+        new = [dirs[(dist > tol) & np.isfinite(dist)]]
+        new.append(_bisections(S))
+        if not np.isfinite(bound) and not len(new[0]):
+            new.append(_uniform(4 * n0 * rounds))
+        C_new = _fresh(np.vstack(new), S.C)
+        if not len(C_new):
+            return S, outer, inner, bound, rounds, None
+        Y0, warm = _warm_starts(S.C, S.Y, S.status == kb.OK, C_new)
+        S = _Supports.join(S, oracle(C_new, Y0, warm), C_new)
+        rounds += 1
+
+
+def _bisections(S: _Supports) -> np.ndarray:
+    """Mid-directions between angular neighbours of which one has a half-plane and the other
+    not (the edge of the polar of the recession cone), until they are ANGLE_TOL apart."""
+    if np.all(S.status == kb.OK) or not np.any(S.status == kb.OK):
+        return np.zeros((0, 2))
+    ang = np.arctan2(S.C[:, 1], S.C[:, 0])
+    order = np.argsort(ang)
+    a = ang[order]
+    ok = S.status[order] == kb.OK
+    nxt = np.roll(np.arange(len(a)), -1)
+    gap = (a[nxt] - a) % (2 * np.pi)
+    pick = (ok != ok[nxt]) & (gap > ANGLE_TOL)
+    mid = a[pick] + gap[pick] / 2
+    return np.column_stack([np.cos(mid), np.sin(mid)])
+
+
+def _fresh(C: np.ndarray, C_old: np.ndarray) -> np.ndarray:
+    """Unit directions of C not already solved (nor repeated), to ANGLE_TOL."""
+    if not len(C):
+        return C
+    C = C / np.linalg.norm(C, axis=1, keepdims=True)
+    ang = np.sort(np.arctan2(C[:, 1], C[:, 0]))
+    keep = np.append(True, np.diff(ang) > ANGLE_TOL)
+    ang = ang[keep]
+    old = np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))
+    pos = np.searchsorted(old, ang)
+    d_lo = np.abs(ang - old[(pos - 1) % len(old)])
+    d_hi = np.abs(old[pos % len(old)] - ang)
+    near = np.minimum(np.minimum(d_lo, d_hi), 2 * np.pi - np.maximum(d_lo, d_hi))
+    ang = ang[near > ANGLE_TOL]
+    return np.column_stack([np.cos(ang), np.sin(ang)])
+
+
+def contact_modes(data: ExactData, W: np.ndarray) -> np.ndarray:
+    """Contact modes ``(n, k)`` of local forces ``W`` ``(n, k, 3)``: ``"broken"`` (force below
+    MODE_EPS of the largest), ``"sliding"`` (on the cone boundary to MODE_EPS; every acting
+    frictionless contact) or ``"sticking"`` (strictly inside)."""
+    wt = np.hypot(W[..., 1], W[..., 2])
+    hi, lo = W[..., 0] + wt, W[..., 0] - wt
+    top = hi.max(axis=1, keepdims=True)
+    broken = hi <= MODE_EPS * top
+    sliding = ~broken & ((lo <= MODE_EPS * hi) | (data.mu[None, :] == 0.0))
+    return np.where(broken, "broken", np.where(sliding, "sliding", "sticking"))
+
+
+@dataclass(frozen=True, repr=False)
+class ExactSection:
+    """The certified cross-section of the equilibrium prism with exact Coulomb cones.
+
+    ``inner ⊆ true section ⊆ outer`` (stance2d polygons in the section frame, metres), with
+    ``hausdorff_bound`` (<= ``tol`` when ``converged``) bounding the distance between them.
+    Per support direction ``i`` (rows of ``directions`` ``(n, 2)``): ``values[i]`` the certified
+    upper bound of ``directions[i] . x`` (``inf`` where the section is unbounded), ``points[i]``
+    a certified section point (NaN where none), ``forces[i]`` ``(k, 3)`` its balancing world
+    forces (newtons for the wrench given) and ``modes[i]`` ``(k,)`` the contact modes they
+    imply. ``status`` is one of ``"empty"``, ``"point"``, ``"segment"``, ``"polygon"``,
+    ``"unbounded"`` (then clipped to a square of half-width ``window`` about the contacts'
+    centroid; ``rays`` are certified recession directions). ``stats``: solver, solves, Newton
+    steps, rounds."""
+
+    inner: ConvexPolygon
+    outer: ConvexPolygon
+    hausdorff_bound: float
+    tol: float
+    directions: np.ndarray
+    values: np.ndarray
+    points: np.ndarray
+    forces: np.ndarray
+    modes: np.ndarray
+    rays: np.ndarray
+    status: str
+    converged: bool
+    frame: np.ndarray
+    solver: str
+    window: float = WINDOW
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def is_empty(self) -> bool:
+        return self.status == "empty"
+
+    @property
+    def area(self) -> float:
+        """Area of the section to within the band between ``inner`` and ``outer``: their mean."""
+        return 0.5 * (self.inner.area + self.outer.area)
+
+    def contains(self, points: object) -> np.ndarray | int:
+        """``1`` inside ``inner`` (certainly in the section), ``-1`` outside ``outer`` (certainly
+        not), ``0`` undecided (in the band between them), for points ``(2,)`` or ``(n, 2)``."""
+        p, single = as_points(points, 2)
+        ins = np.zeros(len(p), bool) if self.inner.is_empty else np.atleast_1d(self.inner.contains(p, tol=0.0))
+        out = np.ones(len(p), bool) if self.outer.is_empty else ~np.atleast_1d(self.outer.contains(p, tol=0.0))
+        r = np.where(ins, 1, np.where(out, -1, 0))
+        return int(r[0]) if single else r
+
+    def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
+        p, _ = as_points(points, 2)
+        return p @ self.frame[:2] + height * self.frame[2]
+
+    def from_world(self, points: object) -> np.ndarray:
+        p, _ = as_points(points, 3)
+        return p @ self.frame[:2].T
+
+    def __repr__(self) -> str:
+        return (f"ExactSection({self.status}, area≈{self.area:.6g} m², "
+                f"hausdorff_bound={self.hausdorff_bound:.2e}, {self.stats.get('solves', 0)} solves, "
+                f"solver={self.solver!r})")
+
+
+def _check(tol: float, solver: str) -> None:
+    if not (isinstance(tol, float | int) and np.isfinite(tol) and tol > 0):
+        raise StanceError(f"cross_section: tol must be a positive number of metres, got {tol!r}")
+    if tol < 1e-10:
+        raise StanceError(f"cross_section: tol={tol!r} is below what double precision certifies (1e-10 m)")
+    if solver not in SOLVERS:
+        raise StanceError(f"cross_section: unknown solver {solver!r} (one of {', '.join(SOLVERS)})")
+
+
+def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e-6,
+                  solver: str = "native") -> ExactSection:
+    """The cross-section with exact cones, to a certified Hausdorff gap ``tol`` (m)."""
+    stance = as_stance(stance)
+    _check(tol, solver)
+    data = exact_data(stance, wrench)
+    if data.unreachable > 1e-9:
+        S = _Supports(*(np.zeros((0,) + shape) for shape in ((2,), (), (), (2,), (len(stance), 3), (4,), (2,), ())))
+        stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0}
+        return _result(data, S, None, None, 0.0, tol, solver, stats, "unreachable wrench component")
+    if solver == "native":
+        oracle = native_oracle(data, tol)
+    else:
+        from .socp import reference_oracle
+
+        oracle = reference_oracle(data, tol, solver)
+    S, outer, inner, bound, rounds, empty = _refine(data, oracle, tol)
+    stats = {"solver": solver, "solves": len(S.C), "newton_steps": int(S.steps.sum()), "rounds": rounds}
+    return _result(data, S, outer, inner, bound, tol, solver, stats, empty)
+
+
+def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSection:
+    k = len(data.B)
+    has_p = np.all(np.isfinite(S.P), axis=1)
+    forces = np.einsum("nir,irx->nix", S.W, data.J) * data.scale
+    forces[~has_p] = np.nan
+    modes = np.full((len(S.C), k), "", dtype=object)
+    if has_p.any():
+        modes[has_p] = contact_modes(data, S.W[has_p])
+    rays = _extreme_rays(S.rays[np.all(np.isfinite(S.rays), axis=1)])
+    common = dict(tol=tol, directions=S.C, values=S.outer, points=S.P, forces=forces, modes=modes,
+                  rays=rays, frame=data.frame, solver=solver, stats=stats)
+    if empty is not None:
+        stats["empty_certificate"] = empty
+        e = ConvexPolygon.empty()
+        return ExactSection(e, e, 0.0, status="empty", converged=True, **common)
+    if not np.isfinite(bound):
+        raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
+                          f"({solver}); the section may be empty or degenerate to within rounding")
+    inner_poly = ConvexPolygon.from_points(inner)
+    outer_poly = ConvexPolygon.from_points(outer)
+    if len(rays):
+        status = "unbounded"
+    else:
+        status = {0: "point", 1: "segment"}.get(inner_poly.dimension, "polygon")
+    return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
+
+
+def _extreme_rays(R: np.ndarray) -> np.ndarray:
+    """The two extreme directions of the cone spanned by unit directions R (all of them when
+    they span more than a half-plane)."""
+    if len(R) <= 2:
+        return R
+    ang = np.sort(np.arctan2(R[:, 1], R[:, 0]))
+    gaps = np.diff(np.append(ang, ang[0] + 2 * np.pi))
+    j = int(np.argmax(gaps))
+    if gaps[j] < np.pi:
+        return np.column_stack([np.cos(ang), np.sin(ang)])
+    lo, hi = ang[(j + 1) % len(ang)], ang[j]
+    return np.array([[np.cos(lo), np.sin(lo)], [np.cos(hi), np.sin(hi)]])
