@@ -31,12 +31,22 @@ from numba import njit
 DUAL_MARGIN = 1e-13
 # primal cones: |w_t| - w0 <= PRIMAL_TOL * max_j w0_j after the final projection
 PRIMAL_TOL = 1e-12
+# equilibrium: |sum B_i^T w_i - b| <= EQUATION_TOL (1 + |b|) after it
+EQUATION_TOL = 1e-12
 
 OK, UNBOUNDED, UNDECIDED, EMPTY = 0, 1, 2, 3
 # m: a dual objective this far below zero means it is unbounded (no forces balance the wrench);
 # the half-plane is kept, and opposite ones (h(c) + h(-c) >= 0 for any non-empty set) then
 # certify emptiness
 RUNAWAY = 1e6
+# Newton decrement^2 at which the last stage stops: the certificates do not need centring, and
+# off-centre the gap grows by ~sqrt(2k) lambda / t only
+FINAL_DECREMENT = 1e-4
+
+
+@njit(cache=True)
+def _dot4(a, x):
+    return a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + a[3] * x[3]
 
 
 @njit(cache=True)
@@ -68,15 +78,18 @@ def _margins(M, g, x, n, u):
 
 @njit(cache=True)
 def _value(M, g, cost, x, n, t, u):
-    """Barrier objective at x (inf outside the cones)."""
-    if _margins(M, g, x, n, u) <= 0.0:
-        return np.inf
+    """Barrier objective at x, filling u (inf outside the open cones)."""
     f = 0.0
     for q in range(n):
         f += t * cost[q] * x[q]
     for i in range(M.shape[0]):
+        for r in range(3):
+            s = -g[i, r]
+            for q in range(n):
+                s += M[i, r, q] * x[q]
+            u[i, r] = s
         d = u[i, 0] * u[i, 0] - u[i, 1] * u[i, 1] - u[i, 2] * u[i, 2]
-        if d <= 0.0:
+        if u[i, 0] <= 0.0 or d <= 0.0:
             return np.inf
         f -= math.log(d)
     return f
@@ -108,6 +121,23 @@ def _derivatives(M, g, cost, x, n, t, u, grad, H):
 
 
 @njit(cache=True)
+def _cholesky(H, n, ridge, L):
+    for p in range(n):
+        for q in range(p + 1):
+            s = H[p, q]
+            for r in range(q):
+                s -= L[p, r] * L[q, r]
+            if p == q:
+                s += ridge
+                if s <= 0.0:
+                    return False
+                L[p, p] = math.sqrt(s)
+            else:
+                L[p, q] = s / L[q, q]
+    return True
+
+
+@njit(cache=True)
 def _solve_spd(H, rhs, n, L, out):
     """Solve ``H out = rhs`` by Cholesky with a relative ridge (singular for one or two contacts,
     whose dual has directions that change no u); grows the ridge if a pivot fails."""
@@ -115,36 +145,25 @@ def _solve_spd(H, rhs, n, L, out):
     for p in range(n):
         tr += H[p, p]
     ridge = 1e-14 * tr + 1e-300
-    for _ in range(30):
-        ok = True
-        for p in range(n):
-            for q in range(p + 1):
-                s = H[p, q] + (ridge if p == q else 0.0)
-                for r in range(q):
-                    s -= L[p, r] * L[q, r]
-                if p == q:
-                    if s <= 0.0:
-                        ok = False
-                        break
-                    L[p, p] = math.sqrt(s)
-                else:
-                    L[p, q] = s / L[q, q]
-            if not ok:
-                break
-        if ok:
-            for p in range(n):
-                s = rhs[p]
-                for r in range(p):
-                    s -= L[p, r] * out[r]
-                out[p] = s / L[p, p]
-            for p in range(n - 1, -1, -1):
-                s = out[p]
-                for r in range(p + 1, n):
-                    s -= L[r, p] * out[r]
-                out[p] = s / L[p, p]
-            return True
+    ok = _cholesky(H, n, ridge, L)
+    tries = 0
+    while not ok and tries < 30:
         ridge *= 100.0
-    return False
+        tries += 1
+        ok = _cholesky(H, n, ridge, L)
+    if not ok:
+        return False
+    for p in range(n):
+        s = rhs[p]
+        for r in range(p):
+            s -= L[p, r] * out[r]
+        out[p] = s / L[p, p]
+    for p in range(n - 1, -1, -1):
+        s = out[p]
+        for r in range(p + 1, n):
+            s -= L[r, p] * out[r]
+        out[p] = s / L[p, p]
+    return True
 
 
 @njit(cache=True)
@@ -277,8 +296,7 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     _newton_primal(M5, g, cost, x5, 5, t, W5, ray_w)
     zero = np.zeros(4)
     rw = ray_w[:B.shape[0]]
-    project(B, zero, rw)
-    if cone_violation(B, rw) > PRIMAL_TOL:
+    if project(B, zero, rw) > EQUATION_TOL or cone_violation(B, rw) > PRIMAL_TOL:
         return False
     gain = 0.0
     scale = 0.0
@@ -291,27 +309,45 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
 
 @njit(cache=True)
 def project(B, b, w):
-    """Minimal-norm correction of ``w`` ``(k, 3)`` onto ``sum_i B_i^T w_i = b`` (in place). Zero
-    rows of ``B_i`` (the tangential part of a frictionless contact) are left unchanged."""
+    """Minimal-norm correction of ``w`` ``(k, 3)`` onto ``sum_i B_i^T w_i = b`` (in place, two
+    passes of iterative refinement); returns the remaining residual, relative to ``1 + |b|``.
+    Zero rows of ``B_i`` (the tangential part of a frictionless contact) and the dual's zeroed
+    null columns are left alone."""
     k = B.shape[0]
     r = np.empty(4)
     G = np.zeros((4, 4))
+    L = np.empty((4, 4))
+    lam = np.empty(4)
+    nb = 1.0
     for p in range(4):
-        r[p] = b[p]
+        nb += abs(b[p])
     for i in range(k):
         for p in range(4):
-            for j in range(3):
-                r[p] -= B[i, j, p] * w[i, j]
             for q in range(4):
                 for j in range(3):
                     G[p, q] += B[i, j, p] * B[i, j, q]
-    lam = np.linalg.lstsq(G, r)[0]
-    for i in range(k):
-        for j in range(3):
-            s = 0.0
+    res = np.inf
+    for _ in range(3):
+        for p in range(4):
+            r[p] = b[p]
+        for i in range(k):
             for p in range(4):
-                s += B[i, j, p] * lam[p]
-            w[i, j] += s
+                for j in range(3):
+                    r[p] -= B[i, j, p] * w[i, j]
+        res = 0.0
+        for p in range(4):
+            res = max(res, abs(r[p]))
+        res /= nb
+        if res <= 1e-15:
+            break
+        _solve_spd(G, r, 4, L, lam)
+        for i in range(k):
+            for j in range(3):
+                s = 0.0
+                for p in range(4):
+                    s += B[i, j, p] * lam[p]
+                w[i, j] += s
+    return res
 
 
 @njit(cache=True)
@@ -381,16 +417,16 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
     have_lo = False
     while True:
         t = min(t, t_final)
-        it, _, _ = _centre(B, g, b, y, 4, t, 80, 1e-9 if t >= t_final else 1e-2, W4)
+        it, _, _ = _centre(B, g, b, y, 4, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
         steps[d] += it
-        if b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] < -RUNAWAY:
+        if _dot4(b, y) < -RUNAWAY:
             # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
             # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
             status[d] = EMPTY
             for q in range(4):
                 Y[d, q] = y[q]
             if dual_margin(B, E, c, y) > DUAL_MARGIN:
-                outer[d] = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] + c[0] * off[0] + c[1] * off[1]
+                outer[d] = _dot4(b, y) + c[0] * off[0] + c[1] * off[1]
             return True
         if t >= t_final:
             break
@@ -401,11 +437,11 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
         t *= 100.0
     status[d] = OK
     if dual_margin(B, E, c, y) > DUAL_MARGIN:
-        outer[d] = b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] + c[0] * off[0] + c[1] * off[1]
+        outer[d] = _dot4(b, y) + c[0] * off[0] + c[1] * off[1]
     for q in range(4):
         Y[d, q] = y[q]
     _newton_primal(B, g, b, y, 4, t, W4, w)
-    project(B, b, w)
+    res = project(B, b, w)
     v = cone_violation(B, w)
     if v > PRIMAL_TOL and have_lo:
         # pull towards the more interior primal of a lower t (both satisfy the equations)
@@ -421,14 +457,14 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
                 v = cone_violation(B, w)
                 break
             th *= 10.0
-    if v <= PRIMAL_TOL:
+    if v <= PRIMAL_TOL and res <= EQUATION_TOL:
         for i in range(k):
             for r in range(3):
                 Wf[d, i, r] = w[i, r]
         p = point_of(E, off, w)
         P[d, 0] = p[0]
         P[d, 1] = p[1]
-    return np.isfinite(outer[d]) and v <= PRIMAL_TOL
+    return np.isfinite(outer[d]) and v <= PRIMAL_TOL and res <= EQUATION_TOL
 
 
 @njit(cache=True)

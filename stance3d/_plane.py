@@ -14,30 +14,45 @@ from numba import njit
 @njit(cache=True)
 def clip(V, C, h):
     """Vertices (ccw) of the convex polygon ``V`` cut by ``C_j . x <= h_j`` (rows with ``h_j = inf``
-    are skipped)."""
+    are skipped). Two buffers are swapped between half-planes; one that cuts nothing costs one
+    pass and no copy."""
+    n = V.shape[0]
+    cap = n + C.shape[0] + 1
+    A = np.empty((cap, 2))
+    Bf = np.empty((cap, 2))
+    A[:n] = V
     for j in range(C.shape[0]):
-        if not np.isfinite(h[j]):
-            continue
-        n = V.shape[0]
         if n == 0:
             break
-        out = np.empty((n + 1, 2))
+        if not np.isfinite(h[j]):
+            continue
+        c0, c1, hj = C[j, 0], C[j, 1], h[j]
+        cuts = False
+        for q in range(n):
+            if c0 * A[q, 0] + c1 * A[q, 1] - hj > 0.0:
+                cuts = True
+                break
+        if not cuts:
+            continue
         m = 0
         for q in range(n):
-            a = V[q]
-            bq = V[(q + 1) % n]
-            fa = C[j, 0] * a[0] + C[j, 1] * a[1] - h[j]
-            fb = C[j, 0] * bq[0] + C[j, 1] * bq[1] - h[j]
+            q2 = q + 1 if q + 1 < n else 0
+            ax, ay = A[q, 0], A[q, 1]
+            bx, by = A[q2, 0], A[q2, 1]
+            fa = c0 * ax + c1 * ay - hj
+            fb = c0 * bx + c1 * by - hj
             if fa <= 0.0:
-                out[m] = a
+                Bf[m, 0] = ax
+                Bf[m, 1] = ay
                 m += 1
             if (fa < 0.0 < fb) or (fb < 0.0 < fa):
                 s = fa / (fa - fb)
-                out[m, 0] = a[0] + s * (bq[0] - a[0])
-                out[m, 1] = a[1] + s * (bq[1] - a[1])
+                Bf[m, 0] = ax + s * (bx - ax)
+                Bf[m, 1] = ay + s * (by - ay)
                 m += 1
-        V = out[:m].copy()
-    return V
+        A, Bf = Bf, A
+        n = m
+    return A[:n].copy()
 
 
 @njit(cache=True)
@@ -79,10 +94,65 @@ def hull(P):
 
 
 @njit(cache=True)
+def _to_edge(v0, v1, H, e):
+    nh = H.shape[0]
+    p = H[e]
+    q = H[(e + 1) % nh]
+    ex, ey = q[0] - p[0], q[1] - p[1]
+    l2 = ex * ex + ey * ey
+    s = 0.0 if l2 == 0.0 else ((v0 - p[0]) * ex + (v1 - p[1]) * ey) / l2
+    s = min(1.0, max(0.0, s))
+    cx, cy = p[0] + s * ex, p[1] + s * ey
+    return math.hypot(v0 - cx, v1 - cy), cx, cy
+
+
+@njit(cache=True)
 def distance(V, H):
-    """Distance of each row of ``V`` to the convex polygon ``H`` (ccw; a point or a segment when
-    it has one or two rows) and the unit direction from the nearest point of ``H`` to it (zero
-    inside)."""
+    """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
+    to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
+    and the unit direction from the chosen nearest point of ``H`` to it.
+
+    The nearest edge is followed around by local descent from the previous vertex's (the
+    nearest-point map of nested convex polygons turns monotonically), so a round costs
+    O(len(V) + len(H)); any edge's distance bounds the true one from above, so a descent that
+    stopped early errs on the safe side (more refinement, never a smaller certified gap)."""
+    nv = V.shape[0]
+    nh = H.shape[0]
+    dist = np.zeros(nv)
+    dirs = np.zeros((nv, 2))
+    if nh == 0:
+        dist[:] = np.inf
+        return dist, dirs
+    e = 0
+    best = np.inf
+    for f in range(nh):
+        dd, _, _ = _to_edge(V[0, 0], V[0, 1], H, f)
+        if dd < best:
+            best, e = dd, f
+    for a in range(nv):
+        v0, v1 = V[a, 0], V[a, 1]
+        best, bx, by = _to_edge(v0, v1, H, e)
+        for step in (1, -1):
+            while True:
+                f = (e + step) % nh
+                dd, cx, cy = _to_edge(v0, v1, H, f)
+                if dd < best:
+                    best, bx, by, e = dd, cx, cy, f
+                else:
+                    break
+        # no inside test: V (the outer polygon's vertices) cannot be interior to H beyond
+        # rounding, and the distance to H's boundary is an upper bound anyway
+        if best > 0.0:
+            dist[a] = best
+            dirs[a, 0] = (v0 - bx) / best
+            dirs[a, 1] = (v1 - by) / best
+    return dist, dirs
+
+
+@njit(cache=True)
+def distance_scan(V, H):
+    """:func:`distance` by scanning every edge of ``H`` for every row of ``V`` (exact nearest
+    points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
     nv = V.shape[0]
     nh = H.shape[0]
     dist = np.zeros(nv)
@@ -91,23 +161,12 @@ def distance(V, H):
         if nh == 0:
             dist[a] = np.inf
             continue
-        inside = nh >= 3
-        best = np.inf
-        bx, by = 0.0, 0.0
-        for e in range(nh):
-            p = H[e]
-            q = H[(e + 1) % nh]
-            ex, ey = q[0] - p[0], q[1] - p[1]
-            if nh >= 3 and (ex * (V[a, 1] - p[1]) - ey * (V[a, 0] - p[0])) < 0.0:
-                inside = False
-            l2 = ex * ex + ey * ey
-            s = 0.0 if l2 == 0.0 else ((V[a, 0] - p[0]) * ex + (V[a, 1] - p[1]) * ey) / l2
-            s = min(1.0, max(0.0, s))
-            cx, cy = p[0] + s * ex, p[1] + s * ey
-            dd = math.hypot(V[a, 0] - cx, V[a, 1] - cy)
+        best, bx, by = np.inf, 0.0, 0.0
+        for f in range(nh):
+            dd, cx, cy = _to_edge(V[a, 0], V[a, 1], H, f)
             if dd < best:
                 best, bx, by = dd, cx, cy
-        if not inside and best > 0.0:
+        if best > 0.0:
             dist[a] = best
             dirs[a, 0] = (V[a, 0] - bx) / best
             dirs[a, 1] = (V[a, 1] - by) / best

@@ -175,42 +175,59 @@ class _Supports:
                                                              strict=True)))
 
 
-def _inner_points(S: _Supports, centre: np.ndarray) -> np.ndarray:
-    P = S.P[np.all(np.isfinite(S.P), axis=1)]
-    R = S.rays[np.all(np.isfinite(S.rays), axis=1)]
-    if len(R) and len(P):
-        # a recession direction of the section, from any of its points; long enough to leave the
-        # window, so the truncated inner set covers inner ∩ window
-        far = P[:1] + 8.0 * WINDOW * R
-        P = np.vstack([P, far])
+def _inner_points(P: np.ndarray, R: np.ndarray, anchor: np.ndarray | None) -> np.ndarray:
+    """Certified points ``P`` (NaN rows skipped) and, for recession directions ``R``, points far
+    along them from a certified ``anchor``: long enough to leave the window, so that the
+    truncated inner set still covers inner ∩ window."""
+    P = P[np.all(np.isfinite(P), axis=1)]
+    R = R[np.all(np.isfinite(R), axis=1)]
+    if len(R) and anchor is not None:
+        P = np.vstack([P, anchor + 8.0 * WINDOW * R])
     return P
 
 
 def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8):
-    S = _Supports.join(None, oracle(_uniform(n0), np.zeros((n0, 4)), np.zeros(n0, np.bool_)), _uniform(n0))
-    rounds = 1
+    """The adaptive loop (module docstring). Outer and inner are updated incrementally: the
+    outer polygon is cut by the new half-planes only, the inner hull grows by the new points."""
+    C = _uniform(n0)
+    res = oracle(C, np.zeros((n0, 4)), np.zeros(n0, np.bool_))
+    S = _Supports.join(None, res, C)
     window = _plane.box(data.centre, WINDOW)
+    square, square_h = _uniform(4), _uniform(4) @ data.centre + WINDOW
+    outer = window
+    hull = np.zeros((0, 2))
+    anchor = None
+    rounds = 1
+    new_C, new_outer, new_P, new_rays = C, res[1], res[2], res[5]
     while True:
-        outer = _plane.clip(window, S.C, S.outer)
+        outer = _plane.clip(outer, new_C, new_outer)
         if len(outer) == 0:
             return S, None, None, 0.0, rounds, "certified half-planes with an empty intersection"
-        Pin = _inner_points(S, data.centre)
-        inner = _plane.hull(np.ascontiguousarray(Pin)) if len(Pin) else np.zeros((0, 2))
-        if len(inner) >= 3:
-            inner = _plane.clip(inner, _uniform(4), _uniform(4) @ data.centre + WINDOW)
+        finite = np.all(np.isfinite(S.P), axis=1)
+        if anchor is None and finite.any():
+            anchor = S.P[np.argmax(finite)]
+            new_rays = S.rays  # rays found before the first point
+        pts = _inner_points(new_P, new_rays, anchor)
+        if len(pts):
+            hull = _plane.hull(np.ascontiguousarray(np.vstack([hull, pts])))
+        inner = _plane.clip(hull, square, square_h) if len(hull) >= 3 else hull
         dist, dirs = _plane.distance(outer, inner)
+        far = dist > tol
+        if far.any():
+            dist[far], dirs[far] = _plane.distance_scan(np.ascontiguousarray(outer[far]), inner)
         bound = float(dist.max())
         if bound <= tol or rounds >= MAX_ROUNDS:
             return S, outer, inner, bound, rounds, None
-        new = [dirs[(dist > tol) & np.isfinite(dist)]]
-        new.append(_bisections(S))
+        new = [dirs[(dist > tol) & np.isfinite(dist)], _bisections(S)]
         if not np.isfinite(bound) and not len(new[0]):
             new.append(_uniform(4 * n0 * rounds))
-        C_new = _fresh(np.vstack(new), S.C)
-        if not len(C_new):
+        new_C = _fresh(np.vstack(new), S.C)
+        if not len(new_C):
             return S, outer, inner, bound, rounds, None
-        Y0, warm = _warm_starts(S.C, S.Y, S.status == kb.OK, C_new)
-        S = _Supports.join(S, oracle(C_new, Y0, warm), C_new)
+        Y0, warm = _warm_starts(S.C, S.Y, S.status == kb.OK, new_C)
+        res = oracle(new_C, Y0, warm)
+        S = _Supports.join(S, res, new_C)
+        new_outer, new_P, new_rays = res[1], res[2], res[5]
         rounds += 1
 
 
@@ -304,8 +321,11 @@ class ExactSection:
         """``1`` inside ``inner`` (certainly in the section), ``-1`` outside ``outer`` (certainly
         not), ``0`` undecided (in the band between them), for points ``(2,)`` or ``(n, 2)``."""
         p, single = as_points(points, 2)
-        ins = np.zeros(len(p), bool) if self.inner.is_empty else np.atleast_1d(self.inner.contains(p, tol=0.0))
-        out = np.ones(len(p), bool) if self.outer.is_empty else ~np.atleast_1d(self.outer.contains(p, tol=0.0))
+        ins, out = np.zeros(len(p), bool), np.ones(len(p), bool)
+        if not self.inner.is_empty:
+            ins = np.atleast_1d(self.inner.contains(p, tol=0.0))
+        if not self.outer.is_empty:
+            out = ~np.atleast_1d(self.outer.contains(p, tol=0.0))
         r = np.where(ins, 1, np.where(out, -1, 0))
         return int(r[0]) if single else r
 
@@ -339,7 +359,8 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
     _check(tol, solver)
     data = exact_data(stance, wrench)
     if data.unreachable > 1e-9:
-        S = _Supports(*(np.zeros((0,) + shape) for shape in ((2,), (), (), (2,), (len(stance), 3), (4,), (2,), ())))
+        shapes = ((2,), (), (), (2,), (len(stance), 3), (4,), (2,), ())
+        S = _Supports(*(np.zeros((0, *shape)) for shape in shapes))
         stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0}
         return _result(data, S, None, None, 0.0, tol, solver, stats, "unreachable wrench component")
     if solver == "native":
@@ -371,8 +392,10 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
-    inner_poly = ConvexPolygon.from_points(inner)
-    outer_poly = ConvexPolygon.from_points(outer)
+    # both are convex and counter-clockwise already (the compiled hull drops repeated and
+    # collinear vertices), so the polygons are built from their vertices directly
+    inner_poly = ConvexPolygon._from_vertices(inner)
+    outer_poly = ConvexPolygon._from_vertices(_plane.hull(np.ascontiguousarray(outer)))
     if len(rays):
         status = "unbounded"
     else:
