@@ -449,6 +449,10 @@ class ConvexPolygon:
             out = np.full(len(p), np.inf)
         elif len(self.normals) == 0:
             out = np.zeros(len(p))
+        elif self.is_bounded and len(self.vertices):
+            out = _distance_to_boundary(p, self.vertices)
+            if len(self.vertices) >= 3:
+                out[np.all(p @ self.normals.T - self.offsets <= 0, axis=1)] = 0.0
         else:
             N, c = self.normals, self.offsets
             excess = p @ N.T - c  # (n, m)
@@ -515,6 +519,25 @@ class ConvexPolygon:
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _distance_to_boundary(p: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Distance from points ``p`` ``(n, 2)`` to the closed polygonal boundary through ``V``
+    ``(m, 2)`` (a point or a segment for one or two rows), in chunks of points so that memory
+    stays O(m) per point (a 3000-vertex polygon is a normal exact-cone bound)."""
+    E = np.roll(V, -1, axis=0) - V
+    if len(V) == 2:
+        E, V = E[:1], V[:1]
+    l2 = np.einsum("ij,ij->i", E, E)
+    l2 = np.where(l2 > 0, l2, 1.0)
+    out = np.empty(len(p))
+    step = max(1, 2_000_000 // max(1, len(V)))
+    for lo in range(0, len(p), step):
+        d = p[lo:lo + step, None, :] - V[None]  # (n, m, 2)
+        s = np.clip(np.einsum("nmj,mj->nm", d, E) / l2, 0.0, 1.0)
+        r = d - s[..., None] * E[None]
+        out[lo:lo + step] = np.sqrt(np.einsum("nmj,nmj->nm", r, r).min(axis=1))
+    return out
 
 
 def _same_cone(r1: np.ndarray, r2: np.ndarray, tol: float = 1e-9) -> bool:

@@ -2,11 +2,16 @@
 
 Polyhedral friction: :func:`cross_section` (shadow-vertex simplex, double description, or
 iterative projection), :func:`cross_sections` for batches, and :func:`support_polygon`.
+Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
+:class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
+measures the polyhedral cones against it.
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
+from .exact import ExactSection
+from .friction import FrictionComparison, compare_friction
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
@@ -14,6 +19,8 @@ from .section import CrossSection, cross_section, cross_sections, support_polygo
 __all__ = [
     "Contact",
     "CrossSection",
+    "ExactSection",
+    "FrictionComparison",
     "NotUpwardError",
     "Projection",
     "SolverError",
@@ -21,6 +28,7 @@ __all__ = [
     "StanceError",
     "Wrench3",
     "balancing_forces",
+    "compare_friction",
     "cone_edges",
     "cross_section",
     "cross_sections",
