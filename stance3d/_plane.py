@@ -70,11 +70,16 @@ def hull(P):
         return P.copy()
     i1 = np.argsort(P[:, 1], kind="mergesort")
     P1 = P[i1]
-    Q = P1[np.argsort(P1[:, 0], kind="mergesort")]  # stable: by x, then y
+    S = P1[np.argsort(P1[:, 0], kind="mergesort")]  # stable: by x, then y
+    Q = np.empty_like(S)
+    Q[0] = S[0]
+    n = 1
+    for q in range(1, S.shape[0]):
+        if S[q, 0] != Q[n - 1, 0] or S[q, 1] != Q[n - 1, 1]:
+            Q[n] = S[q]
+            n += 1
     if n < 3:
-        if n == 2 and Q[0, 0] == Q[1, 0] and Q[0, 1] == Q[1, 1]:
-            return Q[:1].copy()
-        return Q.copy()
+        return Q[:n].copy()
     H = np.empty((2 * n, 2))
     m = 0
     for q in range(n):

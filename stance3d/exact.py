@@ -186,9 +186,12 @@ def _inner_points(P: np.ndarray, R: np.ndarray, anchor: np.ndarray | None) -> np
     return P
 
 
-def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8):
+def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
+            seed: Callable[[], np.ndarray] | None = None):
     """The adaptive loop (module docstring). Outer and inner are updated incrementally: the
-    outer polygon is cut by the new half-planes only, the inner hull grows by the new points."""
+    outer polygon is cut by the new half-planes only, the inner hull grows by the new points.
+    ``seed()`` gives section points when no direction has a support point (every direction
+    unbounded or on the edge of the recession cone's polar: a half-plane, a strip, the plane)."""
     C = _uniform(n0)
     res = oracle(C, np.zeros((n0, 4)), np.zeros(n0, np.bool_))
     S = _Supports.join(None, res, C)
@@ -204,6 +207,13 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8):
         if len(outer) == 0:
             return S, None, None, 0.0, rounds, "certified half-planes with an empty intersection"
         finite = np.all(np.isfinite(S.P), axis=1)
+        if anchor is None and not finite.any() and seed is not None:
+            extra = seed()
+            if len(extra):
+                anchor = extra[0]
+                new_P = np.vstack([new_P, extra])
+                new_rays = S.rays
+            seed = None
         if anchor is None and finite.any():
             anchor = S.P[np.argmax(finite)]
             new_rays = S.rays  # rays found before the first point
@@ -369,9 +379,21 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
         from .socp import reference_oracle
 
         oracle = reference_oracle(data, tol, solver)
-    S, outer, inner, bound, rounds, empty = _refine(data, oracle, tol)
+    S, outer, inner, bound, rounds, empty = _refine(data, oracle, tol, seed=lambda: _inscribed_points(stance,
+                                                                                                       wrench))
     stats = {"solver": solver, "solves": len(S.C), "newton_steps": int(S.steps.sum()), "rounds": rounds}
     return _result(data, S, outer, inner, bound, tol, solver, stats, empty)
+
+
+def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
+    """Points of the section with inscribed 16-edge cones (inside the exact ones, so their
+    balancing forces are exact-cone forces): its vertices, or boundary anchors when it has none."""
+    from .section import cross_section
+
+    poly = cross_section(stance, edges=16, wrench=wrench)
+    if poly.is_empty:
+        return np.zeros((0, 2))
+    return np.asarray(poly.vertices if len(poly.vertices) else poly.anchors, dtype=float)
 
 
 def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSection:
@@ -396,11 +418,19 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
     # collinear vertices), so the polygons are built from their vertices directly
     inner_poly = ConvexPolygon._from_vertices(inner)
     outer_poly = ConvexPolygon._from_vertices(_plane.hull(np.ascontiguousarray(outer)))
-    if len(rays):
-        status = "unbounded"
-    else:
-        status = {0: "point", 1: "segment"}.get(inner_poly.dimension, "polygon")
+    status = "unbounded" if len(rays) else _shape(outer_poly, tol)
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
+
+
+def _shape(outer: ConvexPolygon, tol: float) -> str:
+    """"point", "segment" or "polygon" to the tolerance: the true section lies in ``outer``, so
+    an outer set of diameter <= 2 tol is a point, and one whose area fits a strip of width
+    2 tol along its diameter is a segment (one or two contacts, Prop. 6.1)."""
+    V = outer.vertices
+    diameter = float(np.max(np.linalg.norm(V - V[np.argmax(np.linalg.norm(V - V[0], axis=1))], axis=1)))
+    if diameter <= 2.0 * tol:
+        return "point"
+    return "segment" if outer.area <= 2.0 * tol * diameter else "polygon"
 
 
 def _extreme_rays(R: np.ndarray) -> np.ndarray:
