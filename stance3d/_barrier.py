@@ -245,18 +245,26 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
     t = 1.0
     steps = 0
     u = W5[0]
-    for _ in range(40):
-        it, _, conv = _centre(M5, g, cost, x5, 5, t, 60, 1e-8, W5)
-        steps += it
+    stalled = 0
+    while steps < 600 and t <= 1e14:
+        # single Newton steps, checking s after each: s > 0 is all that is needed. Without a
+        # centre (a dual direction along which every cone's u grows, which makes every
+        # direction strictly feasible) the steps double y forever at a fixed t, so t grows after
+        # a few steps that are not converging
+        _, lam2, conv = _centre(M5, g, cost, x5, 5, t, 1, 1e-10, W5)
+        steps += 1
         if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > DUAL_MARGIN:
             return OK, steps
-        # the optimum is below x5[4] + 10/t (gap 2k/t + Newton decrement); a primal ray certifies it
-        if conv and x5[4] + 2.0 * (k + 1) / t < 0.0 and t > 10.0:
-            if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
-                return UNBOUNDED, steps
-        if t > 1e14:
-            break
-        t *= 10.0
+        stalled = stalled + 1 if lam2 >= 0.25 else 0
+        if conv:
+            # the optimum is below s + 2(k+1)/t; a primal ray certifies it negative
+            if x5[4] + 2.0 * (k + 1) / t < 0.0 and t > 10.0:
+                if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+                    return UNBOUNDED, steps
+            t *= 10.0
+        elif stalled >= 4:
+            t *= 10.0
+            stalled = 0
     return UNDECIDED, steps
 
 
