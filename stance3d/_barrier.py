@@ -26,9 +26,14 @@ import math
 import numpy as np
 from numba import njit
 
-# (u0 - |u_t|) must exceed this multiple of the magnitude of the terms that formed u: rounding in
-# u = M x - g is ~1e-16 of that magnitude, so 1e-13 leaves three orders of safety.
-DUAL_MARGIN = 1e-13
+# A dual point certifies a half-plane when dual_margin(...) > DUAL_MARGIN: u = B y - E c and
+# u0^2 - |u_t|^2 are evaluated in double-double arithmetic and must stay positive after
+# subtracting a bound on that evaluation's error. (Degenerate sections -- a point or a segment,
+# whose forces sit at cone apexes -- have no dual optimum: the duals grow to 1e8 and u is a
+# difference of such numbers, far below what plain double precision could certify.)
+DUAL_MARGIN = 0.0
+# plain-double margin (u0 - |u_t|) / (1 + magnitude of the terms) at which phase I stops
+START_MARGIN = 1e-13
 # primal cones: |w_t| - w0 <= PRIMAL_TOL * max_j w0_j after the final projection
 PRIMAL_TOL = 1e-12
 # equilibrium: |sum B_i^T w_i - b| <= EQUATION_TOL (1 + |b|) after it
@@ -44,19 +49,19 @@ RUNAWAY = 1e6
 FINAL_DECREMENT = 1e-4
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dot4(a, x):
     return a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + a[3] * x[3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fill_g(E, c, g):
     for i in range(E.shape[0]):
         for r in range(3):
             g[i, r] = E[i, r, 0] * c[0] + E[i, r, 1] * c[1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _margins(M, g, x, n, u):
     """``u_i = M_i x - g_i`` (first ``n`` columns of M); the smallest scaled cone margin."""
     worst = np.inf
@@ -76,7 +81,7 @@ def _margins(M, g, x, n, u):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _value(M, g, cost, x, n, t, u):
     """Barrier objective at x, filling u (inf outside the open cones)."""
     f = 0.0
@@ -95,7 +100,7 @@ def _value(M, g, cost, x, n, t, u):
     return f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _derivatives(M, g, cost, x, n, t, u, grad, H):
     """Gradient and Hessian of the barrier objective at x (u already filled)."""
     k = M.shape[0]
@@ -120,7 +125,7 @@ def _derivatives(M, g, cost, x, n, t, u, grad, H):
             H[p, q] = H[q, p]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cholesky(H, n, ridge, L):
     for p in range(n):
         for q in range(p + 1):
@@ -137,7 +142,7 @@ def _cholesky(H, n, ridge, L):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_spd(H, rhs, n, L, out):
     """Solve ``H out = rhs`` by Cholesky with a relative ridge (singular for one or two contacts,
     whose dual has directions that change no u); grows the ridge if a pivot fails."""
@@ -166,7 +171,7 @@ def _solve_spd(H, rhs, n, L, out):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _centre(M, g, cost, x, n, t, maxit, tol, W):
     """Damped Newton on the barrier objective from a strictly feasible x (updated in place).
     ``W`` is the work tuple. Returns (steps, lambda^2, converged)."""
@@ -207,13 +212,13 @@ def _centre(M, g, cost, x, n, t, maxit, tol, W):
     return maxit, lam2, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _work(k, n):
     return (np.empty((k, 3)), np.empty((k, 3)), np.empty(n), np.empty((n, n)), np.empty((n, n)),
             np.empty(n), np.empty(n))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _phase1(B, E, c, M5, g, x5, W5, ray_w):
     """Maximise the common margin s: ``u_i(y) - s e0 in Q``. Returns (status, steps): OK with
     ``x5[:4]`` strictly dual feasible as soon as s > 0; UNBOUNDED when the optimum is certified
@@ -246,29 +251,59 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
     steps = 0
     u = W5[0]
     stalled = 0
-    while steps < 600 and t <= 1e14:
+    at_t = 0
+    size = 0.0
+    while steps < 800 and t <= 1e14:
         # single Newton steps, checking s after each: s > 0 is all that is needed. Without a
         # centre (a dual direction along which every cone's u grows, which makes every
         # direction strictly feasible) the steps double y forever at a fixed t, so t grows after
-        # a few steps that are not converging
+        # a few steps that run away like that (or after 40 steps at one t)
         _, lam2, conv = _centre(M5, g, cost, x5, 5, t, 1, 1e-10, W5)
         steps += 1
-        if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > DUAL_MARGIN:
+        at_t += 1
+        if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > START_MARGIN:
             return OK, steps
-        stalled = stalled + 1 if lam2 >= 0.25 else 0
-        if conv:
+        grown = 0.0
+        for q in range(4):
+            grown = max(grown, abs(x5[q]))
+        stalled = stalled + 1 if (lam2 >= 0.25 and grown > 1.5 * size) else 0
+        size = grown
+        if conv or at_t >= 40:
             # the optimum is below s + 2(k+1)/t; a primal ray certifies it negative
             if x5[4] + 2.0 * (k + 1) / t < 0.0 and t > 10.0:
                 if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+                    steps += _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w)
                     return UNBOUNDED, steps
             t *= 10.0
+            at_t = 0
         elif stalled >= 4:
             t *= 10.0
             stalled = 0
+            at_t = 0
     return UNDECIDED, steps
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+    """Follow the phase-I path to t = 1e13 so that the certified ray approaches the maximiser
+    of c . ray (near the edge of the recession cone's polar that is the recession cone's extreme
+    ray, which the gap at the window edge depends on); keeps the last ray that certifies."""
+    cost = np.zeros(5)
+    cost[4] = -1.0
+    keep = ray_w.copy()
+    steps = 0
+    while t < 1e13:
+        t *= 10.0
+        it, _, conv = _centre(M5, g, cost, x5, 5, t, 60, 1e-10, W5)
+        steps += it
+        if not conv or not _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+            break
+        keep[:] = ray_w
+    ray_w[:] = keep
+    return steps
+
+
+@njit(cache=True, error_model="numpy")
 def _newton_primal(M, g, cost, x, n, t, W, out):
     """Primal of one Newton step at x: ``w_i = -(grad_i + H_i M_i dx) / t`` per cone. The Newton
     equation makes ``sum M_i^T w_i = cost`` to rounding, and ``w_i`` lies inside Q when the
@@ -295,7 +330,7 @@ def _newton_primal(M, g, cost, x, n, t, W, out):
         out[i, 2] = -(-2.0 * j2 / d + 2.0 * du2 / d + rr * j2) / t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     """A certified primal ray from the phase-I centre: Newton primal, projected on
     ``sum B_i^T w_i = 0``, checked inside the cones and increasing along c."""
@@ -315,7 +350,7 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     return gain > 1e-12 * scale and gain > 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def project(B, b, w):
     """Minimal-norm correction of ``w`` ``(k, 3)`` onto ``sum_i B_i^T w_i = b`` (in place, two
     passes of iterative refinement); returns the remaining residual, relative to ``1 + |b|``.
@@ -358,7 +393,7 @@ def project(B, b, w):
     return res
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cone_violation(B, w):
     """``max_i (|w_t| - w0) / max_j |w0_j|`` over contacts (tangents of frictionless contacts do
     not act and are ignored)."""
@@ -372,21 +407,115 @@ def cone_violation(B, w):
         for p in range(4):
             act += abs(B[i, 1, p]) + abs(B[i, 2, p])
         wt = math.hypot(w[i, 1], w[i, 2]) if act > 0.0 else 0.0
-        worst = max(worst, (wt - w[i, 0]) / scale)
+        v = (wt - w[i, 0]) / scale
+        if v != v:
+            return np.inf
+        worst = max(worst, v)
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+@njit(cache=True, error_model="numpy")
+def _two_prod(a, b):
+    # Dekker's product without FMA: exact a * b = p + e
+    p = a * b
+    f = 134217729.0  # 2^27 + 1
+    t = f * a
+    ah = t - (t - a)
+    al = a - ah
+    t = f * b
+    bh = t - (t - b)
+    bl = b - bh
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_add(h, l, x):
+    """(h, l) + x in double-double."""
+    s, e = _two_sum(h, x)
+    e += l
+    return _two_sum(s, e)
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_mul(h1, l1, h2, l2):
+    p, e = _two_prod(h1, h2)
+    e += h1 * l2 + l1 * h2
+    return _two_sum(p, e)
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_u(B, E, c, y, i, r):
+    """u_i[r] = B_i[r] . y - E_i[r] . c in double-double, and the magnitude of its terms."""
+    h, l, mag = 0.0, 0.0, 0.0
+    for q in range(4):
+        p, e = _two_prod(B[i, r, q], y[q])
+        h, l = _dd_add(h, l, p)
+        h, l = _dd_add(h, l, e)
+        mag += abs(p)
+    for j in range(2):
+        p, e = _two_prod(-E[i, r, j], c[j])
+        h, l = _dd_add(h, l, p)
+        h, l = _dd_add(h, l, e)
+        mag += abs(p)
+    return h, l, mag
+
+
+@njit(cache=True, error_model="numpy")
 def dual_margin(B, E, c, y):
-    """The scaled cone margin of the dual point y for direction c (> DUAL_MARGIN: certificate)."""
-    k = B.shape[0]
-    g = np.empty((k, 3))
-    u = np.empty((k, 3))
-    _fill_g(E, c, g)
-    return _margins(B, g, y, 4, u)
+    """Certified cone margin of the dual point ``y`` for direction ``c``: ``min_i`` of
+    ``(u0^2 - |u_t|^2 - error bound) / |u|^2`` with u in double-double; a certificate when
+    positive (> DUAL_MARGIN), NaN-safe (NaN gives -inf)."""
+    worst = np.inf
+    for i in range(B.shape[0]):
+        h0, l0, m0 = _dd_u(B, E, c, y, i, 0)
+        h1, l1, m1 = _dd_u(B, E, c, y, i, 1)
+        h2, l2, m2 = _dd_u(B, E, c, y, i, 2)
+        if not (h0 > 0.0):
+            return -np.inf
+        a, al = _dd_mul(h0, l0, h0, l0)
+        b1, bl1 = _dd_mul(h1, l1, h1, l1)
+        b2, bl2 = _dd_mul(h2, l2, h2, l2)
+        d, dl = _dd_add(a, al, -b1)
+        d, dl = _dd_add(d, dl, -bl1)
+        d, dl = _dd_add(d, dl, -b2)
+        d, dl = _dd_add(d, dl, -bl2)
+        # each u is within ~16 * 2^-104 of its terms' magnitude; the squares and sums add
+        # relative 2^-100 of u's size
+        mag = max(m0, m1, m2)
+        size = abs(h0) + abs(h1) + abs(h2)
+        err = 2.0 * size * (1e-29 * mag) + 1e-29 * size * size + 1e-300
+        m = (d + dl - err) / (size * size + 1e-300)
+        if not (m > -np.inf):
+            return -np.inf
+        worst = min(worst, m)
+    return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def certified_value(b, off, c, y):
+    """``b . y + c . offset`` in double-double, rounded up to a float (an upper bound of the
+    exact value of the certified half-plane's offset)."""
+    h, l = 0.0, 0.0
+    for q in range(4):
+        p, e = _two_prod(b[q], y[q])
+        h, l = _dd_add(h, l, p)
+        h, l = _dd_add(h, l, e)
+    for j in range(2):
+        p, e = _two_prod(c[j], off[j])
+        h, l = _dd_add(h, l, p)
+        h, l = _dd_add(h, l, e)
+    v = h + l
+    return np.nextafter(np.nextafter(v, np.inf), np.inf)
+
+
+@njit(cache=True, error_model="numpy")
 def point_of(E, off, w):
     p = np.empty(2)
     for j in range(2):
@@ -398,7 +527,7 @@ def point_of(E, off, w):
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays, steps):
     """One support direction into row ``d`` of the outputs; returns whether both sides were
     certified."""
@@ -434,7 +563,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
             for q in range(4):
                 Y[d, q] = y[q]
             if dual_margin(B, E, c, y) > DUAL_MARGIN:
-                outer[d] = _dot4(b, y) + c[0] * off[0] + c[1] * off[1]
+                outer[d] = certified_value(b, off, c, y)
             return True
         if t >= t_final:
             break
@@ -445,7 +574,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
         t *= 100.0
     status[d] = OK
     if dual_margin(B, E, c, y) > DUAL_MARGIN:
-        outer[d] = _dot4(b, y) + c[0] * off[0] + c[1] * off[1]
+        outer[d] = certified_value(b, off, c, y)
     for q in range(4):
         Y[d, q] = y[q]
     _newton_primal(B, g, b, y, 4, t, W4, w)
@@ -475,7 +604,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
     return np.isfinite(outer[d]) and v <= PRIMAL_TOL and res <= EQUATION_TOL
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     """Certified support data of the section for directions ``C`` ``(D, 2)`` (unit).
 

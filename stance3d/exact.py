@@ -175,15 +175,16 @@ class _Supports:
                                                              strict=True)))
 
 
-def _inner_points(P: np.ndarray, R: np.ndarray, anchor: np.ndarray | None) -> np.ndarray:
-    """Certified points ``P`` (NaN rows skipped) and, for recession directions ``R``, points far
-    along them from a certified ``anchor``: long enough to leave the window, so that the
-    truncated inner set still covers inner ∩ window."""
-    P = P[np.all(np.isfinite(P), axis=1)]
-    R = R[np.all(np.isfinite(R), axis=1)]
-    if len(R) and anchor is not None:
-        P = np.vstack([P, anchor + 8.0 * WINDOW * R])
-    return P
+def _swept(H: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Points whose hull with ``H`` covers ``(hull(H) + cone(R)) ∩ window``: for each recession
+    direction, the two vertices of H extreme across it, moved along it far past the window (the
+    rest of the swept polygon's boundary lies beyond the window)."""
+    if not len(R) or not len(H):
+        return np.zeros((0, 2))
+    across = np.column_stack([-R[:, 1], R[:, 0]])  # (r, 2)
+    proj = H @ across.T  # (h, r)
+    lo, hi = H[np.argmin(proj, axis=0)], H[np.argmax(proj, axis=0)]
+    return np.vstack([lo, hi]) + 8.0 * WINDOW * np.vstack([R, R])
 
 
 def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
@@ -198,29 +199,25 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
     window = _plane.box(data.centre, WINDOW)
     square, square_h = _uniform(4), _uniform(4) @ data.centre + WINDOW
     outer = window
-    hull = np.zeros((0, 2))
-    anchor = None
+    hull = np.zeros((0, 2))  # of the certified points
     rounds = 1
-    new_C, new_outer, new_P, new_rays = C, res[1], res[2], res[5]
+    new_C, new_outer, new_P = C, res[1], res[2]
     while True:
         outer = _plane.clip(outer, new_C, new_outer)
         if len(outer) == 0:
             return S, None, None, 0.0, rounds, "certified half-planes with an empty intersection"
-        finite = np.all(np.isfinite(S.P), axis=1)
-        if anchor is None and not finite.any() and seed is not None:
-            extra = seed()
-            if len(extra):
-                anchor = extra[0]
-                new_P = np.vstack([new_P, extra])
-                new_rays = S.rays
+        pts = new_P[np.all(np.isfinite(new_P), axis=1)]
+        if not len(hull) and not len(pts) and seed is not None:
+            pts = seed()
             seed = None
-        if anchor is None and finite.any():
-            anchor = S.P[np.argmax(finite)]
-            new_rays = S.rays  # rays found before the first point
-        pts = _inner_points(new_P, new_rays, anchor)
         if len(pts):
             hull = _plane.hull(np.ascontiguousarray(np.vstack([hull, pts])))
-        inner = _plane.clip(hull, square, square_h) if len(hull) >= 3 else hull
+        rays = S.rays[np.all(np.isfinite(S.rays), axis=1)]
+        inner = hull
+        if len(rays):
+            inner = _plane.hull(np.ascontiguousarray(np.vstack([hull, _swept(hull, rays)])))
+        if len(inner) >= 3:
+            inner = _plane.clip(inner, square, square_h)
         dist, dirs = _plane.distance(outer, inner)
         far = dist > tol
         if far.any():
@@ -228,7 +225,10 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
         bound = float(dist.max())
         if bound <= tol or rounds >= MAX_ROUNDS:
             return S, outer, inner, bound, rounds, None
-        new = [dirs[(dist > tol) & np.isfinite(dist)], _bisections(S)]
+        far = (dist > tol) & np.isfinite(dist)
+        new = [_proposals(S, outer[far], dirs[far]), _bisections(S)]
+        if not np.any(S.status == kb.OK):
+            new.append(_polar_directions(S.rays[np.all(np.isfinite(S.rays), axis=1)], n0))
         if not np.isfinite(bound) and not len(new[0]):
             new.append(_uniform(4 * n0 * rounds))
         new_C = _fresh(np.vstack(new), S.C)
@@ -237,8 +237,25 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
         Y0, warm = _warm_starts(S.C, S.Y, S.status == kb.OK, new_C)
         res = oracle(new_C, Y0, warm)
         S = _Supports.join(S, res, new_C)
-        new_outer, new_P, new_rays = res[1], res[2], res[5]
+        new_outer, new_P = res[1], res[2]
         rounds += 1
+
+
+def _polar_directions(R: np.ndarray, n: int) -> np.ndarray:
+    """``n`` directions strictly inside the polar of the cone spanned by the recession
+    directions ``R`` found so far (the only directions in which the section can be bounded),
+    when they span less than a half-turn; none otherwise."""
+    if not len(R):
+        return np.zeros((0, 2))
+    ang = np.sort(np.arctan2(R[:, 1], R[:, 0]))
+    gaps = np.diff(np.append(ang, ang[0] + 2 * np.pi))
+    j = int(np.argmax(gaps))
+    if gaps[j] <= np.pi:
+        return np.zeros((0, 2))
+    lo = ang[j] + np.pi / 2  # polar sector [ray_hi + 90 deg, ray_lo - 90 deg]
+    width = gaps[j] - np.pi
+    a = lo + width * (np.arange(n) + 0.5) / n
+    return np.column_stack([np.cos(a), np.sin(a)])
 
 
 def _bisections(S: _Supports) -> np.ndarray:
@@ -257,6 +274,14 @@ def _bisections(S: _Supports) -> np.ndarray:
     return np.column_stack([np.cos(mid), np.sin(mid)])
 
 
+def _angular_gap(ang: np.ndarray, old_sorted: np.ndarray) -> np.ndarray:
+    """Angular distance of each angle to the nearest of the sorted angles ``old_sorted``."""
+    pos = np.searchsorted(old_sorted, ang)
+    d_lo = np.abs(ang - old_sorted[(pos - 1) % len(old_sorted)])
+    d_hi = np.abs(old_sorted[pos % len(old_sorted)] - ang)
+    return np.minimum(np.minimum(d_lo, d_hi), 2 * np.pi - np.maximum(d_lo, d_hi))
+
+
 def _fresh(C: np.ndarray, C_old: np.ndarray) -> np.ndarray:
     """Unit directions of C not already solved (nor repeated), to ANGLE_TOL."""
     if not len(C):
@@ -265,13 +290,31 @@ def _fresh(C: np.ndarray, C_old: np.ndarray) -> np.ndarray:
     ang = np.sort(np.arctan2(C[:, 1], C[:, 0]))
     keep = np.append(True, np.diff(ang) > ANGLE_TOL)
     ang = ang[keep]
-    old = np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))
-    pos = np.searchsorted(old, ang)
-    d_lo = np.abs(ang - old[(pos - 1) % len(old)])
-    d_hi = np.abs(old[pos % len(old)] - ang)
-    near = np.minimum(np.minimum(d_lo, d_hi), 2 * np.pi - np.maximum(d_lo, d_hi))
-    ang = ang[near > ANGLE_TOL]
+    ang = ang[_angular_gap(ang, np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))) > ANGLE_TOL]
     return np.column_stack([np.cos(ang), np.sin(ang)])
+
+
+def _proposals(S: _Supports, V: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+    """New directions for the outer vertices ``V`` that are too far from inner: the direction
+    from the nearest inner point, or -- where that one is solved already (a vertex on the
+    window of an unbounded section, whose nearest inner point lies on the window too) -- the
+    bisectors between the half-plane through the vertex and its angular neighbours."""
+    if not len(V):
+        return dirs
+    old = np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
+    stale = _angular_gap(np.arctan2(dirs[:, 1], dirs[:, 0]), old) <= ANGLE_TOL
+    ok = np.isfinite(S.outer)
+    if not stale.any() or ok.sum() < 2:
+        return dirs
+    C, h = S.C[ok], S.outer[ok]
+    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
+    rank = np.empty(len(order), dtype=int)
+    rank[order] = np.arange(len(order))
+    j = np.argmin(np.abs(V[stale] @ C.T - h), axis=1)
+    prev, nxt = order[(rank[j] - 1) % len(order)], order[(rank[j] + 1) % len(order)]
+    extra = np.vstack([C[j] + C[prev], C[j] + C[nxt]])
+    extra = extra[np.linalg.norm(extra, axis=1) > 1e-12]
+    return np.vstack([dirs[~stale], extra])
 
 
 def contact_modes(data: ExactData, W: np.ndarray) -> np.ndarray:
