@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def clip(V, C, h):
     """Vertices (ccw) of the convex polygon ``V`` cut by ``C_j . x <= h_j`` (rows with ``h_j = inf``
     are skipped). Two buffers are swapped between half-planes; one that cuts nothing costs one
@@ -55,13 +55,13 @@ def clip(V, C, h):
     return A[:n].copy()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def box(centre, radius):
     return np.array([[centre[0] - radius, centre[1] - radius], [centre[0] + radius, centre[1] - radius],
                      [centre[0] + radius, centre[1] + radius], [centre[0] - radius, centre[1] + radius]])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hull(P):
     """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; collinear points
     are dropped."""
@@ -98,7 +98,7 @@ def hull(P):
     return H[:max(m - 1, 1)].copy()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _to_edge(v0, v1, H, e):
     nh = H.shape[0]
     p = H[e]
@@ -111,7 +111,7 @@ def _to_edge(v0, v1, H, e):
     return math.hypot(v0 - cx, v1 - cy), cx, cy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -154,7 +154,7 @@ def distance(V, H):
     return dist, dirs
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def distance_scan(V, H):
     """:func:`distance` by scanning every edge of ``H`` for every row of ``V`` (exact nearest
     points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
