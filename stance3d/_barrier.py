@@ -564,7 +564,8 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
                 Y[d, q] = y[q]
             if dual_margin(B, E, c, y) > DUAL_MARGIN:
                 outer[d] = certified_value(b, off, c, y)
-            return True
+                return True
+            return False  # rounding let y run off the cones: not a proof (redone cold if warm)
         if t >= t_final:
             break
         if t * 1000.0 >= t_final and not have_lo:
@@ -601,7 +602,11 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
         p = point_of(E, off, w)
         P[d, 0] = p[0]
         P[d, 1] = p[1]
-    return np.isfinite(outer[d]) and v <= PRIMAL_TOL and res <= EQUATION_TOL
+    if not (np.isfinite(outer[d]) and v <= PRIMAL_TOL and res <= EQUATION_TOL):
+        return False
+    # a warm start that stalled off the central path leaves valid but loose bounds: ask for the
+    # gap the path would give (10 x 2k / t_final), else the caller redoes it cold
+    return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * k / t_final
 
 
 @njit(cache=True, error_model="numpy")

@@ -221,7 +221,13 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
         dist, dirs = _plane.distance(outer, inner)
         far = dist > tol
         if far.any():
-            dist[far], dirs[far] = _plane.distance_scan(np.ascontiguousarray(outer[far]), inner)
+            # the descent can stop at a local minimum (far from the true nearest edge), which
+            # shows as a proposal that is solved already: those vertices get an exact scan
+            old = np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
+            idx = np.flatnonzero(far)
+            stale = idx[_angular_gap(np.arctan2(dirs[idx, 1], dirs[idx, 0]), old) <= ANGLE_TOL]
+            if len(stale):
+                dist[stale], dirs[stale] = _plane.distance_scan(np.ascontiguousarray(outer[stale]), inner)
         bound = float(dist.max())
         if bound <= tol or rounds >= MAX_ROUNDS:
             return S, outer, inner, bound, rounds, None
@@ -310,7 +316,10 @@ def _proposals(S: _Supports, V: np.ndarray, dirs: np.ndarray) -> np.ndarray:
     order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
     rank = np.empty(len(order), dtype=int)
     rank[order] = np.arange(len(order))
-    j = np.argmin(np.abs(V[stale] @ C.T - h), axis=1)
+    Vs = V[stale]
+    step = max(1, 1_000_000 // len(C))
+    j = np.concatenate([np.argmin(np.abs(Vs[lo:lo + step] @ C.T - h), axis=1)
+                        for lo in range(0, len(Vs), step)])
     prev, nxt = order[(rank[j] - 1) % len(order)], order[(rank[j] + 1) % len(order)]
     extra = np.vstack([C[j] + C[prev], C[j] + C[nxt]])
     extra = extra[np.linalg.norm(extra, axis=1) > 1e-12]
@@ -377,8 +386,10 @@ class ExactSection:
         ins, out = np.zeros(len(p), bool), np.ones(len(p), bool)
         if not self.inner.is_empty:
             ins = np.atleast_1d(self.inner.contains(p, tol=0.0))
-        if not self.outer.is_empty:
-            out = ~np.atleast_1d(self.outer.contains(p, tol=0.0))
+        if not self.is_empty:
+            # outside a certified half-plane (not the window an unbounded section is clipped to)
+            ok = np.isfinite(self.values)
+            out = np.any(p @ self.directions[ok].T > self.values[ok], axis=1)
         r = np.where(ins, 1, np.where(out, -1, 0))
         return int(r[0]) if single else r
 
