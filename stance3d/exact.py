@@ -468,12 +468,36 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
-    # both are convex and counter-clockwise already (the compiled hull drops repeated and
-    # collinear vertices), so the polygons are built from their vertices directly
-    inner_poly = ConvexPolygon._from_vertices(inner)
-    outer_poly = ConvexPolygon._from_vertices(_plane.hull(np.ascontiguousarray(outer)))
+    outer_poly = _outer_polygon(data, S, _plane.hull(np.ascontiguousarray(outer)), bool(len(rays)))
     status = "unbounded" if len(rays) else _shape(outer_poly, tol)
+    # a point or segment section has its support points in clusters ~1e-8 m wide at its ends:
+    # their hull's micro-edges would have normals wrong by rounding / edge length, so inner is
+    # reduced to the certified points extreme along it (a subset, so still inside)
+    if status == "point":
+        inner = inner[:1]
+    elif status == "segment" and len(inner) > 2:
+        axis = inner[np.argmax(np.linalg.norm(inner - inner[0], axis=1))] - inner[0]
+        t = inner @ axis
+        inner = inner[[np.argmin(t), np.argmax(t)]]
+    inner_poly = ConvexPolygon._from_vertices(inner)  # ccw, repeated and collinear points dropped
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
+
+
+def _outer_polygon(data: ExactData, S: _Supports, V: np.ndarray, clipped: bool) -> ConvexPolygon:
+    """The outer bound with the certified half-planes themselves as its half-plane form (and the
+    window's when clipped), not normals recomputed from its vertices, which micro-edges between
+    near-parallel half-planes would make inaccurate; vertices from the clipping (ccw)."""
+    ok = np.isfinite(S.outer)
+    N, h = S.C[ok], S.outer[ok]
+    if clipped:
+        N = np.vstack([N, _uniform(4)])
+        h = np.concatenate([h, _uniform(4) @ data.centre + WINDOW])
+    if len(V) < 3:
+        return ConvexPolygon._from_vertices(V)
+    frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, V, np.zeros((0, 2)), V)]
+    for x in frozen:
+        x.setflags(write=False)
+    return ConvexPolygon(frozen[0], frozen[1], frozen[2], frozen[3], False, frozen[4])
 
 
 def _shape(outer: ConvexPolygon, tol: float) -> str:
