@@ -62,9 +62,20 @@ def box(centre, radius):
 
 
 @njit(cache=True, error_model="numpy")
+def _turns_left(o, a, q):
+    """Whether o -> a -> q turns left by more than 1e-12 rad. Smaller turns cannot be told from
+    rounding-level concavities, which would leave edges whose lines cut the polygon by up to
+    (its size) x (their angle error); dropping such a vertex only shrinks a hull (an inner
+    bound stays inside) by a sliver 1e-12 of an edge wide."""
+    ax, ay = a[0] - o[0], a[1] - o[1]
+    qx, qy = q[0] - o[0], q[1] - o[1]
+    return ax * qy - ay * qx > 1e-12 * math.hypot(ax, ay) * math.hypot(qx, qy)
+
+
+@njit(cache=True, error_model="numpy")
 def hull(P):
-    """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; collinear points
-    are dropped."""
+    """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; repeated and
+    collinear points (turns below 1e-12 rad, see :func:`_turns_left`) are dropped."""
     n = P.shape[0]
     if n == 0:
         return P.copy()
@@ -83,15 +94,13 @@ def hull(P):
     H = np.empty((2 * n, 2))
     m = 0
     for q in range(n):
-        while m >= 2 and ((H[m - 1, 0] - H[m - 2, 0]) * (Q[q, 1] - H[m - 2, 1])
-                          - (H[m - 1, 1] - H[m - 2, 1]) * (Q[q, 0] - H[m - 2, 0])) <= 0.0:
+        while m >= 2 and not _turns_left(H[m - 2], H[m - 1], Q[q]):
             m -= 1
         H[m] = Q[q]
         m += 1
     lo = m + 1
     for q in range(n - 2, -1, -1):
-        while m >= lo and ((H[m - 1, 0] - H[m - 2, 0]) * (Q[q, 1] - H[m - 2, 1])
-                           - (H[m - 1, 1] - H[m - 2, 1]) * (Q[q, 0] - H[m - 2, 0])) <= 0.0:
+        while m >= lo and not _turns_left(H[m - 2], H[m - 1], Q[q]):
             m -= 1
         H[m] = Q[q]
         m += 1
