@@ -28,6 +28,7 @@ objective is unbounded below, so its half-planes recede past each other).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -48,6 +49,7 @@ MODES = ("sticking", "sliding", "broken")
 # the solves end with a central-path slack of at most ~1e-5 of the force scale (see _t_final)
 MODE_EPS = 1e-3
 WINDOW = 100.0  # m: half-width of the square an unbounded section is clipped to
+MAX_WINDOW = 1e6  # m: a bounded section longer than WINDOW grows the window up to this
 MAX_ROUNDS = 80
 ANGLE_TOL = 1e-13  # rad: directions closer than this are one direction
 
@@ -98,7 +100,7 @@ def exact_data(stance: Stance, wrench: Wrench3 | None = None) -> ExactData:
     lam, V = np.linalg.eigh(np.einsum("irp,irq->pq", B, B))
     B = np.ascontiguousarray(B @ V)
     b = V.T @ b
-    null = lam <= 1e-12 * lam.max()
+    null = lam <= 1e-24 * lam.max()  # rounding leaves ~1e-32 of the largest in a true null direction
     unreachable = float(np.abs(b[null]).max()) if null.any() else 0.0
     B[:, :, null] = 0.0
     b[null] = 0.0
@@ -175,7 +177,7 @@ class _Supports:
                                                              strict=True)))
 
 
-def _swept(H: np.ndarray, R: np.ndarray) -> np.ndarray:
+def _swept(H: np.ndarray, R: np.ndarray, half: float) -> np.ndarray:
     """Points whose hull with ``H`` covers ``(hull(H) + cone(R)) ∩ window``: for each recession
     direction, the two vertices of H extreme across it, moved along it far past the window (the
     rest of the swept polygon's boundary lies beyond the window)."""
@@ -184,7 +186,7 @@ def _swept(H: np.ndarray, R: np.ndarray) -> np.ndarray:
     across = np.column_stack([-R[:, 1], R[:, 0]])  # (r, 2)
     proj = H @ across.T  # (h, r)
     lo, hi = H[np.argmin(proj, axis=0)], H[np.argmax(proj, axis=0)]
-    return np.vstack([lo, hi]) + 8.0 * WINDOW * np.vstack([R, R])
+    return np.vstack([lo, hi]) + 8.0 * half * np.vstack([R, R])
 
 
 def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
@@ -196,16 +198,41 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
     C = _uniform(n0)
     res = oracle(C, np.zeros((n0, 4)), np.zeros(n0, np.bool_))
     S = _Supports.join(None, res, C)
-    window = _plane.box(data.centre, WINDOW)
-    square, square_h = _uniform(4), _uniform(4) @ data.centre + WINDOW
-    outer = window
+    half = WINDOW
+    relaxed = 0.0
+    square = _uniform(4)
+    outer = _plane.box(data.centre, half)
     hull = np.zeros((0, 2))  # of the certified points
     rounds = 1
     new_C, new_outer, new_P = C, res[1], res[2]
     while True:
         outer = _plane.clip(outer, new_C, new_outer)
         if len(outer) == 0:
-            return S, None, None, 0.0, rounds, "certified half-planes with an empty intersection"
+            # a point section's opposite half-planes coincide, and the clip may lose it to
+            # rounding: empty only if the half-planes, each relaxed by 1e-12 of their scale,
+            # still leave nothing (otherwise the relaxed set is the outer bound: larger, so safe)
+            # A degenerate section (forces at cone apexes) also has duals ~1e8, which turn the
+            # 1e-16 equation residual of a certified point into ~1e-8 of support: the pair is
+            # then consistent only to that, and the half-planes are relaxed by the largest
+            # violation any certified point shows (recorded in stats)
+            ok = np.isfinite(S.outer)
+            slack = 1e-12 * (1.0 + np.abs(S.outer[ok]).max() + np.abs(data.centre).max())
+            pts = S.P[np.all(np.isfinite(S.P), axis=1)]
+            if len(pts):
+                slack = max(slack, float((pts @ S.C[ok].T - S.outer[ok]).max()) * 1.01)
+            outer = _plane.clip(_plane.box(data.centre, half), S.C[ok], S.outer[ok] + slack)
+            if len(outer) == 0:
+                return (S, None, None, 0.0, rounds, "certified half-planes with an empty intersection",
+                        (half, relaxed))
+            S = dataclasses.replace(S, outer=np.where(np.isfinite(S.outer), S.outer + slack, S.outer))
+            relaxed = slack
+        while (not np.isfinite(S.rays).any() and half < MAX_WINDOW
+               and np.abs(outer - data.centre).max() >= half * (1 - 1e-9)):
+            # no recession direction yet the outer bound reaches the window: a bounded section
+            # (or one not yet known to be unbounded) longer than the window, which grows
+            half *= 10.0
+            outer = _plane.clip(_plane.box(data.centre, half), S.C, S.outer)
+        square_h = square @ data.centre + half
         pts = new_P[np.all(np.isfinite(new_P), axis=1)]
         if not len(hull) and not len(pts) and seed is not None:
             pts = seed()
@@ -215,9 +242,9 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
         rays = S.rays[np.all(np.isfinite(S.rays), axis=1)]
         inner = hull
         if len(rays):
-            inner = _plane.hull(np.ascontiguousarray(np.vstack([hull, _swept(hull, rays)])))
-        if len(inner) >= 3:
-            inner = _plane.clip(inner, square, square_h)
+            inner = _plane.hull(np.ascontiguousarray(np.vstack([hull, _swept(hull, rays, half)])))
+        if len(inner) >= 2:
+            inner = _plane.hull(_plane.clip(inner, square, square_h))
         dist, dirs = _plane.distance(outer, inner)
         far = dist > tol
         if far.any():
@@ -230,7 +257,7 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
                 dist[stale], dirs[stale] = _plane.distance_scan(np.ascontiguousarray(outer[stale]), inner)
         bound = float(dist.max())
         if bound <= tol or rounds >= MAX_ROUNDS:
-            return S, outer, inner, bound, rounds, None
+            return S, outer, inner, bound, rounds, None, (half, relaxed)
         far = (dist > tol) & np.isfinite(dist)
         new = [_proposals(S, outer[far], dirs[far]), _bisections(S)]
         if not np.any(S.status == kb.OK):
@@ -239,7 +266,7 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
             new.append(_uniform(4 * n0 * rounds))
         new_C = _fresh(np.vstack(new), S.C)
         if not len(new_C):
-            return S, outer, inner, bound, rounds, None
+            return S, outer, inner, bound, rounds, None, (half, relaxed)
         Y0, warm = _warm_starts(S.C, S.Y, S.status == kb.OK, new_C)
         res = oracle(new_C, Y0, warm)
         S = _Supports.join(S, res, new_C)
@@ -422,21 +449,23 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
     stance = as_stance(stance)
     _check(tol, solver)
     data = exact_data(stance, wrench)
-    if data.unreachable > 1e-9:
+    if data.unreachable > 1e-12:
         shapes = ((2,), (), (), (2,), (len(stance), 3), (4,), (2,), ())
         S = _Supports(*(np.zeros((0, *shape)) for shape in shapes))
         stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0}
-        return _result(data, S, None, None, 0.0, tol, solver, stats, "unreachable wrench component")
+        return _result(data, S, None, None, 0.0, tol, solver, stats, "unreachable wrench component", WINDOW)
     if solver == "native":
         oracle = native_oracle(data, tol)
     else:
         from .socp import reference_oracle
 
         oracle = reference_oracle(data, tol, solver)
-    S, outer, inner, bound, rounds, empty = _refine(data, oracle, tol, seed=lambda: _inscribed_points(stance,
-                                                                                                       wrench))
+    S, outer, inner, bound, rounds, empty, (half, relaxed) = _refine(
+        data, oracle, tol, seed=lambda: _inscribed_points(stance, wrench))
     stats = {"solver": solver, "solves": len(S.C), "newton_steps": int(S.steps.sum()), "rounds": rounds}
-    return _result(data, S, outer, inner, bound, tol, solver, stats, empty)
+    if relaxed:
+        stats["relaxed"] = relaxed
+    return _result(data, S, outer, inner, bound, tol, solver, stats, empty, half)
 
 
 def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
@@ -450,7 +479,7 @@ def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
     return np.asarray(poly.vertices if len(poly.vertices) else poly.anchors, dtype=float)
 
 
-def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSection:
+def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> ExactSection:
     k = len(data.B)
     has_p = np.all(np.isfinite(S.P), axis=1)
     forces = np.einsum("nir,irx->nix", S.W, data.J) * data.scale
@@ -460,7 +489,7 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
         modes[has_p] = contact_modes(data, S.W[has_p])
     rays = _extreme_rays(S.rays[np.all(np.isfinite(S.rays), axis=1)])
     common = dict(tol=tol, directions=S.C, values=S.outer, points=S.P, forces=forces, modes=modes,
-                  rays=rays, frame=data.frame, solver=solver, stats=stats)
+                  rays=rays, frame=data.frame, solver=solver, stats=stats, window=half)
     if empty is not None:
         stats["empty_certificate"] = empty
         e = ConvexPolygon.empty()
@@ -468,7 +497,7 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
-    outer_poly = _outer_polygon(data, S, _plane.hull(np.ascontiguousarray(outer)), bool(len(rays)))
+    outer_poly = _outer_polygon(data, S, _plane.hull(np.ascontiguousarray(outer)), half)
     status = "unbounded" if len(rays) else _shape(outer_poly, tol)
     # a point or segment section has its support points in clusters ~1e-8 m wide at its ends:
     # their hull's micro-edges would have normals wrong by rounding / edge length, so inner is
@@ -483,15 +512,14 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty) -> ExactSec
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
 
 
-def _outer_polygon(data: ExactData, S: _Supports, V: np.ndarray, clipped: bool) -> ConvexPolygon:
+def _outer_polygon(data: ExactData, S: _Supports, V: np.ndarray, half: float) -> ConvexPolygon:
     """The outer bound with the certified half-planes themselves as its half-plane form (and the
     window's when clipped), not normals recomputed from its vertices, which micro-edges between
     near-parallel half-planes would make inaccurate; vertices from the clipping (ccw)."""
     ok = np.isfinite(S.outer)
     N, h = S.C[ok], S.outer[ok]
-    if clipped:
-        N = np.vstack([N, _uniform(4)])
-        h = np.concatenate([h, _uniform(4) @ data.centre + WINDOW])
+    N = np.vstack([N, _uniform(4)])  # the window (redundant unless the outer bound reaches it)
+    h = np.concatenate([h, _uniform(4) @ data.centre + half])
     if len(V) < 3:
         return ConvexPolygon._from_vertices(V)
     frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, V, np.zeros((0, 2)), V)]
