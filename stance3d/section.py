@@ -294,9 +294,11 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
 
 
 def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edges: int = 8,
-                   cone: str = "inscribed", wrench: Wrench3 | None = None) -> list[CrossSection]:
+                   cone: str = "inscribed", wrench: Wrench3 | None = None, tol: float | None = None,
+                   solver: str = "native") -> list[CrossSection] | list[ExactSection]:
     """:func:`cross_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one batch."""
+    size are built and solved as one batch. ``friction="exact"`` solves them one by one
+    (``tol``, ``solver`` as for :func:`cross_section`)."""
     stances = list(stances)
     if not stances:
         return []
@@ -304,6 +306,8 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
+    if friction == "exact":
+        return [exact_section(s, w, 1e-6 if tol is None else tol, solver) for s in stances]
     _check(stances[0], friction, "shadow", edges, cone)
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
