@@ -63,13 +63,18 @@ def box(centre, radius):
 
 @njit(cache=True, error_model="numpy")
 def _turns_left(o, a, q):
-    """Whether o -> a -> q turns left by more than 1e-12 rad. Smaller turns cannot be told from
-    rounding-level concavities, which would leave edges whose lines cut the polygon by up to
-    (its size) x (their angle error); dropping such a vertex only shrinks a hull (an inner
-    bound stays inside) by a sliver 1e-12 of an edge wide."""
+    """Whether the chain o -> a -> q keeps a: a left turn of more than 1e-12 rad, or any left
+    turn that doubles back (a hairpin along a line whose x-ties rounding broke, e.g. a segment
+    parallel to y at x = -0.331: a is an extreme point and must stay). Turns below 1e-12 rad
+    going on cannot be told from rounding-level concavities, which would leave edges whose lines
+    cut the polygon; dropping such a vertex only shrinks a hull by a sliver 1e-12 of an edge."""
     ax, ay = a[0] - o[0], a[1] - o[1]
     qx, qy = q[0] - o[0], q[1] - o[1]
-    return ax * qy - ay * qx > 1e-12 * math.hypot(ax, ay) * math.hypot(qx, qy)
+    turn = ax * qy - ay * qx
+    if turn <= 0.0:
+        return False
+    forward = ax * (q[0] - a[0]) + ay * (q[1] - a[1]) > 0.0
+    return not forward or turn > 1e-12 * math.hypot(ax, ay) * math.hypot(qx, qy)
 
 
 @njit(cache=True, error_model="numpy")

@@ -114,7 +114,9 @@ def native_oracle(data: ExactData, tol: float) -> Oracle:
     """Support solves by :func:`stance3d._barrier.support_batch`, to a per-direction gap of
     ``tol / 10``."""
     t_final = _t_final(len(data.B), tol)
-    t_warm = min(1e5, t_final)
+    # warm starts go straight to the final t: 13 Newton steps per solve instead of 22 when
+    # staged from 1e5, and the few that stall there are caught by their gap and redone cold
+    t_warm = t_final
 
     def oracle(C, Y0, warm):
         return kb.support_batch(data.B, data.E, data.b, data.offset, C, Y0, warm, t_final, t_warm)
@@ -497,6 +499,17 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> Ex
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
+    excess = _excess(inner, S)
+    if excess > 0.0:
+        # ill-conditioned sections (huge or degenerate ones, with duals ~1e8) certify points and
+        # half-planes that agree only to |y| x residual: relax the half-planes until every
+        # certified point satisfies them, and say so (stats["relaxed"])
+        S = dataclasses.replace(S, outer=S.outer + 1.01 * excess)
+        stats["relaxed"] = stats.get("relaxed", 0.0) + 1.01 * excess
+        ok = np.isfinite(S.outer)
+        outer = _plane.clip(_plane.box(data.centre, half), S.C[ok], S.outer[ok])
+        bound = float(_plane.distance_scan(np.ascontiguousarray(outer), inner)[0].max())
+        common.update(values=S.outer)
     outer_poly = _outer_polygon(data, S, _plane.hull(np.ascontiguousarray(outer)), half)
     status = "unbounded" if len(rays) else _shape(outer_poly, tol)
     # a point or segment section has its support points in clusters ~1e-8 m wide at its ends:
@@ -510,6 +523,16 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> Ex
         inner = inner[[np.argmin(t), np.argmax(t)]]
     inner_poly = ConvexPolygon._from_vertices(inner)  # ccw, repeated and collinear points dropped
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
+
+
+def _excess(P: np.ndarray, S: _Supports) -> float:
+    """Largest amount by which points ``P`` violate the certified half-planes (0 if none)."""
+    ok = np.isfinite(S.outer)
+    if not len(P) or not ok.any():
+        return 0.0
+    C, h = S.C[ok], S.outer[ok]
+    step = max(1, 1_000_000 // len(C))
+    return max(0.0, max(float((P[lo:lo + step] @ C.T - h).max()) for lo in range(0, len(P), step)))
 
 
 def _outer_polygon(data: ExactData, S: _Supports, V: np.ndarray, half: float) -> ConvexPolygon:

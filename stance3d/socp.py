@@ -12,21 +12,34 @@ solver reports is trusted as such: its answer is re-certified with the checks of
 :mod:`stance3d._barrier`, so that a solver tolerance never decides a side:
 
 * outer: ``c . x <= b . y + c . offset`` only when ``_barrier.dual_margin(B, E, c, y) >
-  DUAL_MARGIN`` (weak duality). A ``y`` outside the cones by the solver's tolerance is mixed with
-  a strictly feasible dual for ``c`` (phase I of :mod:`stance3d._barrier`): every ``u_i`` is
-  affine in ``y`` and ``Q`` convex, so a convex combination with enough weight on the strict
-  point is strictly feasible; the smallest passing weight of ``MIX_WEIGHTS`` is used.
+  DUAL_MARGIN`` (weak duality), the value from ``_barrier.certified_value`` raised by
+  ``VALUE_SLACK``. A solver's ``y`` is feasible to its tolerance only (it misses the cones of
+  sticking contacts, whose ``u_i`` sit at the apex, by ~1e-12): it is repaired with the smallest
+  passing weight ``s`` of ``MIX_WEIGHTS``, along a lifting direction ``y + s |y| y_d`` (every
+  ``B_i y_d`` strictly inside ``Q``; exists when no internal forces are possible) or towards a
+  strictly feasible ``y1``, ``(1 - s) y + s y1``, with ``y1`` a conic combination of the solver's
+  largest-margin duals of the two anchor directions bracketing ``c`` (``u`` is linear in
+  ``(y, c)`` and ``Q`` convex), and phase I of :mod:`stance3d._barrier` as the last resort; the
+  lower value wins. The solver tolerances are tight (``_solver_tol``: 1e-10) because each
+  repair costs in proportion.
 * inner: the forces are projected on ``sum_i B_i^T w_i = b`` (``_barrier.project``) and kept when
-  ``_barrier.cone_violation <= PRIMAL_TOL``; otherwise mixed (smallest passing weight) with a
-  strictly interior equilibrium, the same solver's answer for ``c = 0`` (an interior-point method
-  ends near the analytic centre when every feasible point is optimal).
+  the residual is below ``EQUATION_TOL`` (and rounding cannot hide a larger one, see
+  :meth:`_Certifier.checked`) and ``_barrier.cone_violation <= PRIMAL_TOL``; otherwise mixed
+  (smallest passing weight) with a strictly interior equilibrium, the same solver's answer for
+  ``c = 0`` (an interior-point method ends near the analytic centre when every feasible point is
+  optimal), or else with the nearly unloaded contacts zeroed (``DEFLATE``).
 * a primal-infeasibility certificate ``z`` (``B_i z in Q``, ``b . z < 0``) gives ``EMPTY`` with
-  the half-plane of ``y + s z`` (``y`` strictly feasible, ``s`` large, ``b . (y + s z)`` below
-  ``-RUNAWAY``), checked like any other half-plane; opposite ones then certify the empty section.
-* a dual-infeasibility certificate (a ray ``v``: ``v_i in Q``, ``sum B_i^T v_i = 0``,
-  ``c . sum E_i^T v_i > 0``) gives ``UNBOUNDED`` with the recession direction ``sum E_i^T v_i``,
-  after the same projection and cone check. cvxpy does not return that certificate; its path
-  solves a second DPP problem (the ray of largest gain with ``sum_i v_i0 <= 1``) for it.
+  the half-plane of ``y + s z`` (``y`` strictly feasible, ``s`` large), kept only when its value
+  is below ``-RUNAWAY`` and checked like any other half-plane; opposite ones then certify the
+  empty section.
+* a direction without a certified half-plane (the solver found the problem unbounded, or did
+  not finish next to the edge of the recession cone's polar) gets the ray of largest gain,
+  ``max c . sum_i E_i^T v_i`` over ``v_i in Q``, ``sum_i B_i^T v_i = 0``, ``sum_i v_i0 <= 1``,
+  from the same solver (it lies on the recession cone's edge, which the inner bound near the
+  window depends on; the solver's own certificate is any improving ray, and cvxpy keeps none).
+  The ray is projected on ``sum_i B_i^T v_i = 0`` and checked in the cones (mixed with the ray
+  problem's answer for ``c = 0`` if needed), and must gain along ``c``: then ``UNBOUNDED`` with
+  the recession direction ``sum_i E_i^T v_i``.
 * anything else (solver errors, no certificate) is ``UNDECIDED``: no half-plane, and a section
   point only when the forces certify.
 
@@ -55,9 +68,22 @@ from .problem import Wrench3, as_stance, as_wrench3
 
 REFERENCE_SOLVERS = ("cvxpy", "clarabel")
 # weights tried, smallest first, when mixing an uncertified dual or primal with a strict point
-MIX_WEIGHTS = tuple(m * 10.0 ** e for e in range(-10, 0) for m in (1.0, 2.0, 5.0)) + (1.0,)
+MIX_WEIGHTS = (*(m * 10.0 ** e for e in range(-12, 0) for m in (1.0, 2.0, 5.0)), 1.0)
 # a dual point this far below zero in b . y stands for an unbounded dual (as in _barrier)
 RUNAWAY = kb.RUNAWAY
+# Certified half-plane values are raised by this multiple of (1 + the magnitude of the terms of
+# b . y + c . offset): the floating-point error of that sum and of b itself (rounded when
+# exact_data builds it), so that a value is an upper bound in real arithmetic too. It also keeps
+# the half-planes of a point or segment section (which a solver answers to ~1e-16) from an empty
+# intersection by rounding when the refinement clips them.
+VALUE_SLACK = 1e-12
+# directions whose largest-margin duals anchor the repair of the solvers' duals
+N_ANCHORS = 8
+# a generous bound on the relative rounding of b - sum_i B_i^T w_i (see _Certifier.checked)
+ROUNDING = 1e-15
+# contacts carrying at most this fraction of the largest local force count as broken when a
+# solver's forces or ray fail the cone check (they are zeroed and the rest re-projected)
+DEFLATE = 1e-7
 # ray certificates: the gain c . r must exceed this multiple of the magnitude of its terms
 RAY_GAIN = 1e-12
 # membership oracle: feasible iff the smallest common cone slack t* (forces per unit |f|, see
@@ -74,28 +100,42 @@ Oracle = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
 
 class _Certifier:
     """Certifies solver answers for one :class:`stance3d.exact.ExactData` with the checks of
-    :mod:`stance3d._barrier`. ``interior`` returns the solver's own primal for ``c = 0`` (or
-    ``None``), called once and only when a primal needs the interior point."""
+    :mod:`stance3d._barrier`. The solver path provides (each called only when a repair needs
+    it, and then once): ``interior()`` its primal for ``c = 0`` (forces near the analytic centre),
+    ``interior_ray()`` its answer to the ray problem with ``c = 0`` and ``anchor(c)`` its
+    largest-margin dual for ``c`` (``max s: u_i(y) - s e0 in Q, s <= 1``), or ``None``."""
 
-    def __init__(self, data, interior: Callable[[], np.ndarray | None]):
+    def __init__(self, data, interior: Callable[[], np.ndarray | None],
+                 interior_ray: Callable[[], np.ndarray | None],
+                 anchor: Callable[[np.ndarray], np.ndarray | None]):
         self.B, self.E = data.B, data.E
         self.b, self.off = data.b, data.offset
         self.k = len(data.B)
         k = self.k
-        # dual components that reach some cone (exact_data zeroes the null directions)
-        self.active = np.flatnonzero(np.any(data.B != 0.0, axis=(0, 1)))
         # phase-I work arrays, laid out as in _barrier.support_batch
         self._p1 = (np.empty((k + 1, 3, 5)), np.empty((k + 1, 3)), np.empty(5), kb._work(k + 1, 5),
                     np.empty((k + 1, 3)))
         self._interior_fn = interior
         self._interior: np.ndarray | None = None
         self._interior_done = False
-        self.repairs = {"dual_mixed": 0, "dual_failed": 0, "primal_mixed": 0, "primal_failed": 0}
+        self._ray_fn = interior_ray
+        self._ray: np.ndarray | None = None
+        self._ray_done = False
+        self._lift: np.ndarray | None = None
+        self._lift_done = False
+        self._anchor_fn = anchor
+        self._anchors: list | None = None
+        self._anchor_dirs = np.zeros((0, 2))
+        self.repairs = {"dual_mixed": 0, "dual_failed": 0, "primal_mixed": 0, "primal_deflated": 0,
+                        "primal_failed": 0}
 
     # ---- dual side
 
     def value(self, c: np.ndarray, y: np.ndarray) -> float:
-        return float(self.b @ y + c @ self.off)
+        """The half-plane value ``b . y + c . offset`` raised by ``VALUE_SLACK`` of its terms'
+        magnitude (rounding in ``b`` and in the sum; see ``VALUE_SLACK``)."""
+        terms = float(np.abs(self.b * y).sum() + np.abs(c * self.off).sum())
+        return float(kb.certified_value(self.b, self.off, c, y)) + VALUE_SLACK * (1.0 + terms)
 
     def strict_dual(self, c: np.ndarray) -> tuple[np.ndarray | None, int]:
         """A strictly feasible dual point for ``c`` from phase I (``None`` when there is none)."""
@@ -105,29 +145,101 @@ class _Certifier:
             return None, int(steps)
         return x5[:4].copy(), int(steps)
 
+    def lift(self) -> np.ndarray | None:
+        """A dual direction ``y_d`` with every ``B_i y_d`` strictly inside ``Q`` (the solver's
+        largest-margin dual for ``c = 0``; there is one iff no internal forces are possible, i.e.
+        the equilibrium forces are bounded), scaled to unit norm; ``None`` without one."""
+        if not self._lift_done:
+            self._lift_done = True
+            zero = np.zeros(2)
+            y = self._anchor_fn(zero)
+            if y is not None and kb.dual_margin(self.B, self.E, zero, y) > kb.DUAL_MARGIN:
+                self._lift = y / np.linalg.norm(y)
+        return self._lift
+
+    def anchored(self, c: np.ndarray) -> np.ndarray | None:
+        """A strictly feasible dual for ``c`` from the solver's largest-margin duals ``y_j`` of
+        ``N_ANCHORS`` uniform directions ``c_j`` (solved once, when first needed): for
+        ``c = a c_j + b c_j+1`` (``a, b >= 0``) ``u(a y_j + b y_j+1, c) = a u(y_j, c_j) + b u(y_j+1,
+        c_j+1)`` is strictly inside ``Q``, as ``u`` is linear in ``(y, c)``. ``None`` when either
+        anchor has no strictly feasible dual (an unbounded section)."""
+        if self._anchors is None:
+            a = 2.0 * np.pi * np.arange(N_ANCHORS) / N_ANCHORS
+            self._anchor_dirs = np.column_stack([np.cos(a), np.sin(a)])
+            self._anchors = []
+            for cj in self._anchor_dirs:
+                y = self._anchor_fn(cj)
+                ok = y is not None and kb.dual_margin(self.B, self.E, cj, y) > kb.DUAL_MARGIN
+                self._anchors.append(y if ok else None)
+        ang = math.atan2(c[1], c[0]) % (2.0 * np.pi)
+        j = int(ang // (2.0 * np.pi / N_ANCHORS)) % N_ANCHORS
+        j2 = (j + 1) % N_ANCHORS
+        ya, yb = self._anchors[j], self._anchors[j2]
+        if ya is None or yb is None:
+            return None
+        ab = np.linalg.solve(np.column_stack([self._anchor_dirs[j], self._anchor_dirs[j2]]), c)
+        if not np.all(ab >= 0.0):
+            return None
+        return ab[0] * ya + ab[1] * yb
+
+    def _mixed(self, c: np.ndarray, move) -> np.ndarray | None:
+        """``move(th)`` for the smallest weight ``th`` of ``MIX_WEIGHTS`` found to certify for
+        ``c`` (a bisection over the weights: the margin of a mixture grows with the weight on
+        the strictly feasible side; the answer is checked whatever it is)."""
+        ok = lambda v: kb.dual_margin(self.B, self.E, c, v) > kb.DUAL_MARGIN  # noqa: E731
+        hi = len(MIX_WEIGHTS) - 1
+        best = move(MIX_WEIGHTS[hi])
+        if not ok(best):
+            return None
+        lo = -1  # MIX_WEIGHTS[lo] fails (or lo = -1), MIX_WEIGHTS[hi] passes
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            ym = move(MIX_WEIGHTS[mid])
+            if ok(ym):
+                hi, best = mid, ym
+            else:
+                lo = mid
+        return best
+
     def dual(self, c: np.ndarray, candidates: list[np.ndarray]) -> tuple[np.ndarray | None, float]:
         """The certified dual point and half-plane value from the solver's ``candidates`` (4,)
-        (mixed with a phase-I point when none is strictly feasible); ``(None, inf)`` if none."""
-        best, best_m = None, -np.inf
-        for y in candidates:
-            if y is None or not np.all(np.isfinite(y)):
-                continue
-            m = kb.dual_margin(self.B, self.E, c, y)
-            if m > best_m:
-                best, best_m = y, m
-        if best is None:
-            return None, np.inf
-        if best_m > kb.DUAL_MARGIN:
-            return best, self.value(c, best)
-        y1, _ = self.strict_dual(c)
-        if y1 is not None:
-            for th in MIX_WEIGHTS:
-                ym = (1.0 - th) * best + th * y1
-                if kb.dual_margin(self.B, self.E, c, ym) > kb.DUAL_MARGIN:
+        (the lowest value any of them certifies); ``(None, inf)`` if none does. A candidate
+        ``y`` just outside the cones (a solver's dual is feasible to its tolerance only) is
+        repaired with the smallest passing weight ``s`` of ``MIX_WEIGHTS``: along the lifting
+        direction, ``y + s |y| y_d`` (``u_i`` grows by a multiple of ``B_i y_d``, strictly inside
+        ``Q``), or towards the anchored strict dual ``y1``, ``(1 - s) y + s y1`` (``Q`` is convex);
+        the lower value wins. Phase I of :mod:`stance3d._barrier` gives ``y1`` when neither
+        exists."""
+        candidates = [y for y in candidates if y is not None and np.all(np.isfinite(y))]
+        found = [y for y in candidates if kb.dual_margin(self.B, self.E, c, y) > kb.DUAL_MARGIN]
+        if not found:
+            for y in candidates:  # in order: the later ones are fallbacks (another sign convention)
+                found = self._repaired(c, y)
+                if found:
                     self.repairs["dual_mixed"] += 1
-                    return ym, self.value(c, ym)
-        self.repairs["dual_failed"] += 1
-        return None, np.inf
+                    break
+        if not found:
+            self.repairs["dual_failed"] += 1
+            return None, np.inf
+        y = min(found, key=lambda v: self.value(c, v))
+        return y, self.value(c, y)
+
+    def _repaired(self, c: np.ndarray, y: np.ndarray) -> list[np.ndarray]:
+        """Certified repairs of the uncertified dual ``y`` for ``c`` (see :meth:`dual`)."""
+        out = []
+        yd = self.lift()
+        if yd is not None:
+            scale = 1.0 + float(np.linalg.norm(y))
+            out.append(self._mixed(c, lambda th: y + (th * scale) * yd))
+        y1 = self.anchored(c)
+        if y1 is not None:
+            out.append(self._mixed(c, lambda th: (1.0 - th) * y + th * y1))
+        out = [v for v in out if v is not None]
+        if not out:
+            y1, _ = self.strict_dual(c)
+            if y1 is not None:
+                out = [v for v in [self._mixed(c, lambda th: (1.0 - th) * y + th * y1)] if v is not None]
+        return out
 
     def farkas(self, c: np.ndarray, candidates: list[np.ndarray]) -> tuple[np.ndarray | None, float]:
         """A certified half-plane below ``-RUNAWAY`` from a primal-infeasibility certificate
@@ -146,7 +258,7 @@ class _Certifier:
                 s0 = (10.0 * RUNAWAY + abs(float(self.b @ y0))) / -bz
                 for s in s0 * 10.0 ** np.arange(0, 7):
                     y = y0 + s * z
-                    if kb.dual_margin(self.B, self.E, c, y) > kb.DUAL_MARGIN:
+                    if kb.dual_margin(self.B, self.E, c, y) > kb.DUAL_MARGIN and self.value(c, y) < -RUNAWAY:
                         return y, self.value(c, y)
         return None, np.inf
 
@@ -158,48 +270,115 @@ class _Certifier:
             w = self._interior_fn()
             if w is not None:
                 w = np.ascontiguousarray(np.asarray(w, dtype=float).reshape(self.k, 3)).copy()
-                kb.project(self.B, self.b, w)
-                if kb.cone_violation(self.B, w) < 0.0:
+                res = kb.project(self.B, self.b, w)
+                if self.checked(w, self.b, res) and kb.cone_violation(self.B, w) < 0.0:
                     self._interior = w
         return self._interior
+
+    def interior_ray(self) -> np.ndarray | None:
+        """A recession ray of the forces strictly inside every cone (the solver's answer for
+        the ray problem with ``c = 0``), scaled to ``max |v| = 1``; ``None`` without one."""
+        if not self._ray_done:
+            self._ray_done = True
+            v = self._ray_fn()
+            if v is not None:
+                v = np.ascontiguousarray(np.asarray(v, dtype=float).reshape(self.k, 3)).copy()
+                if np.all(np.isfinite(v)) and np.abs(v).max() > 0.0:
+                    v /= np.abs(v).max()
+                    res = kb.project(self.B, np.zeros(4), v)
+                    if self.checked(v, np.zeros(4), res) and kb.cone_violation(self.B, v) < 0.0:
+                        self._ray = v
+        return self._ray
+
+    def checked(self, w: np.ndarray, b: np.ndarray, res: float) -> bool:
+        """Whether projected forces ``w`` (residual ``res`` from ``_barrier.project``) pass the
+        checks of :mod:`stance3d._barrier` -- equations to EQUATION_TOL, cones to PRIMAL_TOL --
+        and are small enough for the equation check to mean something: it evaluates
+        ``b - sum_i B_i^T w_i`` in floating point, whose rounding (``~1e-16`` of the terms'
+        magnitude) must stay below ``EQUATION_TOL (1 + |b|)`` (a solver that runs off to
+        ``|w| ~ 1e25`` near an unbounded direction would otherwise pass)."""
+        if not (res <= kb.EQUATION_TOL and kb.cone_violation(self.B, w) <= kb.PRIMAL_TOL):
+            return False
+        terms = float(np.einsum("irp,ir->p", np.abs(self.B), np.abs(w)).max())
+        return ROUNDING * terms <= kb.EQUATION_TOL * (1.0 + float(np.abs(b).sum()))
 
     def primal(self, w: np.ndarray | None) -> np.ndarray | None:
         """Certified local forces ``(k, 3)`` from the solver's ``w``, or ``None``."""
         if w is None:
             return None
-        w = np.ascontiguousarray(np.asarray(w, dtype=float).reshape(self.k, 3)).copy()
-        if not np.all(np.isfinite(w)):
+        w0 = np.ascontiguousarray(np.asarray(w, dtype=float).reshape(self.k, 3))
+        if not np.all(np.isfinite(w0)):
             return None
-        kb.project(self.B, self.b, w)
-        if kb.cone_violation(self.B, w) <= kb.PRIMAL_TOL:
+        w = w0.copy()
+        res = kb.project(self.B, self.b, w)
+        if self.checked(w, self.b, res):
             return w
         wi = self.interior()
         if wi is not None:
             for th in MIX_WEIGHTS:
                 wm = np.ascontiguousarray((1.0 - th) * w + th * wi)
-                kb.project(self.B, self.b, wm)
-                if kb.cone_violation(self.B, wm) <= kb.PRIMAL_TOL:
+                res = kb.project(self.B, self.b, wm)
+                if self.checked(wm, self.b, res):
                     self.repairs["primal_mixed"] += 1
                     return wm
+        wd = self.deflated(np.asarray(w0, dtype=float), self.b)
+        if wd is not None:
+            self.repairs["primal_deflated"] += 1
+            return wd
         self.repairs["primal_failed"] += 1
+        return None
+
+    def deflated(self, w: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+        """``w`` with the contacts that carry next to nothing (``|w_i| <= DEFLATE`` of the
+        largest: broken contacts that a solver leaves at its tolerance, on either side of the
+        cone's apex) set to zero and the rest projected on ``sum_i B_i^T w_i = b`` (the zeroed
+        contacts left out of the projection, so they stay exactly at the apex); ``None`` unless
+        that passes the checks."""
+        size = np.abs(w).max(axis=1)
+        off = size <= DEFLATE * size.max(initial=0.0)
+        if not off.any() or off.all():
+            return None
+        w = w.copy()
+        w[off] = 0.0
+        Bm = self.B.copy()
+        Bm[off] = 0.0
+        res = kb.project(Bm, b, w)
+        if self.checked(w, b, res):
+            return w
         return None
 
     def ray(self, c: np.ndarray, v: np.ndarray | None) -> np.ndarray | None:
         """A certified unit recession direction (2,) of the section from a candidate primal ray
-        ``v`` ``(k, 3)`` increasing along ``c``, or ``None``."""
+        ``v`` ``(k, 3)`` increasing along ``c`` (projected on ``sum_i B_i^T v_i = 0`` and checked
+        in the cones, deflated if needed), or ``None``."""
         if v is None:
             return None
-        v = np.ascontiguousarray(np.asarray(v, dtype=float).reshape(self.k, 3)).copy()
+        v = np.ascontiguousarray(np.asarray(v, dtype=float).reshape(self.k, 3))
         if not np.all(np.isfinite(v)) or not np.abs(v).max(initial=0.0) > 0.0:
             return None
-        kb.project(self.B, np.zeros(4), v)
-        if kb.cone_violation(self.B, v) > kb.PRIMAL_TOL:
-            return None
-        terms = np.einsum("irj,j,ir->ir", self.E, c, v)
+        v = v / np.abs(v).max()
+        zero = np.zeros(4)
+        vp = v.copy()
+        res = kb.project(self.B, zero, vp)
+        if not self.checked(vp, zero, res):
+            vp = None
+            vi = self.interior_ray()
+            if vi is not None:
+                for th in MIX_WEIGHTS:
+                    vm = np.ascontiguousarray((1.0 - th) * v + th * vi)
+                    res = kb.project(self.B, zero, vm)
+                    if self.checked(vm, zero, res):
+                        vp = vm
+                        break
+            if vp is None:
+                vp = self.deflated(v, zero)
+            if vp is None:
+                return None
+        terms = np.einsum("irj,j,ir->ir", self.E, c, vp)
         gain = float(terms.sum())
         if not (gain > 0.0 and gain > RAY_GAIN * float(np.abs(terms).sum())):
             return None
-        r = kb.point_of(self.E, np.zeros(2), v)
+        r = kb.point_of(self.E, np.zeros(2), vp)
         nr = math.hypot(r[0], r[1])
         return r / nr if nr > 0.0 else None
 
@@ -261,9 +440,10 @@ def _stacked(data) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _solver_tol(tol: float) -> float:
-    """Clarabel's gap and feasibility tolerances for a section tolerance ``tol`` (m): a
-    per-direction gap well below ``tol`` and never looser than 1e-8."""
-    return max(min(1e-8, tol / 100.0), 1e-12)
+    """Clarabel's gap and feasibility tolerances for a section tolerance ``tol`` (m): never
+    looser than 1e-10, so that the duals' infeasibility (about this relative size; each costs a
+    repair in proportion) and the per-direction gap stay far below ``tol``."""
+    return max(min(1e-10, tol / 100.0), 1e-12)
 
 
 def _settings(tol: float) -> dict:
@@ -308,7 +488,48 @@ def _clarabel_oracle(data, tol: float) -> Oracle:
         sol = solve(np.zeros(2))
         return np.array(sol.x) if sol.status in (S.Solved, S.AlmostSolved) else None
 
-    cert = _Certifier(data, interior)
+    def interior_ray():
+        # sum_i B_i^T v_i = 0, sum_i v_i0 = 1, v_i in Q, no objective: near the analytic centre
+        norm = np.zeros((1, 3 * k))
+        norm[0, 0::3] = 1.0
+        Ar = sparse.csc_matrix(np.vstack([Bt, norm, -np.eye(3 * k)]))
+        br = np.concatenate([np.zeros(m), [1.0], np.zeros(3 * k)])
+        cr = [clarabel.ZeroConeT(m + 1)] + [clarabel.SecondOrderConeT(3)] * k
+        sol = clarabel.DefaultSolver(P, np.zeros(3 * k), Ar, br, cr, settings).solve()
+        return np.array(sol.x) if sol.status in (S.Solved, S.AlmostSolved) else None
+
+    # the ray of largest gain: max c . Et v s.t. Bt v = 0, sum_i v_i0 <= 1, v_i in SOC(3)
+    norm_row = np.zeros((1, 3 * k))
+    norm_row[0, 0::3] = 1.0
+    A_ray = sparse.csc_matrix(np.vstack([Bt, norm_row, -np.eye(3 * k)]))
+    b_ray = np.concatenate([np.zeros(m), [1.0], np.zeros(3 * k)])
+    cones_ray = ([clarabel.ZeroConeT(m)] if m else []) + [clarabel.NonnegativeConeT(1)] + \
+        [clarabel.SecondOrderConeT(3)] * k
+
+    def best_ray(c: np.ndarray):
+        sol = clarabel.DefaultSolver(P, -(Et.T @ c), A_ray, b_ray, cones_ray, settings).solve()
+        return sol, (np.array(sol.x) if sol.status in (S.Solved, S.AlmostSolved) else None)
+
+    # largest-margin dual: x = (y_active, s), max s s.t. u_i - s e0 in SOC(3), s <= 1
+    Am = np.zeros((3 * k + 1, m + 1))
+    for i in range(k):
+        Am[3 * i:3 * i + 3, :m] = -data.B[i][:, active]
+        Am[3 * i, m] = 1.0
+    Am[3 * k, m] = 1.0
+    Am = sparse.csc_matrix(Am)
+    qm = np.zeros(m + 1)
+    qm[m] = -1.0
+    cm = [clarabel.SecondOrderConeT(3)] * k + [clarabel.NonnegativeConeT(1)]
+    Pm = sparse.csc_matrix((m + 1, m + 1))
+
+    def anchor(c: np.ndarray):
+        bm = np.concatenate([-(data.E @ c).reshape(3 * k), [1.0]])
+        sol = clarabel.DefaultSolver(Pm, qm, Am, bm, cm, settings).solve()
+        if sol.status not in (S.Solved, S.AlmostSolved):
+            return None
+        return y_of(np.array(sol.x))
+
+    cert = _Certifier(data, interior, interior_ray, anchor)
 
     def oracle(C, Y0, warm):
         out = _Outputs(len(C), k)
@@ -319,11 +540,19 @@ def _clarabel_oracle(data, tol: float) -> Oracle:
             x, z = np.array(sol.x), np.array(sol.z)
             if sol.status in (S.PrimalInfeasible, S.AlmostPrimalInfeasible):
                 out.infeasible(cert, d, c, [y_of(z)])
-            elif sol.status in (S.DualInfeasible, S.AlmostDualInfeasible):
-                out.unbounded(cert, d, c, x)
             elif sol.status in solved and len(x) == 3 * k and len(z) == m + 3 * k:
                 y = y_of(z)
                 out.solved(cert, d, c, [y, -y], x)
+            if out.status[d] == kb.UNDECIDED:
+                # unbounded, or a direction next to the recession cone's polar that the solver
+                # could not finish: the ray of largest gain (the solver's own certificate is any
+                # improving ray; the best one lies on the cone's edge, which the inner bound near
+                # the window depends on)
+                sol_r, v = best_ray(c)
+                out.steps[d] += sol_r.iterations
+                out.unbounded(cert, d, c, v)
+                if out.status[d] == kb.UNDECIDED and sol.status in (S.DualInfeasible, S.AlmostDualInfeasible):
+                    out.unbounded(cert, d, c, x)
         return out.result()
 
     oracle.certifier = cert  # type: ignore[attr-defined]  (repair counters, for diagnostics)
@@ -380,26 +609,50 @@ def _cvxpy_oracle(data, tol: float) -> Oracle:
             return np.array(w.value)
         return None
 
-    cert = _Certifier(data, interior)
+    def interior_ray():
+        c.value = np.zeros(2)
+        if run(ray_prob) and ray_prob.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and v.value is not None:
+            return np.array(v.value)
+        return None
+
+    # largest-margin dual (parameter c as well): max s s.t. u_i(y) - s e0 in Q, s <= 1
+    ym, sm = cp.Variable(m), cp.Variable()
+    margin_cons = [sm <= 1.0]
+    for i in range(k):
+        u = data.B[i][:, active] @ ym - data.E[i] @ c
+        margin_cons.append(cp.SOC(u[0] - sm, u[1:]))
+    margin_prob = cp.Problem(cp.Maximize(sm), margin_cons)
+    assert margin_prob.is_dcp(dpp=True)
+
+    def anchor(cd: np.ndarray):
+        c.value = cd
+        if run(margin_prob) and margin_prob.status in ok and ym.value is not None:
+            y = np.zeros(4)
+            y[active] = ym.value
+            return y
+        return None
+
+    cert = _Certifier(data, interior, interior_ray, anchor)
 
     def oracle(C, Y0, warm):
         out = _Outputs(len(C), k)
         for d in range(len(C)):
             cd = np.ascontiguousarray(C[d], dtype=float)
             c.value = cd
-            if not run(prob):
-                continue
-            out.steps[d] = prob.solver_stats.num_iters or 0
-            y = y_of(eq.dual_value) if m else np.zeros(4)
-            if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-                out.infeasible(cert, d, cd, [] if y is None else [y, -y])
-            elif prob.status in (cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
-                if run(ray_prob) and ray_prob.status in ok and v.value is not None:
-                    out.steps[d] += ray_prob.solver_stats.num_iters or 0
+            if run(prob):
+                out.steps[d] = prob.solver_stats.num_iters or 0
+                y = y_of(eq.dual_value) if m else np.zeros(4)
+                if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+                    out.infeasible(cert, d, cd, [] if y is None else [y, -y])
+                elif prob.status in ok:
+                    out.solved(cert, d, cd, [] if y is None else [y, -y],
+                               None if w.value is None else np.array(w.value))
+            if out.status[d] == kb.UNDECIDED and run(ray_prob):
+                # unbounded (cvxpy keeps no certificate), or a direction next to the recession
+                # cone's polar that the solver could not finish: the ray of largest gain
+                out.steps[d] += ray_prob.solver_stats.num_iters or 0
+                if ray_prob.status in ok and v.value is not None:
                     out.unbounded(cert, d, cd, np.array(v.value))
-            elif prob.status in ok:
-                out.solved(cert, d, cd, [] if y is None else [y, -y],
-                           None if w.value is None else np.array(w.value))
         return out.result()
 
     oracle.certifier = cert  # type: ignore[attr-defined]
@@ -410,14 +663,18 @@ def reference_oracle(data, tol: float, solver: str) -> Oracle:
     """Support solves for :func:`stance3d.exact.exact_section` by ``solver`` (``"cvxpy"``:
     a DPP problem re-solved by Clarabel through cvxpy; ``"clarabel"``: Clarabel's API, a solver
     per direction) for ``data`` (:class:`stance3d.exact.ExactData`) and section tolerance ``tol``
-    (m). Returns ``oracle(C, Y0, warm)`` with the outputs of
-    :func:`stance3d._barrier.support_batch` (``Y0``, ``warm`` are ignored; ``steps`` counts the
-    solver's iterations), every half-plane, point and ray certified as the module docstring says."""
-    if solver == "cvxpy":
-        return _cvxpy_oracle(data, tol)
-    if solver == "clarabel":
-        return _clarabel_oracle(data, tol)
-    raise StanceError(f"reference_oracle: unknown solver {solver!r} (one of {', '.join(REFERENCE_SOLVERS)})")
+    (m). Returns ``oracle(C, Y0, warm)`` for unit directions ``C`` ``(D, 2)`` with the outputs of
+    :func:`stance3d._barrier.support_batch`: ``status`` ``(D,)`` int64 (``OK``, ``UNBOUNDED``,
+    ``UNDECIDED``, ``EMPTY``), ``outer`` ``(D,)`` certified upper bounds of ``c . x`` (m; inf
+    without a certificate), ``P`` ``(D, 2)`` certified section points (NaN without one), ``W``
+    ``(D, k, 3)`` their local forces, ``Y`` ``(D, 4)`` the certified duals, ``rays`` ``(D, 2)``
+    certified unit recession directions (NaN unless ``UNBOUNDED``), ``steps`` ``(D,)`` the
+    solver's iterations for the direction. ``Y0`` and ``warm`` (warm starts) are ignored. The
+    returned function carries ``.certifier`` (repair counters, for diagnostics)."""
+    if solver not in REFERENCE_SOLVERS:
+        raise StanceError(f"reference_oracle: unknown solver {solver!r} "
+                          f"(one of {', '.join(REFERENCE_SOLVERS)})")
+    return _cvxpy_oracle(data, tol) if solver == "cvxpy" else _clarabel_oracle(data, tol)
 
 
 # --------------------------------------------------------------------------------------------

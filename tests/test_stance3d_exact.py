@@ -14,6 +14,7 @@ The polyhedral sections (``edges=N``) are LP-exact (certified to 1e-9 m, see str
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -784,3 +785,50 @@ def test_a_bounded_section_longer_than_the_window_is_not_clipped():
     assert_subset(I, E.outer, "inscribed in outer")
     assert_exact_well_formed(E, stance)
     assert E.status == "segment" and E.converged, E
+
+
+def _within(seconds, f, *args, **kwargs):
+    """``f(*args, **kwargs)``, failing (not hanging the suite) when it runs past ``seconds``."""
+    def alarm(signum, frame):
+        raise TimeoutError(f"still running after {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(seconds)
+    try:
+        return f(*args, **kwargs)
+    except SystemError as e:  # the alarm went off inside a compiled kernel
+        raise TimeoutError(f"still running after {seconds} s") from e
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+# A segment parallel to y at x = -0.331 (no binary fraction) gets support points with x rounding
+# noise; the planar hull once dropped its true ends as collinear, and the loop never closed.
+
+def test_planar_hull_keeps_the_ends_of_a_segment_with_rounding_noise():
+    from stance3d import _plane
+
+    P = np.array([[-0.331, 0.0], [-0.33100000000000007, 0.2], [-0.331, 0.4], [-0.33099999999999996, 0.1]])
+    H = _plane.hull(P)
+    assert np.allclose(np.sort(H[:, 1])[[0, -1]], [0.0, 0.4], rtol=0, atol=1e-15), H
+
+
+@pytest.mark.parametrize("x, dy, tilt, mu", [
+    (-0.331, 0.4, 0.0, 0.5),
+    (-0.331, 0.004, 4.0, 0.1),
+    (0.25, 0.4, 0.0, 0.5),
+    (0.0, 0.004, 4.0, 0.1),
+])
+def test_two_feet_side_by_side_give_their_segment_quickly(x, dy, tilt, mu):
+    """Two feet on flat ground, dy apart along y at abscissa x, normals tilted ``tilt`` deg
+    (inside the friction angle): the section is the segment between them, found in well
+    under a second (1 round of 8 solves). Found by a random hunt of the two-contact test."""
+    n = unit_normal(tilt, 0.0)
+    stance = s3.Stance([s3.Contact((x, 0.0, 0.0), n, mu), s3.Contact((x, dy, 0.0), n, mu)])
+    E = _within(5, exact, stance)
+    assert_exact_well_formed(E, stance)
+    assert E.status == "segment" and E.converged, (E, E.stats)
+    S = s3.support_polygon(stance)
+    assert_subset(S, E.outer, "feet segment in outer")
+    assert hausdorff(E.inner, S) <= E.hausdorff_bound + TOL
