@@ -33,6 +33,7 @@ $(BENCH_STAMP): $(STAMP) pyproject.toml
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_2d.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_3d_polyhedral.py
+	$(BIN)/python benchmarks/bench_3d_exact.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
