@@ -26,11 +26,11 @@ with the native solver at tol 1e-3, not timed) are kept; the others are counted 
 Timing: ``time.perf_counter``, garbage collector off (``_common.time_call``); the first call of
 each solver is an untimed warm-up (numba compilation, cvxpy import); stance construction and the
 agreement checks are not timed. The native solver is timed as the median of at least 3 calls
-(more until ~0.2 s per stance), the reference solvers once per stance (they are 10-100x slower
-and their time varies little). At tol 1e-8 cvxpy runs only on the first ``--cvxpy-tight``
-stances of each k (default 3; its ratio then uses the same stances).
+(more until ~0.2 s per stance), the reference solvers once per stance (they are 5-60x slower
+and their time varies little). ``--cvxpy-tight N`` runs cvxpy at tol 1e-8 on the first N
+stances of each k only (default: all; its ratio then uses the same stances).
 
-    .venv/bin/python benchmarks/bench_3d_exact.py            # full grid (about 6 minutes)
+    .venv/bin/python benchmarks/bench_3d_exact.py            # full grid (about 4 minutes)
     .venv/bin/python benchmarks/bench_3d_exact.py --quick    # k in {3, 4}, tol in {1e-3, 1e-6}, 3 stances
 
 Writes ``bench_3d_exact.json`` (every run) and ``bench_3d_exact.md`` (the tables) into ``--out``
@@ -45,6 +45,7 @@ import argparse
 import datetime as dt
 import importlib.metadata as md
 import json
+import math
 import os
 import statistics
 import sys
@@ -52,6 +53,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -139,16 +141,66 @@ def timed(st, tol: float, solver: str):
     return _common.time_call(lambda: solve(st, tol, solver), REFERENCE_REPEATS, REFERENCE_REPEATS, 0.0)
 
 
+@njit(cache=True)
+def _distances(P, V):
+    """Distance of each point of ``P`` ``(n, 2)`` to the convex polygon with counter-clockwise
+    vertices ``V`` ``(m, 2)`` (0 inside; a point or a segment when m is 1 or 2), and the largest
+    signed excess over its edge lines (<= 0 inside)."""
+    n, m = P.shape[0], V.shape[0]
+    dist = np.empty(n)
+    excess = np.empty(n)
+    for a in range(n):
+        px, py = P[a, 0], P[a, 1]
+        best = np.inf
+        worst = -np.inf
+        for e in range(m):
+            ax, ay = V[e, 0], V[e, 1]
+            bx, by = V[(e + 1) % m, 0], V[(e + 1) % m, 1]
+            ex, ey = bx - ax, by - ay
+            l2 = ex * ex + ey * ey
+            if l2 > 0.0:
+                line = ((px - ax) * ey - (py - ay) * ex) / math.sqrt(l2)
+                worst = max(worst, line)
+                if abs(line) >= best:  # the segment is no nearer than its line
+                    continue
+            t = 0.0 if l2 == 0.0 else min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / l2))
+            best = min(best, math.hypot(px - ax - t * ex, py - ay - t * ey))
+        inside = m >= 3 and worst <= 0.0
+        dist[a] = 0.0 if inside else best
+        excess[a] = worst if m >= 3 else best
+    return dist, excess
+
+
+def _ccw(poly) -> np.ndarray:
+    V = np.ascontiguousarray(poly.vertices, dtype=float)
+    if len(V) >= 3:
+        area = np.sum(V[:, 0] * np.roll(V[:, 1], -1) - np.roll(V[:, 0], -1) * V[:, 1])
+        if area < 0:
+            V = np.ascontiguousarray(V[::-1])
+    return V
+
+
+def hausdorff(a, b) -> float:
+    """Hausdorff distance (m) of two bounded convex polygons (their vertices' distances to the
+    other polygon, in O(n m) compiled loops: ConvexPolygon.hausdorff is too slow for the
+    thousands of vertices of a tol = 1e-8 bound)."""
+    A, B = _ccw(a), _ccw(b)
+    return float(max(_distances(A, B)[0].max(), _distances(B, A)[0].max()))
+
+
 def nested(inner, outer) -> bool:
     """Whether the vertices of ``inner`` lie in ``outer`` to NEST_TOL."""
     if inner.is_empty:
         return True
-    return bool(np.all(outer.contains(inner.vertices, tol=NEST_TOL)))
+    I, O = _ccw(inner), _ccw(outer)
+    if len(O) < 3:
+        return bool(np.all(_distances(I, O)[0] <= NEST_TOL))
+    return bool(np.all(_distances(I, O)[1] <= NEST_TOL))
 
 
 def agreement(a, b) -> dict:
     """Native result ``a`` against reference result ``b``."""
-    h = float(a.inner.hausdorff(b.inner))
+    h = hausdorff(a.inner, b.inner)
     allowed = a.hausdorff_bound + b.hausdorff_bound
     return {"hausdorff_inner_m": h, "sum_of_bounds_m": allowed,
             "within_bounds": bool(h <= allowed + 1e-12),
@@ -292,8 +344,8 @@ def write_markdown(path, report, tbody, abody):
         f"in {list(MU_RANGE)} per contact; only bounded polygons kept (skipped draws per k: "
         + ", ".join(f"k={k}: {v or 'none'}" for k, v in skipped.items()) + ")."
         + (f" At tol {CVXPY_TIGHT_TOL:g} cvxpy ran on the first {s['cvxpy_tight']} stances of each k only "
-           "(`stances` column); its ratio uses those stances." if any(t <= CVXPY_TIGHT_TOL for t in s["tols"])
-           else ""),
+           "(`stances` column); its ratio uses those stances."
+           if s["cvxpy_tight"] < s["stances_per_k"] and any(t <= CVXPY_TIGHT_TOL for t in s["tols"]) else ""),
         "",
         _common.markdown_table(TIME_HEADER, tbody),
         "",
@@ -334,13 +386,16 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="k in {3, 4}, tol in {1e-3, 1e-6}, 3 stances per k")
     ap.add_argument("--stances", type=int, default=None, help="stances per k (default 10, --quick 3)")
-    ap.add_argument("--cvxpy-tight", type=int, default=3,
-                    help=f"stances per k for cvxpy at tol <= {CVXPY_TIGHT_TOL:g} (default %(default)s)")
+    ap.add_argument("--cvxpy-tight", type=int, default=None,
+                    help=f"stances per k for cvxpy at tol <= {CVXPY_TIGHT_TOL:g} (default: all; cvxpy "
+                         "takes about 3 s per stance there)")
     ap.add_argument("--out", type=Path, default=HERE / "results", help="output directory")
     ap.add_argument("--seed", type=int, default=20240601, help="stance seed (default %(default)s)")
     args = ap.parse_args(argv)
     Ks, tols, n = (QUICK_KS, QUICK_TOLS, QUICK_STANCES) if args.quick else (FULL_KS, FULL_TOLS, FULL_STANCES)
     n = args.stances or n
+    if args.cvxpy_tight is None:
+        args.cvxpy_tight = n
     command = " ".join([".venv/bin/python", "benchmarks/bench_3d_exact.py",
                         *(argv if argv is not None else sys.argv[1:])])
     info = machine_info()
