@@ -380,6 +380,16 @@ def project(B, b, w):
         res = 0.0
         for p in range(4):
             res = max(res, abs(r[p]))
+        # the residual is itself computed with rounding ~1e-16 of the terms' magnitude: forces
+        # 1e10 times the wrench (a point 1e10 m away, from a solver's near-unbounded answer)
+        # make a small computed residual meaningless, so they do not count as balanced
+        mag = 0.0
+        for i in range(k):
+            for j in range(3):
+                for p in range(4):
+                    mag += abs(B[i, j, p] * w[i, j])
+        if mag > 1e10 * nb:
+            return np.inf
         res /= nb
         if res <= 1e-15:
             break

@@ -51,6 +51,8 @@ MODE_EPS = 1e-3
 WINDOW = 100.0  # m: half-width of the square an unbounded section is clipped to
 MAX_WINDOW = 1e6  # m: a bounded section longer than WINDOW grows the window up to this
 MAX_ROUNDS = 80
+STALL_ROUNDS = 15  # rounds without a 0.1% better bound before giving up
+MAX_SOLVES = 60_000
 ANGLE_TOL = 1e-13  # rad: directions closer than this are one direction
 
 
@@ -202,6 +204,7 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
     S = _Supports.join(None, res, C)
     half = WINDOW
     relaxed = 0.0
+    best, best_round = np.inf, 0
     square = _uniform(4)
     outer = _plane.box(data.centre, half)
     hull = np.zeros((0, 2))  # of the certified points
@@ -258,7 +261,13 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
             if len(stale):
                 dist[stale], dirs[stale] = _plane.distance_scan(np.ascontiguousarray(outer[stale]), inner)
         bound = float(dist.max())
-        if bound <= tol or rounds >= MAX_ROUNDS:
+        if bound < 0.999 * best:
+            best, best_round = bound, rounds
+        # stop at tol, or when the bound has not improved for STALL_ROUNDS rounds (support gaps
+        # that cannot close -- a reference solver's tolerance -- would double the directions each
+        # round), or past MAX_SOLVES
+        if (bound <= tol or rounds >= MAX_ROUNDS or rounds - best_round >= STALL_ROUNDS
+                or len(S.C) >= MAX_SOLVES):
             return S, outer, inner, bound, rounds, None, (half, relaxed)
         far = (dist > tol) & np.isfinite(dist)
         new = [_proposals(S, outer[far], dirs[far]), _bisections(S)]
