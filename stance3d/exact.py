@@ -524,12 +524,16 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> Ex
     # a point or segment section has its support points in clusters ~1e-8 m wide at its ends:
     # their hull's micro-edges would have normals wrong by rounding / edge length, so inner is
     # reduced to the certified points extreme along it (a subset, so still inside)
-    if status == "point":
-        inner = inner[:1]
-    elif status == "segment" and len(inner) > 2:
-        axis = inner[np.argmax(np.linalg.norm(inner - inner[0], axis=1))] - inner[0]
-        t = inner @ axis
-        inner = inner[[np.argmin(t), np.argmax(t)]]
+    if status in ("point", "segment") and len(inner) > 1:
+        if status == "point":
+            inner = inner[:1]
+        elif len(inner) > 2:
+            axis = inner[np.argmax(np.linalg.norm(inner - inner[0], axis=1))] - inner[0]
+            t = inner @ axis
+            inner = inner[[np.argmin(t), np.argmax(t)]]
+        # the smaller inner set is farther from outer: the bound is measured again
+        V = np.ascontiguousarray(outer_poly.vertices)
+        bound = max(bound, float(_plane.distance_scan(V, np.ascontiguousarray(inner))[0].max()))
     inner_poly = ConvexPolygon._from_vertices(inner)  # ccw, repeated and collinear points dropped
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
 
