@@ -261,6 +261,12 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
             if len(stale):
                 dist[stale], dirs[stale] = _plane.distance_scan(np.ascontiguousarray(outer[stale]), inner)
         bound = float(dist.max())
+        if bound >= 0.999 * best and far.any():
+            # no progress: the descent may be stuck on wrong edges for many vertices (its bounds
+            # are upper bounds, but their proposals then miss), so every far vertex is scanned
+            idx = np.flatnonzero(dist > tol)
+            dist[idx], dirs[idx] = _plane.distance_scan(np.ascontiguousarray(outer[idx]), inner)
+            bound = float(dist.max())
         if bound < 0.999 * best:
             best, best_round = bound, rounds
         # stop at tol, or when the bound has not improved for STALL_ROUNDS rounds (support gaps
