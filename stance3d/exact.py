@@ -44,7 +44,6 @@ from .contact import Stance, tangent_frame
 from .problem import Wrench3, _rows, as_stance, as_wrench3, section_frame
 
 SOLVERS = ("native", "cvxpy", "clarabel")
-MODES = ("sticking", "sliding", "broken")
 # relative slack below which a force counts as on its cone boundary (sliding) or zero (broken);
 # the solves end with a central-path slack of at most ~1e-5 of the force scale (see _t_final)
 MODE_EPS = 1e-3
@@ -252,10 +251,10 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
             inner = _plane.hull(_plane.clip(inner, square, square_h))
         dist, dirs = _plane.distance(outer, inner)
         far = dist > tol
+        old = np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))  # solved directions' angles
         if far.any():
             # the descent can stop at a local minimum (far from the true nearest edge), which
             # shows as a proposal that is solved already: those vertices get an exact scan
-            old = np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
             idx = np.flatnonzero(far)
             stale = idx[_angular_gap(np.arctan2(dirs[idx, 1], dirs[idx, 0]), old) <= ANGLE_TOL]
             if len(stale):
@@ -276,7 +275,7 @@ def _refine(data: ExactData, oracle: Oracle, tol: float, n0: int = 8,
                 or len(S.C) >= MAX_SOLVES):
             return S, outer, inner, bound, rounds, None, (half, relaxed)
         far = (dist > tol) & np.isfinite(dist)
-        new = [_proposals(S, outer[far], dirs[far]), _bisections(S)]
+        new = [_proposals(S, old, outer[far], dirs[far]), _bisections(S)]
         if not np.any(S.status == kb.OK):
             new.append(_polar_directions(S.rays[np.all(np.isfinite(S.rays), axis=1)], n0))
         if not np.isfinite(bound) and not len(new[0]):
@@ -344,14 +343,14 @@ def _fresh(C: np.ndarray, C_old: np.ndarray) -> np.ndarray:
     return np.column_stack([np.cos(ang), np.sin(ang)])
 
 
-def _proposals(S: _Supports, V: np.ndarray, dirs: np.ndarray) -> np.ndarray:
-    """New directions for the outer vertices ``V`` that are too far from inner: the direction
+def _proposals(S: _Supports, old: np.ndarray, V: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+    """New directions for the outer vertices ``V`` that are too far from inner (``old``: the
+    sorted angles of the solved directions): the direction
     from the nearest inner point, or -- where that one is solved already (a vertex on the
     window of an unbounded section, whose nearest inner point lies on the window too) -- the
     bisectors between the half-plane through the vertex and its angular neighbours."""
     if not len(V):
         return dirs
-    old = np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
     stale = _angular_gap(np.arctan2(dirs[:, 1], dirs[:, 0]), old) <= ANGLE_TOL
     ok = np.isfinite(S.outer)
     if not stale.any() or ok.sum() < 2:
