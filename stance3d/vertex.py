@@ -29,8 +29,13 @@ block per item, so the check costs two solver calls rather than one per vertex:
 balancing force. Together these bound the Hausdorff distance to the true section. On a
 failure the conversion is redone once: with exact rational arithmetic when the installed cdd
 offers it (``cdd.gmp``, full pycddlib), otherwise in floating point on a rotated and reordered
-copy of the generators. If that answer fails the check too, :class:`~stance2d.errors.SolverError`
-is raised (use ``method="shadow"`` or ``method="projection"`` for such stances). Support values
+copy of the generators. If that answer fails the check too, the facets are computed exactly by
+the integer double description of :mod:`stance3d._dd` (exact coplanar soles, whose corners line
+up to 1e-10 m, defeat floating-point cdd), and when their nearly parallel lines still do not
+assemble into the section to 1e-9 m, the vertices are taken as the LP optima in the enumerated
+polygon's edge normals and vertex bisectors (``stats["vertices_by_lp"]``). Only if that fails
+too is :class:`~stance2d.errors.SolverError` raised (use ``method="shadow"`` or
+``method="projection"`` for such stances). Support values
 in eight directions, as in the reference notes, are not enough: they let cdd errors of 5e-8 m
 through on tilted soles.
 """
@@ -45,6 +50,7 @@ from scipy import sparse
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError
 
+from . import _dd
 from ._lp import polish, solve
 from .problem import Projection
 
@@ -269,6 +275,46 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     return None
 
 
+def _support_points(P: Projection, D: np.ndarray) -> np.ndarray | None:
+    """The section's LP optima ``(n, 2)`` in directions ``D`` ``(n, 2)``, polished to basic
+    solutions (exact to rounding); ``None`` if an LP is not solved to optimality."""
+    A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
+    n, m = len(D), A.shape[1]
+    costs = -(D @ L)
+    res = solve(costs.reshape(-1), sparse.block_diag([A] * n, format="csr"), np.tile(b, n))
+    if res.status != 0:
+        return None
+    lam = res.x.reshape(n, m)
+    return np.array([L @ polish(A, b, costs[i], lam[i]) for i in range(n)]) + P.offset
+
+
+def _by_supports(P: Projection, poly: ConvexPolygon, rounds: int = 8) -> ConvexPolygon:
+    """The bounded polygon rebuilt from section points: the LP optima in its edge normals and in
+    the bisectors at its vertices, and again in the edge normals of the hull of those, until no
+    new point appears.
+
+    Facets that differ by 1e-9 rad (two soles' corners aligned to 1e-10 m) cut the plane in
+    lines whose float intersection is off by ~1e-8 m even when the facets are exact; the optima
+    are not, and an edge that cuts a vertex off returns that vertex as its optimum."""
+    pts = np.zeros((0, 2))
+    for _ in range(rounds):
+        v = poly.vertices
+        e = np.roll(v, -1, axis=0) - v
+        en = np.column_stack([e[:, 1], -e[:, 0]])
+        en /= np.linalg.norm(en, axis=1)[:, None]
+        bis = en + np.roll(en, 1, axis=0)
+        new = _support_points(P, np.vstack([en, bis / np.linalg.norm(bis, axis=1)[:, None]]))
+        if new is None:
+            return poly
+        gaps = np.linalg.norm(new[:, None] - pts[None], axis=2).min(axis=1) if len(pts) else [np.inf]
+        fresh = np.max(gaps) > 1e-13
+        pts = np.vstack([pts, new])
+        poly = ConvexPolygon.from_points(pts)
+        if not fresh or len(poly.vertices) < 3:
+            break
+    return poly
+
+
 def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
     """The section ``{L lam + offset : lam >= 0, A lam = b}`` by cdd, checked by LPs (module
     docstring). Returns the polygon (section coordinates, offset included) and stats:
@@ -276,21 +322,36 @@ def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
     generators given to cdd), ``exact`` (whether exact arithmetic was used), ``attempts``."""
     W, s = _generators(P)
     exact_available = _exact_cdd() is not None
-    attempts = [(False, 0), (True, 0) if exact_available else (False, 1)]
+    attempts = [(False, 0), (True, 0) if exact_available else (False, 1), ("dd", 0)]
     problems = []
     for exact, variant in attempts:
         try:
-            ineq, eq = _facets(W, exact, variant)
+            if exact == "dd":
+                ineq = _dd.facets(W)
+                if ineq is None:
+                    problems.append("exact double description: the cone is not full-dimensional")
+                    continue
+                eq = np.zeros((0, W.shape[1]))
+            else:
+                ineq, eq = _facets(W, exact, variant)
         except SolverError as exc:
             problems.append(f"{'exact' if exact else 'floating-point'} cdd failed: {exc.__cause__}")
             continue
         poly = _section(ineq, eq, P.b, s, P.offset)
         bad = _verify(P, poly)
+        by_lp = bad is not None and exact == "dd" and poly.is_bounded and len(poly.vertices) >= 3
+        if by_lp:
+            poly = _by_supports(P, poly)
+            bad = _verify(P, poly)
         if bad is None:
-            stats = {"facets": len(ineq), "equalities": len(eq), "generators": len(W), "exact": exact,
-                     "attempts": len(problems) + 1}
+            stats = {"facets": len(ineq), "equalities": len(eq), "generators": len(W), "exact": bool(exact),
+                     "attempts": len(problems) + 1,
+                     "algorithm": "exact double description" if exact == "dd" else "cdd",
+                     "vertices_by_lp": by_lp}
             return poly, stats
-        problems.append(f"{'exact' if exact else 'floating-point'} cdd disagrees with the LP check: {bad}")
+        who = ("exact double description" if exact == "dd"
+               else ("exact" if exact else "floating-point") + " cdd")
+        problems.append(f"{who} disagrees with the LP check: {bad}")
     hint = "" if exact_available else " (exact arithmetic needs pycddlib built with GMP, cdd.gmp)"
     raise SolverError("vertex enumeration: " + "; ".join(problems) + hint
                       + "; the stance is probably nearly degenerate, use method='shadow' or 'projection'",
