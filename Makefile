@@ -13,8 +13,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# the main job: a quadruped on a 20 degree slope (its region, support polygon and CoM margin;
+# a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/)
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python papers/or_rimon_2d/run.py
+	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest

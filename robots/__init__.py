@@ -1,1 +1,16 @@
-"""Real robots (in progress)."""
+"""robots: real legged robots lumped into a variable-CoM body on real terrain.
+
+:func:`lump` turns a catalog robot (:data:`catalog.NAMES`, from example-robot-data) or any
+Pinocchio model into a :class:`Body` -- contacts on a :mod:`terrain` with its normals, CoM and
+mass; :func:`analyse` gives its equilibrium region, support polygon and the CoM's margin. The
+``stancelab`` command (:mod:`robots.cli`) does both from a shell.
+"""
+
+from . import catalog, terrain
+from .analyse import Analysis, analyse, parse_friction
+from .catalog import CATALOG, NAMES, RobotEntry, RobotError
+from .lump import Body, lump
+from .terrain import Terrain, TerrainError
+
+__all__ = ["CATALOG", "NAMES", "Analysis", "Body", "RobotEntry", "RobotError", "Terrain", "TerrainError",
+           "analyse", "catalog", "lump", "parse_friction", "terrain"]

@@ -4,7 +4,8 @@ Polyhedral friction: :func:`cross_section` (shadow-vertex simplex, double descri
 iterative projection), :func:`cross_sections` for batches, and :func:`support_polygon`.
 Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
 :class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
-measures the polyhedral cones against it.
+measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
+boundary of a region.
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
@@ -12,6 +13,7 @@ from stance2d.errors import NotUpwardError, SolverError, StanceError
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact import ExactSection
 from .friction import FrictionComparison, compare_friction
+from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
@@ -33,6 +35,9 @@ __all__ = [
     "cross_section",
     "cross_sections",
     "is_feasible",
+    "margin",
+    "margin_bounds",
+    "polygon_margin",
     "projection",
     "rotation_z",
     "section_frame",

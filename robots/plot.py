@@ -1,0 +1,259 @@
+"""Top views of a 3D stance and its equilibrium region (matplotlib, world ``(x, y)`` in metres).
+
+A *region* is the set of horizontal CoM positions at which the contacts can hold the body: a
+:class:`stance2d.ConvexPolygon` (e.g. a :class:`stance3d.CrossSection`) or an
+:class:`stance3d.ExactSection`, whose ``inner`` and ``outer`` polygons bracket the true set.
+Under gravity the section frame is the world's ``(x, y)``, so region coordinates are world
+coordinates. The helpers that classify a region and a CoM are shared with :mod:`robots.scene`.
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from stance2d import ConvexPolygon
+from stance2d.plot import draw_polygon
+from stance3d import ExactSection, Stance, tangent_frame
+
+Region = ConvexPolygon | ExactSection
+
+COM_COLOURS = {1: "tab:green", 0: "tab:orange", -1: "tab:red"}
+COM_WORDS = {1: "inside", 0: "undecided", -1: "outside"}
+REGION_COLOUR = "tab:blue"
+CONE_COLOUR = "tab:brown"
+
+
+# ---------------------------------------------------------------------------------- classification
+def com_xy(com: object) -> np.ndarray:
+    """The horizontal position ``(2,)`` (m) of a CoM given as ``(2,)`` or ``(3,)``."""
+    c = np.asarray(com, dtype=float).reshape(-1)
+    if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite (2,) or (3,) position, got {np.asarray(com).shape}")
+    return c[:2]
+
+
+def com_verdict(region: Region, com: object) -> int:
+    """``1`` if the CoM ``(2,)``/``(3,)`` is in the region, ``-1`` if not, ``0`` undecided (an
+    ExactSection's band between ``inner`` and ``outer``)."""
+    p = com_xy(com)
+    if isinstance(region, ExactSection):
+        return int(region.contains(p))
+    return 1 if region.contains(p) else -1
+
+
+def region_is_unbounded(region: Region) -> bool:
+    """Whether the region is unbounded (an ExactSection's polygons are then clipped to its square
+    ``window``, so they are bounded but not the region's true extent)."""
+    if isinstance(region, ExactSection):
+        return region.status == "unbounded"
+    return not region.is_bounded
+
+
+def region_status(region: Region) -> str:
+    """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` or ``"unbounded"``."""
+    if isinstance(region, ExactSection):
+        return region.status
+    if region.is_empty:
+        return "empty"
+    if not region.is_bounded:
+        return "unbounded"
+    return ("point", "segment", "polygon")[region.dimension]
+
+
+def as_window(window: object) -> tuple[float, float, float, float]:
+    """A checked view rectangle ``(xmin, xmax, ymin, ymax)`` (m)."""
+    w = np.asarray(window, dtype=float).reshape(-1)
+    if w.shape != (4,) or not (np.all(np.isfinite(w)) and w[0] < w[1] and w[2] < w[3]):
+        raise ValueError(f"window must be finite (xmin, xmax, ymin, ymax) with min < max, got {window!r}")
+    return (float(w[0]), float(w[1]), float(w[2]), float(w[3]))
+
+
+def box_polygon(window: object) -> ConvexPolygon:
+    """The rectangle ``(xmin, xmax, ymin, ymax)`` (m) as a polygon."""
+    x0, x1, y0, y1 = as_window(window)
+    return ConvexPolygon.from_points([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+
+
+# ---------------------------------------------------------------------------------- geometry
+def cone_footprints(stance: Stance, cone_height: float, samples: int = 64) -> np.ndarray:
+    """Horizontal projections ``(k, samples + 1, 2)`` (m, closed) of the rims
+    ``p + h (n + mu (cos t t1 + sin t t2))`` of the friction cones of height ``h``."""
+    t1, t2 = tangent_frame(stance.normals)
+    t = 2.0 * np.pi * np.arange(samples) / samples
+    radial = np.cos(t)[None, :, None] * t1[:, None, :] + np.sin(t)[None, :, None] * t2[:, None, :]
+    rim = stance.positions[:, None, :2] + cone_height * (
+        stance.normals[:, None, :2] + stance.mu[:, None, None] * radial[..., :2])
+    # the first point repeated exactly (sin 2 pi is not 0): a closed curve
+    return np.concatenate([rim, rim[:, :1]], axis=1)
+
+
+def cone_axes(stance: Stance, cone_height: float) -> np.ndarray:
+    """Horizontal projections ``(k, 2, 2)`` (m) of the segments from each contact to
+    ``p + h n``: a tilted normal shows as a line, a vertical one as a dot."""
+    ends = np.stack([stance.positions, stance.positions + cone_height * stance.normals], axis=1)
+    return ends[..., :2]
+
+
+def _region_outline(region: Region) -> np.ndarray:
+    """The region's finite vertices ``(n, 2)`` (the outer bound for an ExactSection)."""
+    if region.is_empty:
+        return np.zeros((0, 2))
+    poly = region.outer if isinstance(region, ExactSection) else region
+    return np.asarray(poly.vertices, dtype=float).reshape(-1, 2)
+
+
+def default_window(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None,
+                   cone_height: float = 0.1, pad: float = 0.15) -> tuple[float, float, float, float]:
+    """The view ``(xmin, xmax, ymin, ymax)`` (m): the bounding box of the contacts, their cone
+    footprints, the CoM, the support polygon and the region's vertices, padded by ``pad`` of
+    its larger side (at least 3 cm).
+
+    An unbounded region contributes only the finite vertices near the rest (within one box size,
+    at least 1 m): an ExactSection is clipped to a 100 m square and a wedge's apex may be far
+    away, and neither should shrink the stance to a dot.
+    """
+    base = [stance.positions[:, :2], com_xy(com)[None], cone_footprints(stance, cone_height).reshape(-1, 2)]
+    if support_polygon is not None and not support_polygon.is_empty:
+        base.append(np.asarray(support_polygon.vertices, dtype=float).reshape(-1, 2))
+    pts = np.vstack(base)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    verts = _region_outline(region)
+    if region_is_unbounded(region) and len(verts):
+        reach = max(1.0, float(np.max(hi - lo)))
+        near = np.all((verts >= lo - reach) & (verts <= hi + reach), axis=1)
+        verts = verts[near]
+    if len(verts):
+        lo, hi = np.minimum(lo, verts.min(axis=0)), np.maximum(hi, verts.max(axis=0))
+    margin = pad * max(float(np.max(hi - lo)), 0.2)
+    return (float(lo[0] - margin), float(hi[0] + margin), float(lo[1] - margin), float(hi[1] + margin))
+
+
+# ---------------------------------------------------------------------------------- drawing
+def _draw_set(ax: Axes, poly: ConvexPolygon, *, alpha: float, label: str, gid: str):
+    """One convex set: a marker for a point, a thick line for a segment, otherwise a fill
+    (clipped to the view by :func:`stance2d.plot.draw_polygon` when unbounded). Returns the
+    artist or ``None`` (empty, or unbounded and outside the view)."""
+    if poly.is_empty:
+        return None
+    if poly.is_bounded and poly.dimension == 0:
+        v = poly.vertices
+        art = ax.plot(v[:, 0], v[:, 1], "D", color=REGION_COLOUR, ms=8, alpha=max(alpha, 0.6))[0]
+    elif poly.is_bounded and poly.dimension == 1:
+        v = poly.vertices
+        art = ax.plot(v[:, 0], v[:, 1], "-", color=REGION_COLOUR, lw=5, alpha=max(alpha, 0.6),
+                      solid_capstyle="round")[0]
+    else:
+        art = draw_polygon(ax, poly, facecolor=REGION_COLOUR, edgecolor=REGION_COLOUR, alpha=alpha)
+        if art is None:
+            return None
+    art.set_label(label)
+    art.set_gid(gid)
+    return art
+
+
+def draw_region(ax: Axes, region: Region) -> list:
+    """The region on ``ax`` (limits already set); an ExactSection as a light ``outer`` fill under
+    a stronger ``inner`` one, so the uncertified band shows. Returns the artists drawn."""
+    status = region_status(region)
+    if status == "empty":
+        # an empty line keeps the verdict in the legend
+        return [ax.plot([], [], ls="none", label="region empty", gid="region empty")[0]]
+    if isinstance(region, ExactSection):
+        band = f"inner, certified (band {region.hausdorff_bound:.1e} m)"
+        arts = [_draw_set(ax, region.outer, alpha=0.15, label=f"outer bound ({status})", gid="region outer"),
+                _draw_set(ax, region.inner, alpha=0.45, label=band, gid="region inner")]
+    else:
+        arts = [_draw_set(ax, region, alpha=0.35, label=f"region ({status})", gid="region")]
+    return [a for a in arts if a is not None]
+
+
+def draw_support_polygon(ax: Axes, poly: ConvexPolygon | None):
+    """The support polygon's dashed outline (a cross for a single point); ``None`` if empty."""
+    if poly is None or poly.is_empty:
+        return None
+    v = np.asarray(poly.vertices, dtype=float)
+    loop = np.vstack([v, v[:1]]) if len(v) > 2 else v
+    return ax.plot(loop[:, 0], loop[:, 1], "--", color="k", lw=1.2, marker="x" if len(v) == 1 else None,
+                   label="support polygon", gid="support polygon")[0]
+
+
+def draw_contacts(ax: Axes, stance: Stance, cone_height: float, labels: list[str] | None) -> list:
+    """Contacts as dots, optional text labels, and the cone footprints and axes (one legend
+    entry for all cones)."""
+    rims, axes = cone_footprints(stance, cone_height), cone_axes(stance, cone_height)
+    arts = []
+    for i, (rim, axis) in enumerate(zip(rims, axes, strict=True)):
+        arts.append(ax.plot(rim[:, 0], rim[:, 1], "-", color=CONE_COLOUR, lw=0.8, gid=f"cone {i}",
+                            label=f"friction cones (h = {cone_height:g} m)" if i == 0 else "_nolegend_")[0])
+        arts.append(ax.plot(axis[:, 0], axis[:, 1], "-", color=CONE_COLOUR, lw=0.8, gid=f"cone axis {i}",
+                            label="_nolegend_")[0])
+    p = stance.positions
+    arts.append(ax.plot(p[:, 0], p[:, 1], "o", color="k", ms=4, zorder=5, label="contacts",
+                        gid="contacts")[0])
+    for i, name in enumerate(labels or ()):
+        arts.append(ax.annotate(name, p[i, :2], textcoords="offset points", xytext=(4, 4), fontsize=7,
+                                gid=f"label {i}"))
+    return arts
+
+
+def draw_com(ax: Axes, region: Region, com: object):
+    """The CoM as a star: green inside the region, red outside, orange undecided."""
+    verdict = com_verdict(region, com)
+    c = com_xy(com)
+    return ax.plot([c[0]], [c[1]], "*", color=COM_COLOURS[verdict], mec="k", mew=0.6, ms=15, zorder=6,
+                   label=f"CoM ({COM_WORDS[verdict]})", gid="com")[0]
+
+
+def top_view(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None, *,
+             ax: Axes | None = None, title: str = "", cone_height: float = 0.1,
+             labels: list[str] | None = None,
+             window: tuple[float, float, float, float] | None = None) -> Axes:
+    """Draw the top view (x right, y up, equal aspect, metres) of a stance, its CoM ``(2,)`` or
+    ``(3,)`` (m), its region and support polygon on ``ax`` (a new figure when ``None``).
+
+    ``labels``: ``k`` strings, one per contact (e.g. foot frame names). ``window``:
+    ``(xmin, xmax, ymin, ymax)`` (m), by default :func:`default_window`. Artists carry gids
+    (``"region"``, ``"region outer"``, ``"region inner"``, ``"region empty"``, ``"support polygon"``,
+    ``"contacts"``, ``"cone i"``, ``"cone axis i"``, ``"com"``) so they can be found again.
+    """
+    if labels is not None and len(labels) != len(stance):
+        raise ValueError(f"labels: {len(labels)} given for {len(stance)} contacts")
+    if not (np.isfinite(cone_height) and cone_height > 0):
+        raise ValueError(f"cone_height must be a positive length in metres, got {cone_height!r}")
+    if ax is None:
+        ax = Figure(figsize=(6.4, 6.4)).add_subplot()
+    if window is None:
+        window = default_window(stance, com, region, support_polygon, cone_height)
+    x0, x1, y0, y1 = as_window(window)
+    # limits first: draw_polygon clips unbounded sets to the current view
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(alpha=0.2)
+    draw_region(ax, region)
+    draw_support_polygon(ax, support_polygon)
+    draw_contacts(ax, stance, cone_height, labels)
+    draw_com(ax, region, com)
+    if region.is_empty:
+        title = f"{title} (region empty)" if title else "region empty"
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="best", fontsize=7, framealpha=0.85)
+    return ax
+
+
+def save_top_view(path: str | pathlib.Path, stance: Stance, com: object, region: Region,
+                  support_polygon: ConvexPolygon | None, *, dpi: float = 150,
+                  figsize: tuple[float, float] = (6.4, 6.4), **kw) -> pathlib.Path:
+    """:func:`top_view` saved as a PNG at ``dpi``; ``kw`` go to :func:`top_view`. Returns the path."""
+    path = pathlib.Path(path)
+    # a bare Figure is never registered with pyplot, so nothing is left open after saving
+    fig = Figure(figsize=figsize)
+    top_view(stance, com, region, support_polygon, ax=fig.add_subplot(), **kw)
+    fig.savefig(path, dpi=dpi, format="png", bbox_inches="tight")
+    return path
