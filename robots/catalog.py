@@ -33,7 +33,9 @@ class RobotError(StanceError):
 class RobotEntry:
     """One catalog robot: ``feet`` the contact frames, ``reference`` the SRDF reference
     configuration it stands in (``None``: the neutral configuration, placed on the terrain),
-    ``foot`` how contacts are read from the collision model (``"collision"`` or ``"sole"``)."""
+    ``foot`` how contacts are read from the collision model (``"collision"`` or ``"sole"``),
+    ``stand`` the joint angles (rad, by joint-name suffix) of a standing pose for a robot
+    without an SRDF one, applied to the neutral configuration."""
 
     name: str
     kind: str
@@ -41,6 +43,7 @@ class RobotEntry:
     reference: str | None
     foot: str = "collision"
     note: str = ""
+    stand: tuple[tuple[str, float], ...] = ()
 
 
 def _quadruped(name: str, prefix: tuple[str, ...], suffix: str, reference: str | None = "standing",
@@ -60,12 +63,17 @@ CATALOG: tuple[RobotEntry, ...] = (
     _quadruped("go2", _FLRR, "_foot", note="foot meshes: contact at the support point"),
     _quadruped("a1", _FLRR, "_foot"),
     _quadruped("b1", _FLRR, "_foot"),
-    _quadruped("laikago", _FLRR, "_foot", reference=None,
-               note="no SRDF standing pose: the neutral configuration, lowered onto the terrain"),
+    # no SRDF pose ships with laikago or g1, and their neutral configurations stand on straight
+    # (singular) legs, laikago's knees even outside their limits: the stand poses are the usual
+    # defaults of the vendor's walking controllers
+    RobotEntry("laikago", "quadruped", tuple(p + "_foot" for p in _FLRR), None, "collision",
+               "no SRDF pose: thighs 0.67 rad, calves -1.3 rad",
+               (("_thigh_joint", 0.67), ("_calf_joint", -1.3))),
     RobotEntry("talos", "humanoid", ("left_sole_link", "right_sole_link"), "half_sitting", "sole",
                "four sole corners per foot from the ankle link's collision mesh"),
     RobotEntry("g1", "humanoid", ("left_ankle_roll_link", "right_ankle_roll_link"), None, "collision",
-               "no SRDF pose: the neutral configuration; four sole-corner spheres per foot"),
+               "no SRDF pose: hips -0.1, knees 0.3, ankles -0.2 rad; four sole-corner spheres per foot",
+               (("_hip_pitch_joint", -0.1), ("_knee_joint", 0.3), ("_ankle_pitch_joint", -0.2))),
 )
 
 NAMES: tuple[str, ...] = tuple(e.name for e in CATALOG)

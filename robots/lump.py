@@ -109,7 +109,14 @@ def _configuration(model, q, e: RobotEntry | None) -> tuple[np.ndarray, str]:
         name = e.reference if e is not None else ("standing" if "standing" in refs else None)
         if name is not None and name in refs:
             return refs[name], name
-        return np.array(pin.neutral(model), dtype=float), "neutral"
+        q = np.array(pin.neutral(model), dtype=float)
+        if e is not None and e.stand:
+            for j in range(1, model.njoints):
+                for suffix, angle in e.stand:
+                    if model.names[j].endswith(suffix) and model.nqs[j] == 1:
+                        q[model.idx_qs[j]] = angle
+            return q, "stand"
+        return q, "neutral"
     try:
         arr = np.asarray(q, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -177,30 +184,40 @@ def _moved(q: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out
 
 
-def _place(model, data, shapes, q, ground) -> np.ndarray:
-    """Move the base rigidly so that the feet rest on the terrain: tilt it (about the feet's
-    centroid) from vertical to the mean terrain normal under the feet, then lower or raise it
-    until the lowest contact touches (until the feet are as far above as below the terrain when
-    they do not fit one plane to ``GAP_TOL``: the legs settle the rest, see :func:`_settle`). The
-    normal under the moved feet changes the tilt on curved terrain, so it is iterated to a fixed
-    point (exact after one step on a plane)."""
+def _place(model, data, shapes, q, ground, tilt: bool = True) -> np.ndarray:
+    """Move the base rigidly so that the feet rest on the terrain, then settle the legs.
+
+    The base is tilted (about the feet's centroid; ``tilt``) from vertical to the mean terrain
+    normal under the feet -- iterated to a fixed point, since the normal under the moved feet
+    changes the tilt on curved terrain (exact after one step on a plane) -- and lowered until
+    the lowest contact touches. When the feet do not fit one plane to ``GAP_TOL`` (stairs, a
+    trough, a humanoid's soles on a slope) the legs must settle the rest (:func:`_settle`):
+    lowering to the lowest, the middle and the highest contact are tried, and the one whose
+    settled feet end nearest the terrain wins (bent legs reach both ways; straight ones only
+    shorten)."""
     pts, _, _ = _contacts(model, data, shapes, q, ground)
     pivot = pts.mean(axis=0)
     up = np.array([0.0, 0.0, 1.0])
-    n_bar = up
-    placed = q
+    n_bar, tilted = up, q
     for _ in range(_PLACE_ITERS):
         R = _rotation_between(up, n_bar)
         tilted = _moved(q, R, pivot - R @ pivot)
         _, normals, gaps = _contacts(model, data, shapes, tilted, ground)
-        drop = gaps.min() if np.ptp(gaps) <= GAP_TOL else 0.5 * (gaps.min() + gaps.max())
-        placed = _moved(tilted, np.eye(3), np.array([0.0, 0.0, -drop]))
-        new = normals.mean(axis=0)
+        new = normals.mean(axis=0) if tilt else up
         new /= np.linalg.norm(new)
         if np.linalg.norm(new - n_bar) <= 1e-13:
             break
         n_bar = new
-    return placed
+    drops = [gaps.min()]
+    if np.ptp(gaps) > GAP_TOL:
+        drops += [0.5 * (gaps.min() + gaps.max()), gaps.max()]
+    best, worst = q, np.inf
+    for drop in drops:
+        settled = _settle(model, data, shapes, _moved(tilted, np.eye(3), np.array([0.0, 0.0, -drop])), ground)
+        miss = float(np.max(np.abs(_contacts(model, data, shapes, settled, ground)[2])))
+        if miss < worst - 1e-12:
+            best, worst = settled, miss
+    return best
 
 
 def _settle(model, data, shapes, q, ground) -> np.ndarray:
@@ -265,7 +282,8 @@ def _settle(model, data, shapes, q, ground) -> np.ndarray:
     return q
 
 
-def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool | None = None) -> Body:
+def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool | None = None,
+         tilt: bool | None = None) -> Body:
     """Lump a robot standing on a terrain into a :class:`Body`.
 
     ``robot``: a catalog name (:data:`robots.catalog.NAMES`), a Pinocchio ``Model`` or an
@@ -275,7 +293,10 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
     under the feet. ``mu``: friction coefficient, scalar or per contact. ``contact_frames``: frame
     names, overriding the catalog's feet (contacts at their collision spheres or meshes if any,
     else at the frame origins). ``place``: move the free-flyer base so the feet rest on the
-    terrain (default: when ``q`` is ``None``).
+    terrain (default: when ``q`` is ``None``). ``tilt``: placing tilts the base onto the mean
+    terrain normal (a quadruped's body parallel to a slope) or keeps it upright with the feet
+    turned onto the terrain by the ankles (a humanoid); default: upright for the catalog's
+    humanoids, tilted otherwise.
     """
     import pinocchio as pin
 
@@ -291,7 +312,8 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
         ground = terrains.flat(float(pts[:, 2].min()))
     else:
         ground = terrains.parse(terrain)
-    q1 = _settle(model, data, shapes, _place(model, data, shapes, q0, ground), ground) if place else q0
+    tilt = (e is None or e.kind != "humanoid") if tilt is None else bool(tilt)
+    q1 = _place(model, data, shapes, q0, ground, tilt) if place else q0
     feet, normals, gaps = _contacts(model, data, shapes, q1, ground)
     # a foot rests on the terrain, not a fraction of a millimetre above or inside it (an SRDF pose
     # is not exact to that): the contact is the surface point under the foot, and the gap says

@@ -260,13 +260,29 @@ def test_stairs_put_the_feet_on_different_treads():
 
 
 def test_a_foot_out_of_reach_keeps_its_gap(wrappers):
-    # go2's hind knees reach their limit 8 cm below the base's placement: those feet hover, the
-    # front ones still settle
-    body = lump("go2", terrain="stairs:0.08:0.3")
+    # a 0.6 m step is beyond go2's legs: the front feet stay inside the step (negative gaps,
+    # not touching), the hind ones still settle onto their tread
+    body = lump("go2", terrain="stairs:0.6:0.3")
     model = wrappers["go2"].model
     front = [i for i, f in enumerate(body.contact_frames) if f.startswith("F")]
     hind = [i for i, f in enumerate(body.contact_frames) if f.startswith("R")]
-    assert np.max(np.abs(body.gaps[front])) < 1e-9
-    assert np.all(body.gaps[hind] > 1e-4) and not np.any(body.touching[hind] & (body.gaps[hind] > 5e-3))
+    assert np.max(np.abs(body.gaps[hind])) < 1e-9
+    assert np.all(body.gaps[front] < -0.05) and not np.any(body.touching[front])
     assert np.all(body.q[7:] >= model.lowerPositionLimit[7:])
     assert np.all(body.q[7:] <= model.upperPositionLimit[7:])
+    text = analyse(body, friction="polyhedral").table()
+    assert "not touching" in text and "analysed at the terrain point under them" in text
+
+
+def test_humanoid_stays_upright_on_a_slope(flat_bodies):
+    # a humanoid on a slope keeps its torso upright and turns its soles onto the slope with its
+    # ankles (tilting it rigidly by 20 degrees would throw its CoM 0.3 m downhill)
+    flat = flat_bodies["talos"]
+    body = lump("talos", terrain="slope:20")
+    np.testing.assert_allclose(body.q[3:7], flat.q[3:7], atol=1e-12)  # base orientation
+    assert np.max(np.abs(body.gaps)) < 1e-9
+    slope_normal = body.terrain.normal([0.0, 0.0])
+    np.testing.assert_allclose(body.stance.normals, np.tile(slope_normal, (8, 1)), atol=1e-12)
+    assert analyse(body, friction="exact").inside is True
+    tilted = lump("talos", terrain="slope:20", tilt=True)
+    assert analyse(tilted, friction="polyhedral").inside is False
