@@ -36,6 +36,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_2d.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_3d_polyhedral.py
 	$(BIN)/python benchmarks/bench_3d_exact.py
+	$(BIN)/python benchmarks/bench_robots.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -38,47 +38,24 @@ approximation), else 0: missed speed targets are reported, not fatal.
 
 from __future__ import annotations
 
-import os
 import sys
-import sysconfig
 from pathlib import Path
 
-
-def _cmeel_libdir() -> Path | None:
-    for key in ("purelib", "platlib"):
-        d = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "lib"
-        if d.is_dir():
-            return d
-    return None
-
-
-def _reexec_with_cmeel_libdir() -> None:
-    """Re-run this script with hpp's library folder on LD_LIBRARY_PATH (read only at start-up)."""
-    libdir = _cmeel_libdir()
-    if libdir is None or os.environ.get("STANCELAB_BENCH_REEXEC") == "1":
-        return
-    current = [p for p in os.environ.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p]
-    if str(libdir) in current:
-        return
-    env = dict(os.environ, LD_LIBRARY_PATH=os.pathsep.join([str(libdir), *current]),
-               STANCELAB_BENCH_REEXEC="1")
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os.execve(sys.executable, [sys.executable, str(Path(__file__).resolve()), *sys.argv[1:]], env)
-
+from _hpp import MASS, _reexec_with_cmeel_libdir, hpp_generators, hpp_polygon
 
 if __name__ == "__main__":
-    _reexec_with_cmeel_libdir()
+    _reexec_with_cmeel_libdir(__file__)
 
-import argparse  # noqa: E402
-import datetime as dt  # noqa: E402
-import importlib  # noqa: E402
-import importlib.metadata as md  # noqa: E402
-import json  # noqa: E402
-import time  # noqa: E402
-import warnings  # noqa: E402
+import argparse
+import datetime as dt
+import importlib
+import importlib.metadata as md
+import json
+import os
+import time
+import warnings
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -114,8 +91,6 @@ BUDGET_S = 0.3  # total timed seconds per cell, once MIN_REPEATS are done
 MAX_REPEATS = 20_000
 AGREE_TOL = 1e-6  # metres: an exact answer further than this from shadow is a bug
 LP_DIRECTIONS = 32  # HiGHS support values checking the shadow polygon
-MASS = 1.0  # kg for hpp (the region does not depend on it)
-GRAVITY = 9.81  # hpp hard-codes (0, 0, -9.81)
 
 # terrain / stance parameters
 FOOT_RADIUS_M = 0.5  # feet uniform in a disc of this radius about the origin ...
@@ -187,23 +162,6 @@ def terrain_stance(k: int, seed: int, *tag: int):
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     mu = float(rng.uniform(*MU_RANGE))
     return np.column_stack([xy, z]), n, mu
-
-
-def hpp_generators(normals: np.ndarray, mu: float, edges: int) -> list[np.ndarray]:
-    """hpp-centroidal-dynamics' cone generators (src/centroidal_dynamics.cpp, computeGenerators):
-    ``t1 = n x e_y`` (``n x e_x`` if ``|t1| < 1e-5``), ``t2 = n x t1``, both normalised,
-    ``g_j = normalize(n + mu sin(th_j) t1 + mu cos(th_j) t2)``, ``th_j = pi/4 + 2 pi j / N``."""
-    out = []
-    theta = np.pi / 4 + 2 * np.pi * np.arange(edges) / edges
-    for n in np.asarray(normals, dtype=float):
-        t1 = np.cross(n, [0.0, 1.0, 0.0])
-        if np.linalg.norm(t1) < 1e-5:
-            t1 = np.cross(n, [1.0, 0.0, 0.0])
-        t2 = np.cross(n, t1)
-        t1, t2 = t1 / np.linalg.norm(t1), t2 / np.linalg.norm(t2)
-        g = n + mu * np.sin(theta)[:, None] * t1 + mu * np.cos(theta)[:, None] * t2
-        out.append(g / np.linalg.norm(g, axis=1, keepdims=True))
-    return out
 
 
 def good(section, stance=None) -> bool:
@@ -281,32 +239,6 @@ def lambda_lp(pos: np.ndarray, gens: list[np.ndarray]):
     E = np.vstack([-tau[:, 1], tau[:, 0]])
     m = len(G)
     return E, -np.eye(m), np.zeros(m), C, d
-
-
-def hpp_polygon(H: np.ndarray, h: np.ndarray) -> ConvexPolygon:
-    """hpp's (H, h) as a CoM polygon: c is in equilibrium iff H (D c + d) <= h with
-    ``d = (m g_vec, 0)``, ``D = [0 ; [-m g_vec]x]``, ``g_vec = (0, 0, -9.81)``, so
-    ``A2 = H D[:, :2]``, ``b2 = h - H d``. Rows are first normalised; rows whose ``A2`` part is
-    zero to rounding only constrain the force (they hold, ``b2 >= 0``, or the set is empty)."""
-    g = np.array([0.0, 0.0, -GRAVITY])
-    mg = -MASS * g  # (0, 0, m g)
-    cross = np.array([[0, -mg[2], mg[1]], [mg[2], 0, -mg[0]], [-mg[1], mg[0], 0]])
-    D = np.zeros((6, 3))
-    D[3:, :] = cross
-    d = np.concatenate([MASS * g, np.zeros(3)])
-    H = np.asarray(H, dtype=float)
-    h = np.asarray(h, dtype=float)
-    nrm = np.linalg.norm(H, axis=1)
-    keep = nrm > 0
-    H, h, nrm = H[keep], h[keep], nrm[keep]
-    H, h = H / nrm[:, None], h / nrm
-    A2 = H @ D[:, :2]
-    b2 = h - H @ d
-    a = np.linalg.norm(A2, axis=1)
-    flat = a <= 1e-12 * max(1.0, float(a.max(initial=0.0)))
-    if np.any(b2[flat] < -1e-9 * MASS * GRAVITY):
-        return ConvexPolygon.empty()
-    return ConvexPolygon.from_halfplanes(A2[~flat], b2[~flat])
 
 
 def lp_support_error(poly: ConvexPolygon, E, A, b, C, d, n_dir: int = LP_DIRECTIONS) -> float:

@@ -171,7 +171,7 @@ class ConvexPolygon:
             edges = np.roll(v, -1, axis=0) - v
             if len(v) == 2:
                 edges = edges[:1]
-            lengths = np.linalg.norm(edges, axis=1)
+            lengths = np.hypot(edges[:, 0], edges[:, 1])  # no underflow for subnormal edges
             out = np.stack([edges[:, 1], -edges[:, 0]], axis=1) / lengths[:, None]
             if len(v) == 2:
                 t = edges[0] / lengths[0]

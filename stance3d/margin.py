@@ -31,10 +31,13 @@ def polygon_margin(region: ConvexPolygon, points: object) -> np.ndarray | float:
     elif len(region.normals) == 0:
         out = np.full(len(p), np.inf)
     else:
-        out = -np.atleast_1d(region.distance(p)).astype(float)
-        if region.dimension == 2:
-            depth = np.min(region.offsets - p @ region.normals.T, axis=1)
-            out = np.where(depth > 0, depth, out)
+        depth = np.min(region.offsets - p @ region.normals.T, axis=1)
+        # depth > 0 is strictly inside every half-plane, impossible for a set without interior
+        # (a segment's two opposite half-planes share their offset)
+        inside = depth > 0
+        out = np.where(inside, depth, 0.0)
+        if not np.all(inside):  # the distance (the costly part) only for the points outside
+            out[~inside] = 0.0 - np.atleast_1d(region.distance(p[~inside])).astype(float)
     return float(out[0]) if single else out
 
 

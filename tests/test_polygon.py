@@ -424,3 +424,15 @@ def test_redundant_halfplane_does_not_change_distances():
     S = ConvexPolygon.from_halfplanes([[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]], [0.4, 0.3, 0.35])
     assert S.hausdorff(S) <= TOL
     assert S.hausdorff(ConvexPolygon.from_halfplanes([[1.0, 0.0], [-1.0, 0.0]], [0.35, 0.3])) <= TOL
+
+
+def test_subnormal_segment_has_finite_half_planes():
+    # found by hypothesis (tests/test_stance3d_margin.py): np.linalg.norm of a 5e-324 edge
+    # underflowed to 0 and the half-planes came out NaN
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        P = ConvexPolygon.from_points(np.array([[0.0, 0.0], [5e-324, 0.0]]))
+    assert np.all(np.isfinite(P.normals)) and np.all(np.isfinite(P.offsets))
+    assert P.contains([2.5e-324, 0.0]) and not P.contains([0.0, 1.0])
