@@ -5,7 +5,8 @@ iterative projection), :func:`cross_sections` for batches, and :func:`support_po
 Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
 :class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
 measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
-boundary of a region.
+boundary of a region. :mod:`stance3d.silhouette` derives the exact section's silhouette
+system with sympy (its degrees and, where sympy can, its eliminated boundary curves).
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
