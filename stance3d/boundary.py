@@ -2,10 +2,16 @@
 
 **Work in progress (issue 5), not exported from stance3d.** The continuation follows the
 three-sliding arcs of most 3-contact "bowl" stances to 1e-12 and reproduces straight-edged
-sections exactly, but it is not yet right at corners where a contact breaks: there it can end an
-arc ~1e-4 m early (a spurious sliding-to-sticking event while the breaking contact's force
-vanishes), or restart on another branch of the silhouette variety and leave a trail of short
-pieces (tests/test_stance3d_silhouette.py, the skipped tests, list the stances).
+sections exactly, but it is not yet right near corners where a contact breaks. What is missing
+(found on bowl seed 1, see the skipped tests in tests/test_stance3d_silhouette.py): a cone is a
+ruled surface, so next to such a corner the boundary can have a *straight* piece at one support
+direction along which the breaking contact slides on a fixed generator ray while its force
+shrinks to zero (another contact sticking). At that direction the mode's square system has a
+segment of solutions (singular Jacobian); the tracer jumps across it, and its corner solve
+assumes both other contacts slide (mode broken-sliding-sliding), which is wrong when one sticks
+(the corner is then ``f_b = 0``, one cone equation and the criticality condition). Until those
+pieces are handled, arcs can end ~1e-4 m early or restart on another branch of the silhouette
+variety.
 
 :func:`exact_boundary` starts from the certified SOCP section's support points and their contact
 modes, and follows each curved arc by continuation in the support direction ``theta``: at each
