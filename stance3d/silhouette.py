@@ -65,6 +65,7 @@ MEANINGS = {
     (1, 2, 0): "no boundary piece: forces the sliding contact's force to zero (the broken mode)",
     (0, 1, 2): "a point: one contact alone, under the CoM",
     (1, 1, 1): "a corner between a straight edge and a sticking-sliding transition",
+    (1, 0, 2): "a point: one contact alone, at its friction limit",
 }
 
 
