@@ -33,9 +33,11 @@ def time_call(fn, min_repeats: int, max_repeats: int, budget_s: float):
     return statistics.median(times), len(times), result
 
 
-def machine_info(root: Path, versions: dict) -> dict:
-    """Python and library ``versions``, CPU, load average and the stancelab commit (``+dirty``
-    when the packages have uncommitted changes)."""
+def machine_info(root: Path, versions: dict, dists: tuple = ()) -> dict:
+    """Python and library ``versions`` (plus the installed version of each distribution in
+    ``dists``), CPU, load average and the stancelab commit (``+dirty`` when the packages have
+    uncommitted changes)."""
+    versions = {**versions, **{d: version(d) for d in dists}}
     info = {
         "python": platform.python_version(),
         "implementation": platform.python_implementation(),
@@ -61,13 +63,23 @@ def machine_info(root: Path, versions: dict) -> dict:
             ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
             text=True, check=True, timeout=10).stdout.strip()
         dirty = subprocess.run(
-            ["git", "-C", str(root), "status", "--porcelain", "--", "stance2d", "stance3d"],
+            ["git", "-C", str(root), "status", "--porcelain", "--", "stance2d", "stance3d", "robots"],
             capture_output=True, text=True, check=True, timeout=10).stdout.strip()
         if dirty:
             info["stancelab_commit"] += "+dirty"
     except (OSError, subprocess.SubprocessError):
         pass
     return info
+
+
+def version(dist: str) -> str | None:
+    """The installed version of distribution ``dist``, or ``None``."""
+    import importlib.metadata as md
+
+    try:
+        return md.version(dist)
+    except md.PackageNotFoundError:
+        return None
 
 
 def text_table(header, body):

@@ -51,6 +51,16 @@ def _reexec_with_cmeel_libdir(script: str | os.PathLike) -> None:
     os.execve(sys.executable, [sys.executable, str(Path(script).resolve()), *sys.argv[1:]], env)
 
 
+def import_hpp():
+    """``(hpp_centroidal_dynamics, None)``, or ``(None, reason)`` when it cannot be imported
+    (missing, or ``LD_LIBRARY_PATH`` not set: see :func:`_reexec_with_cmeel_libdir`)."""
+    try:
+        import hpp_centroidal_dynamics as hcd
+    except ImportError as exc:
+        return None, f"{type(exc).__name__}: {exc}"
+    return hcd, None
+
+
 def hpp_generators(normals: np.ndarray, mu: float, edges: int) -> list[np.ndarray]:
     """hpp-centroidal-dynamics' cone generators (src/centroidal_dynamics.cpp, computeGenerators):
     ``t1 = n x e_y`` (``n x e_x`` if ``|t1| < 1e-5``), ``t2 = n x t1``, both normalised,

@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import importlib.metadata as md
 import json
 import math
 import os
@@ -212,16 +211,8 @@ def agreement(a, b) -> dict:
 # output
 
 
-def _version(dist: str) -> str | None:
-    try:
-        return md.version(dist)
-    except md.PackageNotFoundError:
-        return None
-
-
 def machine_info():
-    return _common.machine_info(ROOT, {"numpy": np.__version__, "numba": _version("numba"),
-                                       "cvxpy": _version("cvxpy"), "clarabel": _version("clarabel")})
+    return _common.machine_info(ROOT, {"numpy": np.__version__}, ("numba", "cvxpy", "clarabel"))
 
 
 def fmt_ms(x):

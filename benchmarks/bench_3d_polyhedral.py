@@ -41,7 +41,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from _hpp import MASS, _reexec_with_cmeel_libdir, hpp_generators, hpp_polygon
+from _hpp import MASS, _reexec_with_cmeel_libdir, hpp_generators, hpp_polygon, import_hpp
 
 if __name__ == "__main__":
     _reexec_with_cmeel_libdir(__file__)
@@ -49,7 +49,6 @@ if __name__ == "__main__":
 import argparse
 import datetime as dt
 import importlib
-import importlib.metadata as md
 import json
 import os
 import time
@@ -70,11 +69,7 @@ import stance3d  # noqa: E402
 from stance2d import ConvexPolygon  # noqa: E402
 from stance2d.errors import SolverError, StanceError  # noqa: E402
 
-try:
-    import hpp_centroidal_dynamics as hcd
-    HPP_ERROR = None
-except ImportError as exc:  # library missing, or LD_LIBRARY_PATH not set
-    hcd, HPP_ERROR = None, f"{type(exc).__name__}: {exc}"
+hcd, HPP_ERROR = import_hpp()
 
 try:
     with warnings.catch_warnings():
@@ -282,18 +277,10 @@ def stancelab_method_available(name: str) -> str | None:
 # output
 
 
-def _version(dist: str) -> str | None:
-    try:
-        return md.version(dist)
-    except md.PackageNotFoundError:
-        return None
-
-
 def machine_info():
-    return _common.machine_info(ROOT, {
-        "numpy": np.__version__, "scipy": scipy.__version__, "numba": _version("numba"),
-        "hpp-centroidal-dynamics": _version("hpp-centroidal-dynamics"), "pypoman": _version("pypoman"),
-        "pycddlib-standalone": _version("pycddlib-standalone"), "cvxopt": _version("cvxopt")})
+    return _common.machine_info(ROOT, {"numpy": np.__version__, "scipy": scipy.__version__},
+                                ("numba", "hpp-centroidal-dynamics", "pypoman", "pycddlib-standalone",
+                                 "cvxopt"))
 
 
 def fmt_us(cell):

@@ -71,7 +71,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from _hpp import _reexec_with_cmeel_libdir, hpp_generators, hpp_polygon
+from _hpp import _reexec_with_cmeel_libdir, hpp_generators, hpp_polygon, import_hpp
 
 if __name__ == "__main__":
     _reexec_with_cmeel_libdir(__file__)
@@ -79,12 +79,10 @@ if __name__ == "__main__":
 import argparse
 import contextlib
 import datetime as dt
-import importlib.metadata as md
 import json
 import math
 import os
 import statistics
-import subprocess
 import tempfile
 import time
 
@@ -104,11 +102,7 @@ import robots  # noqa: E402
 import stance3d  # noqa: E402
 from stance2d.errors import StanceError  # noqa: E402
 
-try:
-    import hpp_centroidal_dynamics as hcd
-    HPP_ERROR = None
-except ImportError as exc:  # library missing, or LD_LIBRARY_PATH not set
-    hcd, HPP_ERROR = None, f"{type(exc).__name__}: {exc}"
+hcd, HPP_ERROR = import_hpp()
 
 try:
     import cdd  # pycddlib-standalone: the same float cddlib, to confirm hpp's failures
@@ -477,26 +471,10 @@ def run_case(name: str, spec: str, flagged: list, errors: list) -> dict:
 # output
 
 
-def _version(dist: str) -> str | None:
-    try:
-        return md.version(dist)
-    except md.PackageNotFoundError:
-        return None
-
-
 def machine_info():
-    info = _common.machine_info(ROOT, {
-        "numpy": np.__version__, "scipy": scipy.__version__, "numba": _version("numba"),
-        "hpp-centroidal-dynamics": _version("hpp-centroidal-dynamics"), "pin": _version("pin"),
-        "example-robot-data": _version("example-robot-data"), "trimesh": _version("trimesh"),
-        "pycddlib-standalone": _version("pycddlib-standalone")})
-    try:  # _common's "+dirty" covers stance2d and stance3d; the robots package matters here too
-        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "robots"],
-                               capture_output=True, text=True, check=True, timeout=10).stdout.strip()
-        info["robots_dirty"] = bool(dirty)
-    except (OSError, subprocess.SubprocessError):
-        info["robots_dirty"] = None
-    return info
+    return _common.machine_info(ROOT, {"numpy": np.__version__, "scipy": scipy.__version__},
+                                ("numba", "hpp-centroidal-dynamics", "pin", "example-robot-data", "trimesh",
+                                 "pycddlib-standalone"))
 
 
 def t_of(row, name):
@@ -512,20 +490,19 @@ def fmt_ratio(x):
     return "n/a" if x is None else f"{x:.3g}"
 
 
-def fmt_m(x, digits=4):
+def fmt_num(x, spec: str) -> str:
+    """``x`` formatted by ``spec``; ``None`` is "n/a" and a string (a reason) passes through."""
     if x is None:
         return "n/a"
-    if isinstance(x, str):
-        return x
-    return f"{x:.{digits}f}"
+    return x if isinstance(x, str) else format(x, spec)
+
+
+def fmt_m(x):
+    return fmt_num(x, ".4f")
 
 
 def fmt_e(x):
-    if x is None:
-        return "n/a"
-    if isinstance(x, str):
-        return x
-    return f"{x:.1e}"
+    return fmt_num(x, ".1e")
 
 
 def fmt_bool(x):
@@ -764,7 +741,7 @@ def write_markdown(path: Path, report: dict, tabs) -> str:
         f"Machine: {info['cpu_model']}, {info['cpu_count']} CPUs; Python {info['python']}, numpy "
         f"{info['numpy']}, numba {info['numba']}, hpp-centroidal-dynamics {info['hpp-centroidal-dynamics']}, "
         f"pin {info['pin']}, example-robot-data {info['example-robot-data']}; stancelab "
-        f"{info['stancelab_commit']}" + (" (robots package modified)" if info.get("robots_dirty") else "")
+        f"{info['stancelab_commit']}"
         + (f"; load average at start {', '.join(f'{x:.2f}' for x in load)}" if load else "")
         + (f", at end {', '.join(f'{x:.2f}' for x in load_end)}" if load_end else "")
         + f"; total {report['elapsed_s']:.0f} s", "",

@@ -19,6 +19,7 @@ import math
 from fractions import Fraction
 
 import numpy as np
+from scipy.linalg import qr
 
 
 def integer_rows(W: np.ndarray) -> list[list[int]]:
@@ -78,7 +79,7 @@ def integer_facets(W: np.ndarray, max_rays: int = 200_000) -> list[list[int]] | 
         return None
     rows = integer_rows(W)
     # a well-conditioned starting basis, checked exactly
-    _, _, piv = _qr_pivots(W)
+    _, _, piv = qr(W.T, pivoting=True)
     start = list(piv[:d])
     inv = _solve_exact([rows[j] for j in start])
     if inv is None:
@@ -126,12 +127,6 @@ def integer_facets(W: np.ndarray, max_rays: int = 200_000) -> list[list[int]] | 
         if len(rays) > max_rays:
             return None
     return rays
-
-
-def _qr_pivots(W: np.ndarray):
-    from scipy.linalg import qr
-
-    return qr(W.T, pivoting=True)
 
 
 def _order(W: np.ndarray, start: list[int]) -> list[int]:

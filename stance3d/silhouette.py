@@ -182,8 +182,9 @@ class SilhouetteSystem:
     def implicit(self, mode, max_degree: int = 4):
         """The implicit polynomial in ``(x, y)`` of the mode's boundary piece, by a lex Groebner
         basis of its silhouette equations eliminating ``u`` (exact, rational data), or ``None``
-        when its Bezout bound exceeds ``max_degree`` (sympy's Groebner bases do not finish in
-        reasonable time for the curved arcs, degree 12 and 24: measured in papers/silhouettes)."""
+        when its Bezout bound exceeds ``max_degree`` (for two sliding contacts, Bezout 12, sympy's
+        lex Groebner basis did not finish in 10 minutes on a 3-contact stance; three sliding, 24,
+        was not tried)."""
         import sympy as sp
 
         if self.degrees(mode)["silhouette"] > max_degree and self.mode_key(mode)[2] == 0:

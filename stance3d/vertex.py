@@ -258,16 +258,14 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     n = len(poly.normals)
     if n == 0:
         return None
-    costs = -(poly.normals @ L)  # (n, m): block i maximises normal_i . L lam_i
-    res = solve(costs.reshape(-1), sparse.block_diag([A] * n, format="csr"), np.tile(b, n))
-    if res.status in (2, 3):
+    pts, res = _support_points(P, poly.normals)
+    if pts is None and res.status in (2, 3):
         kind = "unbounded" if res.status == 3 or "unbounded" in (res.message or "").lower() else "infeasible"
         return f"the section's support LP over cdd's edge normals is {kind}"
-    if res.status != 0:
+    if pts is None:
         raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
-    lam = res.x.reshape(n, m)
-    h = np.array([-(costs[i] @ polish(A, b, costs[i], lam[i])) for i in range(n)])
-    excess = (h + poly.normals @ P.offset - poly.offsets) / np.maximum(1.0, np.abs(poly.offsets))
+    h = np.einsum("ij,ij->i", poly.normals, pts)
+    excess = (h - poly.offsets) / np.maximum(1.0, np.abs(poly.offsets))
     worst = int(np.argmax(excess))
     if excess[worst] > tol:
         return (f"the section reaches {excess[worst]:.3g} m (relative beyond 1 m) beyond cdd's edge "
@@ -275,17 +273,18 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     return None
 
 
-def _support_points(P: Projection, D: np.ndarray) -> np.ndarray | None:
-    """The section's LP optima ``(n, 2)`` in directions ``D`` ``(n, 2)``, polished to basic
-    solutions (exact to rounding); ``None`` if an LP is not solved to optimality."""
+def _support_points(P: Projection, D: np.ndarray):
+    """The section's LP optima ``(n, 2)`` in directions ``D`` ``(n, 2)`` (one block-diagonal
+    HiGHS problem, each block polished to its basic solution: exact to rounding) and the solver
+    result; the points are ``None`` if the LP is not solved to optimality."""
     A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
     n, m = len(D), A.shape[1]
-    costs = -(D @ L)
+    costs = -(D @ L)  # block i maximises D_i . L lam_i
     res = solve(costs.reshape(-1), sparse.block_diag([A] * n, format="csr"), np.tile(b, n))
     if res.status != 0:
-        return None
+        return None, res
     lam = res.x.reshape(n, m)
-    return np.array([L @ polish(A, b, costs[i], lam[i]) for i in range(n)]) + P.offset
+    return np.array([L @ polish(A, b, costs[i], lam[i]) for i in range(n)]) + P.offset, res
 
 
 def _by_supports(P: Projection, poly: ConvexPolygon, rounds: int = 8) -> ConvexPolygon:
@@ -303,7 +302,7 @@ def _by_supports(P: Projection, poly: ConvexPolygon, rounds: int = 8) -> ConvexP
         en = np.column_stack([e[:, 1], -e[:, 0]])
         en /= np.linalg.norm(en, axis=1)[:, None]
         bis = en + np.roll(en, 1, axis=0)
-        new = _support_points(P, np.vstack([en, bis / np.linalg.norm(bis, axis=1)[:, None]]))
+        new, _ = _support_points(P, np.vstack([en, bis / np.linalg.norm(bis, axis=1)[:, None]]))
         if new is None:
             return poly
         gaps = np.linalg.norm(new[:, None] - pts[None], axis=2).min(axis=1) if len(pts) else [np.inf]
