@@ -1,27 +1,35 @@
-"""The exact boundary of a cross-section with quadratic cones, traced arc by arc.
+"""The exact boundary of a 3-contact cross-section with quadratic cones, traced arc by arc.
 
-**Work in progress (issue 5), not exported from stance3d.** The continuation follows the
-three-sliding arcs of most 3-contact "bowl" stances to 1e-12 and reproduces straight-edged
-sections exactly, but it is not yet right near corners where a contact breaks. What is missing
-(found on bowl seed 1, see the skipped tests in tests/test_stance3d_silhouette.py): a cone is a
-ruled surface, so next to such a corner the boundary can have a *straight* piece at one support
-direction along which the breaking contact slides on a fixed generator ray while its force
-shrinks to zero (another contact sticking). At that direction the mode's square system has a
-segment of solutions (singular Jacobian); the tracer jumps across it, and its corner solve
-assumes both other contacts slide (mode broken-sliding-sliding), which is wrong when one sticks
-(the corner is then ``f_b = 0``, one cone equation and the criticality condition). Until those
-pieces are handled, arcs can end ~1e-4 m early or restart on another branch of the silhouette
-variety.
+The boundary of the exact section (:mod:`stance3d.silhouette` tabulates what each contact mode
+draws) is made of three kinds of pieces, each computed by its own exact condition:
 
-:func:`exact_boundary` starts from the certified SOCP section's support points and their contact
-modes, and follows each curved arc by continuation in the support direction ``theta``: at each
-``theta`` the Lagrange form of the mode's silhouette (:mod:`stance3d.silhouette`, lambdified)
-plus the direction condition ``sum_S lam_i grad_(x,y) c_i + (cos theta, sin theta) = 0`` is a
-square system in ``(x, y, u, lam)``, solved by Newton from the previous point. An arc ends where
-its mode changes: a sliding contact's multiplier reaches zero (it sticks), a sticking contact's
-cone slack reaches zero (it slides) -- the arc goes on in the new mode -- or a contact's force
-reaches zero (it breaks): a corner, where a straight edge on the line through the other two
-contacts begins. Events are located by bisection in ``theta`` to ``EVENT_TOL``.
+* **curved arcs** (two or three contacts sliding, none broken), followed by continuation in the
+  support direction ``theta``: at each ``theta`` the Lagrange form of the mode's silhouette
+  (lambdified from sympy) plus the direction condition
+  ``sum_S lam_i grad_(x,y) c_i + (cos theta, sin theta) = 0`` is a square system in
+  ``(x, y, u, lam)``, solved by Newton from a tangent predictor. An arc's mode changes where a
+  sliding contact's multiplier reaches zero (it sticks) or a sticking contact's cone slack does
+  (it slides); these events are located by bisection in ``theta`` to ``EVENT_TOL`` and the arc
+  goes on in the new mode. Each arc is started from the certified SOCP section's support points
+  and their contact modes;
+* **straight edges** on the line through two contacts with the third broken: the 2-contact stance
+  holds the CoM only on that line, and the edge's end points are the extreme positions along it
+  for which some internal force keeps both forces in their cones. With ``f_b = 0`` the forces are
+  affine in (position ``s``, internal force ``t``); at fixed ``s`` each cone admits an interval of
+  ``t`` (the roots of a quadratic), so the end points are where the two intervals stop meeting,
+  found by bisection on ``s`` to rounding. Such an edge is on the boundary when the broken
+  contact's cone can only push the CoM to one side of that line (its moment about the axis
+  through the other two contacts has one sign);
+* **ruled pieces**: a cone is a ruled surface, so next to a corner where a contact breaks the
+  boundary can contain a straight segment at one support direction along which that contact
+  slides on a fixed generator while its force shrinks to zero (the silhouette system's solution
+  set is a segment there and its Jacobian singular, so continuation stops at the segment's first
+  end). The segment joins the arc's end to the edge's corner; its mode is read off the midpoint
+  of its two end solutions (which is itself a solution: the set of balancing forces is convex).
+
+Where an arc runs into a corner (a contact's force reaching zero), its limit is the edge's end
+point, which closes it exactly. The pieces are put in counter-clockwise order of their support
+directions; consecutive pieces meet to ``CLOSE_TOL``.
 """
 
 from __future__ import annotations
@@ -39,20 +47,22 @@ from .silhouette import BROKEN, SLIDING, STICKING, SilhouetteSystem, derive
 EVENT_TOL = 1e-13  # rad: bisection of an event's theta
 NEWTON_TOL = 1e-13  # residual of the square system (unit weight, metres)
 STEP = np.radians(0.5)  # rad: the continuation step in theta
-BREAK_TOL = 1e-7  # a force below this (per unit weight) is a breaking contact
+BREAK_TOL = 1e-9  # a force below this (per unit weight) is broken
 MAX_STEPS = 20_000
 JUMP = 50.0  # m per radian of support direction: a larger move is a jump to another branch
-FADING = 1e-3  # per unit weight: a contact force this small is about to break
+CLOSE_TOL = 1e-12  # m: consecutive pieces meet to this
+CORNER_RADIUS = 1e-5  # m: an arc ending in a break this close to a corner has the corner as limit
+SLIDE_TOL = 1e-9  # relative cone slack below which a contact slides (mode labels)
 
 
 @dataclass(frozen=True, eq=False)
 class Arc:
     """One piece of the exact boundary: ``mode`` (a contact mode per contact), ``kind``
     (``"curved"`` or ``"straight"``), ``points`` ``(n, 2)`` along it (CoM plane, metres),
-    ``thetas`` ``(n,)`` their support directions (a straight edge has one), ``forces``
+    ``thetas`` ``(n,)`` their support directions (a straight piece has one), ``forces``
     ``(n, k, 3)`` per unit weight, ``params`` ``(n, 2 + r)`` the solution ``(x, y, u)`` of the
-    silhouette system at each point, ``residual`` the largest silhouette residual there (for a
-    straight edge: its end points' distance to the line through the two unbroken contacts)."""
+    silhouette system at each point, ``residual`` the largest residual of the mode's silhouette
+    equations at ``params`` (:func:`silhouette_residual`)."""
 
     mode: tuple
     kind: str
@@ -70,6 +80,10 @@ class Arc:
     def end(self) -> np.ndarray:
         return self.points[-1]
 
+    @property
+    def length(self) -> float:
+        return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
+
 
 @dataclass(frozen=True, eq=False)
 class ExactBoundary:
@@ -83,18 +97,18 @@ class ExactBoundary:
 
     @property
     def points(self) -> np.ndarray:
+        """The arcs' points in order, ``(n, 2)`` (each arc's end repeats as the next's start)."""
         return np.vstack([a.points for a in self.arcs]) if self.arcs else np.zeros((0, 2))
 
     @property
     def corners(self) -> np.ndarray:
         """Arc end points (mode changes), ``(m, 2)``."""
-        return np.array([a.end for a in self.arcs])
+        return np.array([a.end for a in self.arcs]) if self.arcs else np.zeros((0, 2))
 
     def support_point(self, theta: float) -> np.ndarray:
         """The exact boundary point with outward normal ``(cos theta, sin theta)``: by Newton on
-        the silhouette system of the curved arc whose directions contain ``theta``, else the end
-        point of a straight edge or vertex between arcs (the support set there)."""
-        S = self.system
+        the silhouette system of the curved arc whose directions contain ``theta``, else the
+        extreme piece end (a corner, whose normal cone holds ``theta``)."""
         for a in self.arcs:
             if a.kind != "curved":
                 continue
@@ -102,42 +116,142 @@ class ExactBoundary:
             t = lo + np.mod(theta - lo, 2 * np.pi)
             if t <= hi:
                 if a.mode not in self._modes:
-                    self._modes[a.mode] = _Mode(S, a.mode)
+                    self._modes[a.mode] = _Mode(self.system, a.mode, _Affine(self.system))
                 M = self._modes[a.mode]
                 j = int(np.argmin(np.abs(a.thetas - t)))
-                z0 = _seed(S, M, a.params[j][:2], None, t, X=a.params[j])
-                z, ok = M.newton(z0, t)
+                z, ok = M.newton(M.seed(a.params[j], t), t)
                 if ok:
                     return z[:2]
         d = np.array([np.cos(theta), np.sin(theta)])
         P = self.points
         return P[int(np.argmax(P @ d))]
 
+    def __repr__(self) -> str:
+        kinds = [f"{a.kind} {'/'.join(m[:2] for m in a.mode)}" for a in self.arcs]
+        return f"ExactBoundary({len(self.arcs)} arcs: {', '.join(kinds)})"
 
-class _Mode:
-    """The lambdified square system of one mode (no broken contacts)."""
 
-    def __init__(self, S: SilhouetteSystem, mode: tuple):
+class _Affine:
+    """The forces of :func:`derive` as numbers: ``f_i(X) = F0[i] + G[i] @ X`` for
+    ``X = (x, y, u)``, and the cone quadratics ``c_i = f_i^T Q_i f_i`` (the same polynomial as
+    ``S.cones[i]``, evaluated in floats)."""
+
+    def __init__(self, S: SilhouetteSystem):
         import sympy as sp
 
+        X = S.variables
+        zero = dict.fromkeys(X, 0)
+        self.G = np.array([[[float(sp.diff(f, v)) for v in X] for f in F] for F in S.forces])
+        self.F0 = np.array([[float(f.subs(zero)) for f in F] for F in S.forces])
+        st = S.stance
+        n = st.normals
+        nn = np.sum(n * n, axis=1)
+        self.n = n
+        self.mu = st.mu
+        self.Q = ((st.mu ** 2 + 1)[:, None, None] * n[:, :, None] * n[:, None, :]
+                  - nn[:, None, None] * np.eye(3))
+
+    def forces(self, X: np.ndarray) -> np.ndarray:
+        """``(..., k, 3)`` for ``X`` ``(..., 2 + r)``."""
+        return self.F0 + np.einsum("kjv,...v->...kj", self.G, X)
+
+    def mode(self, X: np.ndarray) -> tuple:
+        """The contact mode a solution implies: broken (force below ``BREAK_TOL``), sliding
+        (cone slack below ``SLIDE_TOL`` of ``|n|^2 |f|^2``), else sticking."""
+        F = self.forces(X)
+        out = []
+        for i, f in enumerate(F):
+            ff = f @ f
+            if np.sqrt(ff) <= BREAK_TOL:
+                out.append(BROKEN)
+            elif f @ self.Q[i] @ f <= SLIDE_TOL * (self.n[i] @ self.n[i]) * ff:
+                out.append(SLIDING)
+            else:
+                out.append(STICKING)
+        return tuple(out)
+
+
+class _Mode:
+    """The lambdified square system of one mode without broken contacts, in *generator form*.
+
+    A sliding contact's force is written on its cone, ``f_i(X) = rho_i g_i(phi_i)`` with the
+    generator ``g_i = n_i + mu_i |n_i| (cos phi_i t1_i + sin phi_i t2_i)``, and the Lagrange
+    condition of the projection with the cone's normal along that generator,
+    ``(cos theta, sin theta, 0...) + sum_S kappa_i G_i^T (g_i x g_i') = 0`` (``G_i`` the force's
+    Jacobian in ``X = (x, y, u)``). Unknowns ``(X, (rho_i, phi_i, kappa_i) for i in S)``:
+    ``5 + 3 s`` of them and as many equations. It is the Lagrange system of
+    :meth:`SilhouetteSystem.lagrange` (``c_i = 0`` with ``kappa_i >= 0`` iff ``lambda_i >= 0``)
+    in coordinates that stay regular as a force shrinks to zero: there ``lambda_i`` grows like
+    ``1 / |f_i|`` against a cone gradient of size ``|f_i|``, while ``rho_i`` simply reaches zero
+    at the corner. A frictionless sliding contact has ``f_i = rho_i n_i`` and two multipliers
+    (``phi_i`` becomes the second one)."""
+
+    def __init__(self, S: SilhouetteSystem, mode: tuple, A: _Affine):
+        import sympy as sp
+
+        from .contact import tangent_frame
+        from .silhouette import _rational
+
         self.mode = mode
-        self.sliding = [i for i, m in enumerate(mode) if m == SLIDING]
-        th = sp.Symbol("theta")
-        unknowns, eqs = S.lagrange(mode)
-        lam = unknowns[2 + S.r:]
-        dxy = [sum(l_ * sp.diff(S.cones[i], v) for l_, i in zip(lam, self.sliding, strict=True))
-               for v in (S.x, S.y)]
-        eqs = [*eqs, dxy[0] + sp.cos(th), dxy[1] + sp.sin(th)]
-        Jac = sp.Matrix(eqs).jacobian(list(unknowns))
-        self.n = len(unknowns)
-        self.res = sp.lambdify([list(unknowns), th], eqs, "numpy")
-        self.jac = sp.lambdify([list(unknowns), th], Jac, "numpy")
-        self.dth = sp.lambdify([list(unknowns), th], [sp.diff(e, th) for e in eqs], "numpy")
-        X = [S.x, S.y, *S.u]
-        self.cones = sp.lambdify([X], list(S.cones), "numpy")
-        self.pushes = sp.lambdify([X], list(S.pushes), "numpy")
-        self.forces = sp.lambdify([X], [list(f) for f in S.forces], "numpy")
+        self.A = A
         self.r = S.r
+        self.sliding = [i for i, m in enumerate(mode) if m == SLIDING]
+        self.sticking = [i for i, m in enumerate(mode) if m == STICKING]
+        st = S.stance
+        t1, t2 = tangent_frame(st.normals)
+        self.t1, self.t2 = t1, t2
+        th = sp.Symbol("theta")
+        X = list(S.variables)
+        extra, eqs = [], []
+        stat = [sp.cos(th), sp.sin(th)] + [sp.Integer(0)] * S.r
+        for i in self.sliding:
+            rho, phi, kap = sp.symbols(f"rho{i} phi{i} kappa{i}")
+            extra += [rho, phi, kap]
+            n = sp.Matrix([_rational(v) for v in st.normals[i]])
+            T1 = sp.Matrix([_rational(v) for v in t1[i]])
+            T2 = sp.Matrix([_rational(v) for v in t2[i]])
+            mu = _rational(st.mu[i])
+            if st.mu[i] > 0:
+                g = n + mu * (sp.cos(phi) * T1 + sp.sin(phi) * T2)
+                nu = kap * g.cross(sp.diff(g, phi))
+            else:  # the force is along the normal; the multiplier is any vector across it
+                g = n
+                nu = kap * T1 + phi * T2
+            eqs += list(S.forces[i] - rho * g)
+            for v in range(len(X)):
+                stat[v] += sum(nu[j] * sp.diff(S.forces[i][j], X[v]) for j in range(3))
+        eqs += stat
+        unknowns = X + extra
+        Jac = sp.Matrix(eqs).jacobian(unknowns)
+        self.res = sp.lambdify([unknowns, th], eqs, "numpy")
+        self.jac = sp.lambdify([unknowns, th], Jac, "numpy")
+        self.dth = sp.lambdify([unknowns, th], [sp.diff(e, th) for e in eqs], "numpy")
+
+    def seed(self, X: np.ndarray, theta: float) -> np.ndarray:
+        """Unknowns at ``X = (x, y, u)``: each sliding force's length along ``n`` and its angle
+        in the tangent plane, and the multipliers that best satisfy the stationarity rows (least
+        squares, with ``rho`` and ``phi`` fixed)."""
+        A = self.A
+        X = np.asarray(X, float)
+        F = A.forces(X)
+        z = [X]
+        for i in self.sliding:
+            n = A.n[i]
+            rho = float(F[i] @ n) / float(n @ n)
+            phi = float(np.arctan2(F[i] @ self.t2[i], F[i] @ self.t1[i]))
+            z.append([rho, phi, 0.0])
+        z = np.concatenate(z)
+        # the stationarity rows are linear in the multipliers: read their matrix off the Jacobian
+        J = np.asarray(self.jac(z, theta), float)
+        R = np.asarray(self.res(z, theta), float)
+        m = 2 + self.r
+        cols = [m + 3 * j + 2 for j in range(len(self.sliding))]
+        if any(self.A.mu[i] == 0 for i in self.sliding):
+            cols += [m + 3 * j + 1 for j, i in enumerate(self.sliding) if self.A.mu[i] == 0]
+        rows = slice(3 * len(self.sliding), None)
+        sol, *_ = np.linalg.lstsq(J[rows][:, cols], -R[rows], rcond=None)
+        z[cols] += sol
+        return z
 
     def newton(self, z, theta, maxit=30):
         z = np.array(z, float)
@@ -145,56 +259,60 @@ class _Mode:
             R = np.asarray(self.res(z, theta), float)
             if np.max(np.abs(R)) <= NEWTON_TOL:
                 return z, True
-            J = np.asarray(self.jac(z, theta), float)
             try:
-                dz = np.linalg.solve(J, -R)
+                dz = np.linalg.solve(np.asarray(self.jac(z, theta), float), -R)
             except np.linalg.LinAlgError:
+                return z, False
+            if not np.all(np.isfinite(dz)):
                 return z, False
             z = z + dz
         R = np.asarray(self.res(z, theta), float)
-        return z, bool(np.max(np.abs(R)) <= 1e3 * NEWTON_TOL)
+        return z, bool(np.max(np.abs(R)) <= 1e2 * NEWTON_TOL)
 
-    def events(self, z):
-        """Values that must stay positive along the arc: multipliers of sliding contacts,
-        cone slacks of sticking ones (scaled by the squared force), normal forces."""
-        X = z[:2 + self.r]
-        lam = z[2 + self.r:]
-        c = np.asarray(self.cones(X), float)
-        push = np.asarray(self.pushes(X), float)
-        F = np.asarray(self.forces(X), float)
-        scale = np.maximum(np.sum(F ** 2, axis=1), 1e-300)
-        stick = [i for i, m in enumerate(self.mode) if m == STICKING]
-        return {"lam": lam, "slack": c[stick] / scale[stick], "stick": stick, "push": push, "F": F}
+    def solve(self, z, theta, rhs) -> np.ndarray:
+        return np.linalg.solve(np.asarray(self.jac(z, theta), float), rhs)
 
+    def signs(self, z) -> dict:
+        """What must stay positive along the arc: ``("unslide", i)`` the multiplier of sliding
+        contact ``i``, ``("break", i)`` its force's length, ``("slide", i)`` the cone slack of
+        sticking contact ``i`` (relative to ``|n|^2 |f|^2``) and ``("break", i)`` its normal
+        force."""
+        A = self.A
+        m = 2 + self.r
+        out = {}
+        for j, i in enumerate(self.sliding):
+            if A.mu[i] > 0:
+                out[("unslide", i)] = float(z[m + 3 * j + 2])
+            out[("break", i)] = float(z[m + 3 * j])
+        F = A.forces(z[:m])
+        for i in self.sticking:
+            ff = float(F[i] @ F[i])
+            out[("slide", i)] = float(F[i] @ A.Q[i] @ F[i]) / max(float(A.n[i] @ A.n[i]) * ff, 1e-300)
+            out[("break", i)] = float(A.n[i] @ F[i])
+        return out
 
-def _seed(S: SilhouetteSystem, M: _Mode, point, force, theta, X=None):
-    """Unknowns at a SOCP support point: (x, y), u from the forces (per unit weight) -- or the
-    given ``X = (x, y, u)`` -- and multipliers by least squares."""
-    import sympy as sp
-
-    if X is None:
-        f = np.asarray(force, float)
-        f = f / f[:, 2].sum()
-        u = np.array([f[i, j] for i, j in S.free])
-        X = np.concatenate([point, u])
-    grads = []
-    for i in M.sliding:
-        g = [float(sp.diff(S.cones[i], v).subs(dict(zip(S.variables, X, strict=True)))) for v in S.variables]
-        grads.append(g)
-    G = np.array(grads).T  # (2 + r, s)
-    rhs = np.concatenate([-np.array([np.cos(theta), np.sin(theta)]), np.zeros(S.r)])
-    lam, *_ = np.linalg.lstsq(G, rhs, rcond=None)
-    return np.concatenate([X, lam])
+    def switch(self, z, new: "_Mode") -> np.ndarray:
+        """The unknowns of ``new`` (one contact more or less sliding) at the same ``X``: kept
+        for contacts sliding in both, a new sliding contact's multiplier zero."""
+        m = 2 + self.r
+        old = {i: z[m + 3 * j:m + 3 * j + 3] for j, i in enumerate(self.sliding)}
+        seeded = new.seed(z[:m], 0.0)
+        out = [z[:m]]
+        for j, i in enumerate(new.sliding):
+            part = old.get(i, seeded[m + 3 * j:m + 3 * j + 3].copy())
+            if i not in old:
+                part[2] = 0.0
+            out.append(part)
+        return np.concatenate(out)
 
 
 def _step(M: _Mode, z, theta, t_new, section):
     """Newton at ``t_new`` from a tangent predictor at ``(z, theta)``; a result is accepted only
-    if it stays on the branch: a jump of at most ``JUMP`` m per radian and no point outside a
+    if it stays on the branch: a move of at most ``JUMP`` m per radian and no point outside a
     certified half-plane of the SOCP section (another branch of the silhouette variety)."""
     try:
-        J = np.asarray(M.jac(z, theta), float)
-        dz = np.linalg.solve(J, -np.asarray(M.dth(z, theta), float))
-        guess = z + dz * (t_new - theta)
+        dz = M.solve(z, theta, -np.asarray(M.dth(z, theta), float))
+        guess = z + dz * (t_new - theta) if np.all(np.isfinite(dz)) else z
     except np.linalg.LinAlgError:
         guess = z
     z_new, ok = M.newton(guess, t_new)
@@ -204,129 +322,247 @@ def _step(M: _Mode, z, theta, t_new, section):
     return z_new, ok
 
 
-def _trace(S, modes_cache, mode, z, theta, direction, theta_stop, section=None):
-    """Follow the arc of ``mode`` from ``z`` at ``theta`` in ``direction`` (+1/-1) until an
-    event or ``theta_stop``. Returns (arcs list, end info)."""
-    arcs = []
-    pts, ths, fs, xs = [], [], [], []
-    M = modes_cache(mode)
-    z, ok = M.newton(z, theta)
-    if not ok:
-        return arcs, ("fail", theta, z, mode)
-    pts.append(z[:2].copy())
-    ths.append(theta)
-    fs.append(M.events(z)["F"])
-    xs.append(z[:2 + S.r].copy())
-    last_event = None
+def _good(M: _Mode, z) -> tuple[bool, dict]:
+    s = M.signs(z)
+    return all(v >= 0 for v in s.values()), s
+
+
+def _trace(M: _Mode, z, theta, direction, theta_stop, section):
+    """Follow the arc of ``M.mode`` from ``z`` at ``theta`` in ``direction`` (+1 / -1) until
+    ``theta_stop`` or an event. Returns ``(thetas, zs, end)`` with ``end = (kind, index)``:
+    ``("stop", None)``, ``("unslide" | "slide" | "break", i)`` or ``("fail", None)`` (Newton does
+    not continue: a singular system, a segment of solutions)."""
+    ths, zs = [theta], [z]
     for _ in range(MAX_STEPS):
         if (theta_stop - theta) * direction <= 0:
-            break
+            return ths, zs, ("stop", None)
         h = direction * min(STEP, abs(theta_stop - theta))
-        t_new = theta + h
-        z_new, ok = _step(M, z, theta, t_new, section)
+        z_new, ok = _step(M, z, theta, theta + h, section)
         while not ok and abs(h) > 1e-6:  # a sharp turn or a near branch: smaller steps
             h /= 4
-            t_new = theta + h
-            z_new, ok = _step(M, z, theta, t_new, section)
-        ev = M.events(z_new) if ok else None
-        bad = (not ok) or _crossed(M, ev)
-        if not bad:
-            z, theta = z_new, t_new
-            pts.append(z[:2].copy())
+            z_new, ok = _step(M, z, theta, theta + h, section)
+        good, _ = _good(M, z_new) if ok else (False, None)
+        if good:
+            z, theta = z_new, theta + h
             ths.append(theta)
-            fs.append(ev["F"])
-            xs.append(z[:2 + S.r].copy())
+            zs.append(z)
             continue
-        # bisect the event
-        lo, hi, zlo = theta, t_new, z
+        lo, hi, zlo = theta, theta + h, z  # bisect the event
+        z_hi, ok_hi = z_new, ok
         while abs(hi - lo) > EVENT_TOL:
             mid = 0.5 * (lo + hi)
             zm, okm = _step(M, zlo, lo, mid, section)
-            evm = M.events(zm) if okm else None
-            badm = (not okm) or _crossed(M, evm)
-            if badm:
-                hi = mid
-            else:
+            if okm and _good(M, zm)[0]:
                 lo, zlo = mid, zm
-        z, theta = zlo, lo
-        ev = M.events(z)
-        # which event?
-        lam, slack, push = ev["lam"], ev["slack"], ev["push"]
-        scores = {}
-        for j, i in enumerate(M.sliding):
-            scores[("unslide", i)] = lam[j] / max(np.max(np.abs(lam)), 1e-300)
-            scores[("break", i)] = push[i]
-        for j, i in enumerate(ev["stick"]):
-            scores[("slide", i)] = slack[j]
-        kind, idx = min(scores, key=scores.get)
-        if np.any(push < FADING):
-            kind, idx = "break", int(np.argmin(push))
-        stuck = last_event is not None and abs(theta - last_event) <= 1e3 * EVENT_TOL
-        last_event = theta
-        if kind == "break" or stuck:
-            if kind != "break":
-                idx = int(np.argmin(push))
-            X = _corner(S, modes_cache, z[:2 + S.r], idx)
-            pts.append(X[:2].copy())
-            ths.append(theta)
-            fs.append(np.asarray(M.forces(X), float))
-            xs.append(X)
-            arcs.append(_arc(mode, pts, ths, fs, xs))
-            return arcs, ("corner", theta, X, mode, idx)
-        pts.append(z[:2].copy())
-        ths.append(theta)
-        fs.append(ev["F"])
-        xs.append(z[:2 + S.r].copy())
-        arcs.append(_arc(mode, pts, ths, fs, xs))
-        new = list(mode)
-        new[idx] = STICKING if kind == "unslide" else SLIDING
-        new = tuple(new)
-        if new.count(SLIDING) < 2:
-            return arcs, ("corner", theta, z, mode, idx)
-        Mn = modes_cache(new)
-        X = z[:2 + S.r]
-        lam_old = dict(zip(M.sliding, z[2 + S.r:], strict=True))
-        lam_new = [lam_old.get(i, 0.0) for i in Mn.sliding]
-        z = np.concatenate([X, lam_new])
-        mode, M = new, Mn
-        pts, ths, fs, xs = [z[:2].copy()], [theta], [ev["F"]], [z[:2 + S.r].copy()]
-    if len(pts) > 1:
-        arcs.append(_arc(mode, pts, ths, fs, xs))
-    return arcs, ("stop", theta, z, mode)
+            else:
+                hi, z_hi, ok_hi = mid, zm, okm
+        if lo != ths[-1]:
+            ths.append(lo)
+            zs.append(zlo)
+        if not ok_hi:
+            return ths, zs, ("fail", None)
+        s = M.signs(z_hi)
+        key = min(s, key=s.get)
+        return ths, zs, key
+    return ths, zs, ("stop", None)
 
 
-def _crossed(M: _Mode, ev: dict) -> bool:
-    """Whether an event function changed sign. A contact whose force is vanishing (below
-    ``FADING`` of the weight) is about to break: the multiplier of its cone, whose gradient
-    vanishes at the apex, and its slack carry no information then, so only the break counts."""
-    push = ev["push"]
-    fading = push < FADING
-    lam_bad = any(lv < 0 and not fading[i] for lv, i in zip(ev["lam"], M.sliding, strict=True))
-    slack_bad = any(sv < 0 and not fading[i] for sv, i in zip(ev["slack"], ev["stick"], strict=True))
-    return lam_bad or slack_bad or bool(np.any(push < BREAK_TOL))
+def _chain(S, modes, mode, X, theta, section):
+    """The arcs through the SOCP support point ``X = (x, y, u)`` at ``theta``: traced both ways
+    with the mode changing at sticking / sliding events, until a contact breaks or the
+    continuation stops. Returns the arcs in counter-clockwise order and the two ends'
+    ``(kind, index)``."""
+    out = {}
+    for direction in (-1, +1):
+        m = mode
+        M = modes(m)
+        z, ok = M.newton(M.seed(X, theta), theta)
+        if not ok:
+            return None
+        t = theta
+        pieces = []
+        stop = theta + direction * 2 * np.pi
+        while True:
+            ths, zs, end = _trace(M, z, t, direction, stop, section)
+            if len(ths) > 1:
+                pieces.append((m, np.array(ths), np.array(zs)))
+            t, z = ths[-1], zs[-1]
+            if end[0] not in ("unslide", "slide") or len(pieces) > 64:
+                break
+            new = list(m)
+            new[end[1]] = STICKING if end[0] == "unslide" else SLIDING
+            new = tuple(new)
+            if new.count(SLIDING) < 2:
+                end = ("fail", None)
+                break
+            Mn = modes(new)
+            z = M.switch(z, Mn)
+            z, ok = Mn.newton(z, t)
+            if not ok:
+                end = ("fail", None)
+                break
+            # the new mode must move on: a segment of solutions (a ruled piece) stops it at once
+            ths2, _, end2 = _trace(Mn, z, t, direction, t + direction * 1e-9, section)
+            if len(ths2) < 2:
+                end = ("fail", None)
+                break
+            m, M = new, Mn
+        out[direction] = (pieces, end)
+    back, end_b = out[-1]
+    fwd, end_f = out[+1]
+    arcs = [(m, th[::-1], zs[::-1]) for m, th, zs in back[::-1]] + fwd
+    return arcs, end_b, end_f
 
 
-def _arc(mode, pts, ths, fs, xs) -> Arc:
-    return Arc(tuple(mode), "curved", np.array(pts), np.array(ths), np.array(fs), np.array(xs))
+def _interval(f: np.ndarray, ft: np.ndarray, Q: np.ndarray, n: np.ndarray):
+    """The internal forces ``t`` with ``f + t ft`` in the cone ``{c = f^T Q f >= 0, n.f >= 0}``,
+    for each row of ``f`` ``(m, 3)``: ``(lo, hi)`` (``lo > hi`` when there is none; infinite
+    ends where the line runs inside the cone)."""
+    a = ft @ Q @ ft
+    b = 2 * f @ (Q @ ft)
+    c = np.einsum("mi,ij,mj->m", f, Q, f)
+    pn, pt = f @ n, ft @ n
+    lo = np.full(len(f), np.inf)
+    hi = np.full(len(f), -np.inf)
+    scale = (ft @ ft) * (n @ n)
+    if abs(a) <= 1e-14 * scale:  # the internal force along a generator: c is linear in t
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = -c / b
+        lo = np.where(b > 0, r, -np.inf)
+        hi = np.where(b < 0, r, np.inf)
+    else:
+        disc = b * b - 4 * a * c
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        q = -0.5 * (b + np.copysign(sq, b))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r1, r2 = q / a, np.where(q != 0, c / np.where(q != 0, q, 1.0), q / a)
+        r1, r2 = np.minimum(r1, r2), np.maximum(r1, r2)
+        if a < 0:  # a bounded chord of one nappe, or nothing
+            inside = (disc >= 0) & (pn + pt * 0.5 * (r1 + r2) >= 0)
+            lo = np.where(inside, r1, np.inf)
+            hi = np.where(inside, r2, -np.inf)
+        elif pt > 0:  # a ray into the pushing nappe
+            lo, hi = r2, np.full(len(f), np.inf)
+        else:
+            lo, hi = np.full(len(f), -np.inf), r1
+    if pt != 0:  # n.f >= 0 (the chord or ray is in one nappe; this removes the other)
+        bound = -pn / pt
+        lo = np.where(pt > 0, np.maximum(lo, bound), lo)
+        hi = np.where(pt < 0, np.minimum(hi, bound), hi)
+    else:
+        bad = pn < 0
+        lo, hi = np.where(bad, np.inf, lo), np.where(bad, -np.inf, hi)
+    return lo, hi
 
 
-def _corner(S: SilhouetteSystem, modes_cache, X0: np.ndarray, b: int) -> np.ndarray:
-    """The corner where contact ``b`` breaks: ``f_b = 0`` and the other two contacts on their
-    cone surfaces, five equations in ``(x, y, u)``, by Newton from ``X0`` (near it)."""
-    key = ("corner", b)
-    fn = modes_cache(key)
-    X = np.array(X0, float)
-    for _ in range(40):
-        R = np.asarray(fn[0](X), float)
-        if np.max(np.abs(R)) <= NEWTON_TOL:
-            break
-        X = X + np.linalg.lstsq(np.asarray(fn[1](X), float), -R, rcond=None)[0]
-    return X
+@dataclass(frozen=True)
+class _Edge:
+    b: int  # the broken contact
+    normal: np.ndarray  # outward unit normal of the line through the other two (CoM plane)
+    supporting: bool  # whether the line supports the section (the broken cone's moment has one sign)
+    ends: np.ndarray  # (2, 2 + r): the solutions X at the segment's ends, counter-clockwise
+    mid: np.ndarray  # (2 + r,): a solution half-way, with the internal force centred in its range
+
+
+def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
+    """The 2-contact segment of the line through the two contacts other than ``b`` (``f_b = 0``):
+    its extreme CoM positions, each with a balancing internal force, or None when the two
+    contacts cannot hold the body anywhere on that line."""
+    a, c = [i for i in range(3) if i != b]
+    xy = stance.positions[:, :2]
+    L = xy[c] - xy[a]
+    length = float(np.linalg.norm(L))
+    if length == 0.0:
+        return None
+    g = L / length
+    Gb = A.G[b]
+    X0 = np.linalg.lstsq(Gb, -A.F0[b], rcond=None)[0]
+    _, _, Vt = np.linalg.svd(Gb)
+    Nul = Vt[3:].T  # (2 + r, 2): f_b = 0 on X0 + Nul z
+    _, sv, Wt = np.linalg.svd(Nul[:2])
+    Dt = Nul @ Wt[-1]  # moves no CoM: the internal force of the two contacts
+    w = np.linalg.lstsq(Nul[:2], g, rcond=None)[0]
+    Ds = Nul @ w  # moves the CoM by g per unit s
+    X0 = X0 + Nul @ np.linalg.lstsq(Nul[:2], xy[a] - X0[:2], rcond=None)[0]
+    if abs(sv[-1]) > 1e-9 * max(sv[0], 1.0) or np.linalg.norm(X0[:2] - xy[a]) > 1e-9 * max(length, 1.0):
+        return None  # f_b = 0 does not put the CoM on that line: not a 2-contact stance here
+
+    def interval(s):
+        Xs = X0 + np.outer(s, Ds)
+        lo, hi = -np.inf, np.inf
+        for i in (a, c):
+            li, hi_ = _interval(A.F0[i] + Xs @ A.G[i].T, A.G[i] @ Dt, A.Q[i], A.n[i])
+            lo, hi = np.maximum(lo, li), np.minimum(hi, hi_)
+        return lo, hi
+
+    # a bracket: the outer polygon's extent along the line, and the contacts themselves
+    V = section.outer.vertices
+    span = (V - xy[a]) @ g
+    s_lo, s_hi = min(span.min(), 0.0) - 1.0, max(span.max(), length) + 1.0
+    s = np.linspace(s_lo, s_hi, 2001)
+    lo, hi = interval(s)
+    ok = lo <= hi
+    if not ok.any():
+        return None
+    j0, j1 = np.flatnonzero(ok)[[0, -1]]
+    ends = []
+    for j, k in ((j0, j0 - 1), (j1, j1 + 1)):
+        s_in, s_out = s[j], s[k] if 0 <= k < len(s) else None
+        if s_out is None:
+            return None  # feasible to the bracket's end: the section is unbounded along the line
+        for _ in range(200):
+            mid = 0.5 * (s_in + s_out)
+            if mid in (s_in, s_out):
+                break
+            lm, hm = interval(np.array([mid]))
+            if lm[0] <= hm[0]:
+                s_in = mid
+            else:
+                s_out = mid
+        lm, hm = interval(np.array([s_in]))
+        t = 0.5 * (lm[0] + hm[0])
+        X = X0 + s_in * Ds + t * Dt
+        F = A.forces(X)
+        weak = min((a, c), key=lambda i: np.linalg.norm(F[i]))
+        if np.linalg.norm(F[weak]) <= 1e-6:
+            # the other contact alone holds the body: f_b = f_weak = 0 is a linear system, solved
+            # outright (at the apex the interval test is decided by a vanishing discriminant)
+            M = np.vstack([A.G[b], A.G[weak]])
+            X = np.linalg.lstsq(M, -np.concatenate([A.F0[b], A.F0[weak]]), rcond=None)[0]
+        ends.append(X)
+    ends = np.array(ends)
+    s_mid = 0.5 * (ends[0, :2] + ends[1, :2] - 2 * xy[a]) @ g
+    lm, hm = interval(np.array([s_mid]))
+    t = 0.5 * (lm[0] + hm[0]) if np.isfinite(lm[0] + hm[0]) else (lm[0] + 1.0 if np.isfinite(lm[0]) else hm[0] - 1.0)
+    mid = X0 + s_mid * Ds + t * Dt
+    # which side: the section's inner polygon lies on the other side of the outward normal
+    nrm = np.array([-g[1], g[0]])
+    centre = section.inner.vertices.mean(axis=0)
+    if nrm @ (centre - xy[a]) > 0:
+        nrm = -nrm
+    tangent = np.array([-nrm[1], nrm[0]])
+    if (ends[1, :2] - ends[0, :2]) @ tangent < 0:
+        ends = ends[::-1]
+    P = stance.positions
+    e = P[c] - P[a]
+    axis_m = np.cross(e, P[b] - P[a])  # moment of f_b about the axis through a and c: f . axis_m
+    nb = stance.normals[b] / np.linalg.norm(stance.normals[b])
+    along = axis_m @ nb
+    across = np.linalg.norm(axis_m - along * nb)
+    supporting = abs(along) > stance.mu[b] * across
+    return _Edge(b, nrm, bool(supporting), ends, mid)
+
+
+def _piece(A: _Affine, mode: tuple, kind: str, thetas, X: np.ndarray) -> Arc:
+    X = np.asarray(X, float)
+    return Arc(tuple(mode), kind, X[:, :2].copy(), np.asarray(thetas, float), A.forces(X), X)
 
 
 def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
     """The boundary of the exact cross-section of a 3-contact stance as labelled arcs (module
-    docstring), seeded from ``cross_section(stance, friction="exact", tol=tol)``."""
+    docstring), seeded from ``cross_section(stance, friction="exact", tol=tol)``; CoM-plane
+    coordinates in metres, forces per unit weight. Sections that are empty, a point, a segment or
+    unbounded have no closed boundary: ``arcs`` is empty."""
     from .section import cross_section
 
     stance = as_stance(stance)
@@ -334,14 +570,18 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
         raise StanceError(f"exact_boundary traces 3-contact stances, got {len(stance)} contacts")
     section = cross_section(stance, friction="exact", tol=tol)
     S = derive(stance)
-    if section.status != "polygon":  # empty, a point, a segment or unbounded: no closed boundary
+    if section.status != "polygon":
         return ExactBoundary((), section, S)
-    cache = {}
+    A = _Affine(S)
+    cache: dict = {}
 
-    def modes_cache(mode):
+    def modes(mode):
         if mode not in cache:
-            cache[mode] = _corner_system(S, mode[1]) if mode[0] == "corner" else _Mode(S, mode)
+            cache[mode] = _Mode(S, mode, A)
         return cache[mode]
+
+    edges = [e for e in (_edge(A, stance, b, section) for b in range(3)) if e is not None]
+    corners = [(e.b, X) for e in edges for X in e.ends]
 
     ok = np.isfinite(section.points[:, 0])
     D, P, F, Mo = section.directions[ok], section.points[ok], section.forces[ok], section.modes[ok]
@@ -349,84 +589,79 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
     order = np.argsort(th)
     th, P, F, Mo = th[order], P[order], F[order], Mo[order]
     curved = np.array([(BROKEN not in m) and (list(m).count(SLIDING) >= 2) for m in Mo])
-    chains = []
-    covered = []
+    items = []  # (start theta, end theta, [Arc, ...])
     for j in np.flatnonzero(curved):
-        if any(_within(th[j], a, b) for a, b in covered):
+        if any(_within(th[j], a, b) for a, b, _ in items):
             continue
-        mode = tuple(Mo[j])
-        z0 = _seed(S, modes_cache(mode), P[j], F[j], th[j])
-        back, end_b = _trace(S, modes_cache, mode, z0, th[j], -1, th[j] - 2 * np.pi, section)
-        fwd, end_f = _trace(S, modes_cache, mode, z0, th[j], +1, th[j] + 2 * np.pi, section)
-        if end_b[0] == "fail" or end_f[0] == "fail":
+        f = F[j] / F[j][:, 2].sum()
+        X = np.concatenate([P[j], [f[i, k] for i, k in S.free]])
+        got = _chain(S, modes, tuple(Mo[j]), X, th[j], section)
+        if got is None or not got[0]:
             continue
-        pieces = [_reverse(a) for a in back[::-1]] + fwd
-        pieces = [p for p in pieces if len(p.points) >= 2]
-        if not pieces:
-            continue
-        a0, a1 = pieces[0].thetas[0], pieces[-1].thetas[-1]
-        covered.append((a0, a1))
-        chains.append((a0, pieces, end_b, end_f))
-    # the contacts that hold the body alone are vertices (two contacts broken): exact points
-    items = [(np.mod(c[0], 2 * np.pi), "chain", c[1]) for c in chains]
-    seen = set()
-    for j in range(len(th)):
-        if list(Mo[j]).count(BROKEN) == 2:
-            i = next(i for i in range(3) if Mo[j][i] != BROKEN)
-            if i not in seen:
-                seen.add(i)
-                items.append((th[j], "vertex", i))
-    items.sort(key=lambda it: it[0])
-    ends = []  # per item: (first point, last point, first params, last params, forces...)
-    for _, kind, obj in items:
-        if kind == "chain":
-            ends.append((obj[0].start, obj[-1].end, obj, None))
-        else:
-            p = stance.positions[obj, :2]
-            ends.append((p, p, None, obj))
+        chain, end_b, end_f = got
+        arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in chain]
+        arcs[0] = _close(A, arcs[0], end_b, corners, first=True)
+        arcs[-1] = _close(A, arcs[-1], end_f, corners, first=False)
+        items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
+    for e in edges:
+        if e.supporting:
+            t = float(np.mod(np.arctan2(e.normal[1], e.normal[0]), 2 * np.pi))
+            X = np.array([e.ends[0], e.mid, e.ends[1]])
+            items.append((t, t, [_piece(A, A.mode(e.mid), "straight", [t], X)]))
+    if not items:
+        raise RuntimeError("exact_boundary: no curved arc could be traced and no contact line supports the "
+                           "section")
+    items.sort(key=lambda it: np.mod(it[0], 2 * np.pi))
     arcs = []
-    for n, (_, kind, obj) in enumerate(items):
-        if kind == "chain":
-            arcs.extend(obj)
-        a_end = ends[n][1]
-        b_start = ends[(n + 1) % len(ends)][0]
-        if len(items) > 1 and np.linalg.norm(b_start - a_end) > 1e-12:
-            arcs.append(_straight(stance, a_end, b_start, items[n][0]))
-    arcs = [_with_residual(S, a) if a.kind == "curved" else a for a in _merge(arcs)]
+    for n, (_, t_end, pieces) in enumerate(items):
+        arcs.extend(pieces)
+        nxt = items[(n + 1) % len(items)]
+        p, q = pieces[-1].params[-1], nxt[2][0].params[0]
+        if np.linalg.norm(q[:2] - p[:2]) > CLOSE_TOL:
+            # a straight piece at one support direction (a face of the lifted convex set that is
+            # a segment): it must lie on the supporting line of the arc it leaves or joins
+            d = q[:2] - p[:2]
+            t = float(np.arctan2(-d[0], d[1]))
+            ref = [t_end] if pieces[-1].kind == "curved" else []
+            ref += [nxt[0]] if nxt[2][0].kind == "curved" else []
+            off = max((abs(np.array([np.cos(r), np.sin(r)]) @ d) for r in ref), default=0.0)
+            if off > 1e-10 * max(1.0, np.linalg.norm(d)) or not ref:
+                raise RuntimeError(f"exact_boundary: a piece is missing between theta = {t_end:.9f} and "
+                                   f"{nxt[0]:.9f} (their end points are {np.linalg.norm(d):.3g} m apart, "
+                                   f"{off:.3g} m off the supporting line)")
+            t = float(ref[0])
+            mid = 0.5 * (p + q)
+            arcs.append(_piece(A, A.mode(mid), "straight", [t], np.array([p, mid, q])))
+    arcs = [_with_residual(S, a) for a in _merge(arcs)]
     return ExactBoundary(tuple(arcs), section, S)
 
 
-def _straight(stance: Stance, p: np.ndarray, q: np.ndarray, theta: float) -> Arc:
-    """A straight edge from ``p`` to ``q``: on the line through two contacts' horizontal
-    positions, the third broken. ``residual``: the endpoints' distance to that line."""
-    xy = stance.positions[:, :2]
-    best, b_best = np.inf, 0
-    for b in range(3):
-        a, c = [i for i in range(3) if i != b]
-        t = xy[c] - xy[a]
-        nrm = np.array([-t[1], t[0]]) / np.linalg.norm(t)
-        dist = max(abs((p - xy[a]) @ nrm), abs((q - xy[a]) @ nrm))
-        if dist < best:
-            best, b_best = dist, b
-    mode = tuple(BROKEN if i == b_best else STICKING for i in range(3))
-    return Arc(mode, "straight", np.array([p, q]), np.array([theta]), np.zeros((0, 3, 3)), np.zeros((0, 5)),
-               float(best))
-
-
-def _corner_system(S: SilhouetteSystem, b: int):
-    import sympy as sp
-
-    mode = tuple(BROKEN if i == b else SLIDING for i in range(S.k))
-    eqs = S.equations(mode)
-    X = list(S.variables)
-    return (sp.lambdify([X], eqs, "numpy"), sp.lambdify([X], sp.Matrix(eqs).jacobian(X), "numpy"))
+def _close(A: _Affine, arc: Arc, end, corners, first: bool) -> Arc:
+    """An arc that ends because a contact's force reaches zero has the edge's corner (where that
+    contact is broken) as its limit: append it when it is within ``CORNER_RADIUS``."""
+    kind, idx = end
+    X = arc.params[0 if first else -1]
+    F = A.forces(X)
+    fading = int(np.argmin(np.linalg.norm(F, axis=1)))
+    if kind == "break":
+        fading = idx
+    elif kind != "fail" or np.linalg.norm(F[fading]) > 1e-6:
+        return arc
+    best = min(((np.linalg.norm(C[:2] - X[:2]), C) for b, C in corners if b == fading),
+               key=lambda t: t[0], default=(np.inf, None))
+    if best[0] > CORNER_RADIUS or best[0] <= CLOSE_TOL:
+        return arc
+    C = best[1][None, :]
+    params = np.vstack([C, arc.params]) if first else np.vstack([arc.params, C])
+    thetas = np.concatenate([arc.thetas[:1], arc.thetas]) if first else np.concatenate([arc.thetas, arc.thetas[-1:]])
+    return _piece(A, arc.mode, "curved", thetas, params)
 
 
 def _merge(arcs: list) -> list:
-    """Drop zero-length pieces (coinciding events) and join neighbours of one mode."""
+    """Drop zero-length pieces (coinciding events) and join neighbours of one mode and kind."""
     out = []
     for a in arcs:
-        if a.kind == "curved" and np.max(np.linalg.norm(a.points - a.points[0], axis=1)) <= 1e-12:
+        if np.max(np.linalg.norm(a.points - a.points[0], axis=1)) <= CLOSE_TOL and len(arcs) > 1:
             continue
         if out and out[-1].kind == a.kind == "curved" and out[-1].mode == a.mode:
             p = out[-1]
@@ -439,24 +674,43 @@ def _merge(arcs: list) -> list:
 
 
 def _within(t, a, b):
-    lo, hi = min(a, b), max(a, b)
-    t = lo + np.mod(t - lo, 2 * np.pi)
-    return t <= hi + 1e-12
-
-
-def _reverse(a: Arc) -> Arc:
-    return Arc(a.mode, a.kind, a.points[::-1], a.thetas[::-1], a.forces[::-1], a.params[::-1], a.residual)
+    t = a + np.mod(t - a, 2 * np.pi)
+    return t <= b + 1e-12
 
 
 def silhouette_residual(S: SilhouetteSystem, mode, params: np.ndarray) -> np.ndarray:
-    """The largest absolute value of the mode's silhouette equations (active equations and the
-    maximal minors of their Jacobian in ``u``) at each row ``(x, y, u)`` of ``params``; for a
-    straight edge (a broken contact), its three force components."""
+    """How far each row ``(x, y, u)`` of ``params`` is from the mode's silhouette variety: the
+    largest over its equations (:meth:`SilhouetteSystem.silhouette`: the active cones, the
+    broken forces' components and the maximal minors of their Jacobian in ``u``) of
+    ``|e(X)| / |grad e(X)|``, the first-order distance to the equation's zero set (metres for the
+    CoM, unit-weight force for ``u``). Values and gradients are evaluated with 50-digit mpmath
+    at the given floats, so that the expanded polynomials' rounding (coefficients up to ~1e10 on
+    a metre-sized stance) does not pose as a residual; an equation whose value and gradient both
+    vanish (a cone at its apex) counts as satisfied."""
+    import mpmath
     import sympy as sp
 
-    eqs = S.equations(mode) if BROKEN in mode else S.silhouette(mode)
-    fn = sp.lambdify([list(S.variables)], eqs, "numpy")
-    return np.array([np.max(np.abs(np.asarray(fn(X), float))) for X in params])
+    eqs = S.silhouette(mode)
+    params = np.atleast_2d(np.asarray(params, float))
+    if not eqs:
+        return np.zeros(len(params))
+    X = list(S.variables)
+    val = sp.lambdify([X], eqs, "mpmath")
+    grad = sp.lambdify([X], [[sp.diff(e, v) for v in X] for e in eqs], "mpmath")
+    out = np.empty(len(params))
+    with mpmath.workdps(50):
+        for n, row in enumerate(params):
+            p = [mpmath.mpf(float(v)) for v in row]
+            vals, grads = val(p), grad(p)
+            worst = 0.0
+            for v, g in zip(vals, grads, strict=True):
+                v = abs(mpmath.mpf(v))
+                gn = mpmath.sqrt(sum(mpmath.mpf(gi) ** 2 for gi in g))
+                if v == 0:
+                    continue
+                worst = max(worst, float(v / gn) if gn > 0 else float("inf"))
+            out[n] = worst
+    return out
 
 
 def _with_residual(S: SilhouetteSystem, a: Arc) -> Arc:

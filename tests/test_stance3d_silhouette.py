@@ -10,11 +10,6 @@ import stance3d as s3
 from stance3d import silhouette as sil
 from stance3d.boundary import exact_boundary, silhouette_residual
 
-# the tracer is unfinished at corners where a contact breaks (stance3d/boundary.py's docstring):
-# these checks of issue 5 fail on bowl seeds 1 (support 1.7e-7 m inside the SOCP's inner point),
-# 2, 3 and 5 (spurious short pieces with silhouette residuals up to 9)
-UNFINISHED = pytest.mark.skip(reason="exact_boundary's corner events are unfinished (issue 5)")
-
 SSS = ("sliding",) * 3
 SS_ = ("sliding", "sliding", "sticking")
 S__ = ("sliding", "sticking", "sticking")
@@ -89,7 +84,6 @@ def traced(request):
     return exact_boundary(bowl(request.param), tol=1e-8)
 
 
-@UNFINISHED
 def test_traced_points_satisfy_their_silhouette(traced):
     assert traced.arcs
     for a in traced.arcs:
@@ -99,11 +93,19 @@ def test_traced_points_satisfy_their_silhouette(traced):
         if a.kind == "curved":
             assert np.max(silhouette_residual(traced.system, a.mode, a.params)) <= 1e-10
             assert a.mode.count("sliding") >= 2 and "broken" not in a.mode
-        else:
+        elif "broken" in a.mode:  # an edge on the line through the two other contacts
             assert a.mode.count("broken") == 1
+            xy = traced.system.stance.positions[:, :2]
+            i, j = [c for c in range(3) if a.mode[c] != "broken"]
+            t = (xy[j] - xy[i]) / np.linalg.norm(xy[j] - xy[i])
+            assert np.max(np.abs((a.points - xy[i]) @ np.array([-t[1], t[0]]))) <= 1e-12
+        else:  # a ruled piece: sliding contacts on fixed generators (the midpoint slides too)
+            assert "sliding" in a.mode and len(a.points) == 3
+        if a.kind == "straight":  # on its supporting line: one direction along it
+            d = np.array([np.cos(a.thetas[0]), np.sin(a.thetas[0])])
+            assert np.max(np.abs((a.points - a.start) @ d)) <= 1e-12
 
 
-@UNFINISHED
 def test_traced_boundary_lies_between_the_certified_bounds(traced):
     sec = traced.section
     P = traced.points
@@ -114,7 +116,6 @@ def test_traced_boundary_lies_between_the_certified_bounds(traced):
         assert np.linalg.norm(b.start - a.end) <= 1e-12
 
 
-@UNFINISHED
 def test_exact_support_between_the_socp_bounds(traced):
     # at tol = 1e-8 the traced support in every SOCP direction lies between the certified
     # inner point's and the certified half-plane's values (to Newton's 1e-12)
@@ -128,7 +129,6 @@ def test_exact_support_between_the_socp_bounds(traced):
         assert d @ sec.points[j] - 1e-12 <= h <= sec.values[j] + 1e-12
 
 
-@UNFINISHED
 def test_modes_agree_with_the_socp_forces(traced):
     sec = traced.section
     ok = np.isfinite(sec.points[:, 0])
@@ -161,7 +161,7 @@ def test_symmetric_flat_stance_is_the_triangle():
     assert [arc.kind for arc in B.arcs] == ["straight"] * 3
     for arc in B.arcs:
         b = arc.mode.index("broken")
-        ends = {tuple(np.round(p, 12)) for p in arc.points}
+        ends = {tuple(np.round(p, 12)) for p in (arc.start, arc.end)}
         want = {tuple(np.round(P[i, :2], 12)) for i in range(3) if i != b}
         assert ends == want
 
