@@ -49,7 +49,6 @@ NEWTON_TOL = 1e-13  # residual of the square system (unit weight, metres)
 STEP = np.radians(0.5)  # rad: the continuation step in theta
 BREAK_TOL = 1e-9  # a force below this (per unit weight) is broken
 MAX_STEPS = 20_000
-JUMP = 50.0  # m per radian of support direction: a larger move is a jump to another branch
 CLOSE_TOL = 1e-12  # m: consecutive pieces meet to this
 CORNER_RADIUS = 1e-5  # m: an arc ending in a break this close to a corner has the corner as limit
 SLIDE_TOL = 1e-9  # relative cone slack below which a contact slides (mode labels)
@@ -308,8 +307,9 @@ class _Mode:
 
 def _step(M: _Mode, z, theta, t_new, section):
     """Newton at ``t_new`` from a tangent predictor at ``(z, theta)``; a result is accepted only
-    if it stays on the branch: a move of at most ``JUMP`` m per radian and no point outside a
-    certified half-plane of the SOCP section (another branch of the silhouette variety)."""
+    if it stays on the branch of support points: the two points are each extreme in their own
+    direction against the other, and the new one is inside every certified half-plane of the
+    SOCP section."""
     try:
         dz = M.solve(z, theta, -np.asarray(M.dth(z, theta), float))
         guess = z + dz * (t_new - theta) if np.all(np.isfinite(dz)) else z
@@ -317,8 +317,14 @@ def _step(M: _Mode, z, theta, t_new, section):
         guess = z
     z_new, ok = M.newton(guess, t_new)
     if ok:
-        jump = np.linalg.norm(z_new[:2] - z[:2])
-        ok = jump <= JUMP * abs(t_new - theta) + 1e-9 and section.contains(z_new[:2]) >= 0
+        # support points of a convex set: p(theta) maximises d(theta) . p over the section, so
+        # neither point may beat the other in its own direction (a critical point on another
+        # branch of the silhouette variety does)
+        p, q = z[:2], z_new[:2]
+        d0 = np.array([np.cos(theta), np.sin(theta)])
+        d1 = np.array([np.cos(t_new), np.sin(t_new)])
+        slack = 1e-12 * (1.0 + np.linalg.norm(p))
+        ok = d0 @ (q - p) <= slack and d1 @ (p - q) <= slack and section.contains(q) >= 0
     return z_new, ok
 
 
@@ -608,6 +614,17 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
             t = float(np.mod(np.arctan2(e.normal[1], e.normal[0]), 2 * np.pi))
             X = np.array([e.ends[0], e.mid, e.ends[1]])
             items.append((t, t, [_piece(A, A.mode(e.mid), "straight", [t], X)]))
+    for i in range(3):  # a contact that holds the body alone: its point is a vertex
+        alone = np.array([all(m[j] == BROKEN for j in range(3) if j != i) and m[i] != BROKEN for m in Mo])
+        if alone.any():
+            others = [j for j in range(3) if j != i]
+            G = np.vstack([A.G[j] for j in others])
+            X = np.linalg.lstsq(G, -np.concatenate([A.F0[j] for j in others]), rcond=None)[0]
+            t = float(np.angle(np.mean(np.exp(1j * th[alone]))))
+            mode = tuple(BROKEN if j != i else A.mode(X)[i] for j in range(3))
+            items.append((t, t, [_piece(A, mode, "vertex", [t], X[None, :])]))
+    if not items and np.max(np.ptp(P, axis=0), initial=0.0) <= 10 * tol:
+        return ExactBoundary((), section, S)  # a point to the SOCP's tolerance: no closed boundary
     if not items:
         raise RuntimeError("exact_boundary: no curved arc could be traced and no contact line supports the "
                            "section")
@@ -632,7 +649,7 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
             t = float(ref[0])
             mid = 0.5 * (p + q)
             arcs.append(_piece(A, A.mode(mid), "straight", [t], np.array([p, mid, q])))
-    arcs = [_with_residual(S, a) for a in _merge(arcs)]
+    arcs = [_with_residual(S, a) for a in _merge(arcs) if a.kind != "vertex"]
     return ExactBoundary(tuple(arcs), section, S)
 
 
