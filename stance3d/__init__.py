@@ -6,11 +6,14 @@ Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
 :class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
 measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
 boundary of a region. :mod:`stance3d.silhouette` derives the exact section's silhouette
-system with sympy (its degrees and, where sympy can, its eliminated boundary curves).
+system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
+:func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
+mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
+from .boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact import ExactSection
 from .friction import FrictionComparison, compare_friction
@@ -20,8 +23,10 @@ from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
 
 __all__ = [
+    "Arc",
     "Contact",
     "CrossSection",
+    "ExactBoundary",
     "ExactSection",
     "FrictionComparison",
     "NotUpwardError",
@@ -35,6 +40,7 @@ __all__ = [
     "cone_edges",
     "cross_section",
     "cross_sections",
+    "exact_boundary",
     "is_feasible",
     "margin",
     "margin_bounds",
@@ -42,6 +48,7 @@ __all__ = [
     "projection",
     "rotation_z",
     "section_frame",
+    "silhouette_residual",
     "support_polygon",
     "tangent_frame",
 ]

@@ -50,7 +50,6 @@ STEP = np.radians(0.5)  # rad: the continuation step in theta
 BREAK_TOL = 1e-9  # a force below this (per unit weight) is broken
 MAX_STEPS = 20_000
 CLOSE_TOL = 1e-12  # m: consecutive pieces meet to this
-CORNER_RADIUS = 1e-5  # m: an arc ending in a break this close to a corner has the corner as limit
 SLIDE_TOL = 1e-9  # relative cone slack below which a contact slides (mode labels)
 
 
@@ -290,7 +289,7 @@ class _Mode:
             out[("break", i)] = float(A.n[i] @ F[i])
         return out
 
-    def switch(self, z, new: "_Mode") -> np.ndarray:
+    def switch(self, z, new: _Mode) -> np.ndarray:
         """The unknowns of ``new`` (one contact more or less sliding) at the same ``X``: kept
         for contacts sliding in both, a new sliding contact's multiplier zero."""
         m = 2 + self.r
@@ -383,7 +382,8 @@ def _chain(S, modes, mode, X, theta, section):
         m = mode
         M = modes(m)
         z, ok = M.newton(M.seed(X, theta), theta)
-        if not ok:
+        # the seed must converge to the SOCP's point (within its tolerance) in a valid mode
+        if not ok or np.linalg.norm(z[:2] - X[:2]) > 1e-6 or not _good(M, z)[0]:
             return None
         t = theta
         pieces = []
@@ -408,7 +408,7 @@ def _chain(S, modes, mode, X, theta, section):
                 end = ("fail", None)
                 break
             # the new mode must move on: a segment of solutions (a ruled piece) stops it at once
-            ths2, _, end2 = _trace(Mn, z, t, direction, t + direction * 1e-9, section)
+            ths2, _, _ = _trace(Mn, z, t, direction, t + direction * 1e-9, section)
             if len(ths2) < 2:
                 end = ("fail", None)
                 break
@@ -528,18 +528,28 @@ def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
         lm, hm = interval(np.array([s_in]))
         t = 0.5 * (lm[0] + hm[0])
         X = X0 + s_in * Ds + t * Dt
-        F = A.forces(X)
-        weak = min((a, c), key=lambda i: np.linalg.norm(F[i]))
-        if np.linalg.norm(F[weak]) <= 1e-6:
-            # the other contact alone holds the body: f_b = f_weak = 0 is a linear system, solved
-            # outright (at the apex the interval test is decided by a vanishing discriminant)
+        side = 1.0 if s_out > s_in else -1.0
+        for weak in (a, c):
+            # the other contact alone, f_b = f_weak = 0: a linear system solved outright. Where
+            # it holds the body (its force in its cone), the segment reaches at least that far,
+            # and no further (beyond it the weak contact would have to pull); the interval test
+            # near the apex is decided by a vanishing discriminant and can stop short of it
             M = np.vstack([A.G[b], A.G[weak]])
-            X = np.linalg.lstsq(M, -np.concatenate([A.F0[b], A.F0[weak]]), rcond=None)[0]
+            Xv = np.linalg.lstsq(M, -np.concatenate([A.F0[b], A.F0[weak]]), rcond=None)[0]
+            o = c if weak == a else a
+            fo = A.forces(Xv)[o]
+            holds = fo @ A.n[o] > 0 and fo @ A.Q[o] @ fo >= -1e-12 * (fo @ fo)
+            s_v = (Xv[:2] - xy[a]) @ g
+            if holds and (s_v - s_in) * side >= -1e-6:
+                X = Xv
         ends.append(X)
     ends = np.array(ends)
     s_mid = 0.5 * (ends[0, :2] + ends[1, :2] - 2 * xy[a]) @ g
     lm, hm = interval(np.array([s_mid]))
-    t = 0.5 * (lm[0] + hm[0]) if np.isfinite(lm[0] + hm[0]) else (lm[0] + 1.0 if np.isfinite(lm[0]) else hm[0] - 1.0)
+    if np.isfinite(lm[0] + hm[0]):
+        t = 0.5 * (lm[0] + hm[0])
+    else:  # an unbounded internal force range: any finite point of it
+        t = lm[0] + 1.0 if np.isfinite(lm[0]) else hm[0] - 1.0
     mid = X0 + s_mid * Ds + t * Dt
     # which side: the section's inner polygon lies on the other side of the outward normal
     nrm = np.array([-g[1], g[0]])
@@ -557,6 +567,25 @@ def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
     across = np.linalg.norm(axis_m - along * nb)
     supporting = abs(along) > stance.mu[b] * across
     return _Edge(b, nrm, bool(supporting), ends, mid)
+
+
+def _seed_modes(A: _Affine, X: np.ndarray) -> list[tuple]:
+    """Curved modes to try at a SOCP support point, the one its forces suggest first: a contact
+    slides when its cone slack is below 1e-3 of ``|n|^2 |f|^2`` or its force is below 1e-3 of
+    the weight (the SOCP's 1e-3 mode threshold calls such a contact broken, but a curved arc can
+    carry a small force; the generator form traces it through)."""
+    F = A.forces(X)
+    guess = []
+    for i, f in enumerate(F):
+        ff = float(f @ f)
+        slack = float(f @ A.Q[i] @ f) / max(float(A.n[i] @ A.n[i]) * ff, 1e-300)
+        guess.append(SLIDING if slack <= 1e-3 or np.sqrt(ff) <= 1e-3 else STICKING)
+    candidates = [tuple(guess)] if guess.count(SLIDING) >= 2 else []
+    for m in ((SLIDING,) * 3, (STICKING, SLIDING, SLIDING), (SLIDING, STICKING, SLIDING),
+              (SLIDING, SLIDING, STICKING)):
+        if m not in candidates:
+            candidates.append(m)
+    return candidates
 
 
 def _piece(A: _Affine, mode: tuple, kind: str, thetas, X: np.ndarray) -> Arc:
@@ -587,42 +616,43 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
         return cache[mode]
 
     edges = [e for e in (_edge(A, stance, b, section) for b in range(3)) if e is not None]
-    corners = [(e.b, X) for e in edges for X in e.ends]
 
     ok = np.isfinite(section.points[:, 0])
-    D, P, F, Mo = section.directions[ok], section.points[ok], section.forces[ok], section.modes[ok]
+    D, P, F = section.directions[ok], section.points[ok], section.forces[ok]
     th = np.mod(np.arctan2(D[:, 1], D[:, 0]), 2 * np.pi)
     order = np.argsort(th)
-    th, P, F, Mo = th[order], P[order], F[order], Mo[order]
-    curved = np.array([(BROKEN not in m) and (list(m).count(SLIDING) >= 2) for m in Mo])
+    th, P, F = th[order], P[order], F[order]
     items = []  # (start theta, end theta, [Arc, ...])
-    for j in np.flatnonzero(curved):
-        if any(_within(th[j], a, b) for a, b, _ in items):
-            continue
-        f = F[j] / F[j][:, 2].sum()
-        X = np.concatenate([P[j], [f[i, k] for i, k in S.free]])
-        got = _chain(S, modes, tuple(Mo[j]), X, th[j], section)
-        if got is None or not got[0]:
-            continue
-        chain, end_b, end_f = got
-        arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in chain]
-        arcs[0] = _close(A, arcs[0], end_b, corners, first=True)
-        arcs[-1] = _close(A, arcs[-1], end_f, corners, first=False)
-        items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
     for e in edges:
         if e.supporting:
             t = float(np.mod(np.arctan2(e.normal[1], e.normal[0]), 2 * np.pi))
             X = np.array([e.ends[0], e.mid, e.ends[1]])
             items.append((t, t, [_piece(A, A.mode(e.mid), "straight", [t], X)]))
-    for i in range(3):  # a contact that holds the body alone: its point is a vertex
-        alone = np.array([all(m[j] == BROKEN for j in range(3) if j != i) and m[i] != BROKEN for m in Mo])
-        if alone.any():
-            others = [j for j in range(3) if j != i]
-            G = np.vstack([A.G[j] for j in others])
-            X = np.linalg.lstsq(G, -np.concatenate([A.F0[j] for j in others]), rcond=None)[0]
-            t = float(np.angle(np.mean(np.exp(1j * th[alone]))))
+    for i in range(3):  # a contact that holds the body alone, at a support point: a vertex
+        others = [j for j in range(3) if j != i]
+        G = np.vstack([A.G[j] for j in others])
+        X = np.linalg.lstsq(G, -np.concatenate([A.F0[j] for j in others]), rcond=None)[0]
+        f = A.forces(X)[i]
+        near = np.linalg.norm(P - X[:2], axis=1) <= 1e-6
+        if f @ A.n[i] > 0 and f @ A.Q[i] @ f >= -1e-12 * (f @ f) and near.any():
+            t = float(np.angle(np.mean(np.exp(1j * th[near]))))
             mode = tuple(BROKEN if j != i else A.mode(X)[i] for j in range(3))
             items.append((t, t, [_piece(A, mode, "vertex", [t], X[None, :])]))
+    known = np.array([p for _, _, pieces in items for a in pieces for p in a.points]).reshape(-1, 2)
+    for j in range(len(th)):
+        if any(_within(th[j], a, b) for a, b, pieces in items if pieces[0].kind == "curved"):
+            continue
+        if len(known) and np.min(np.linalg.norm(known - P[j], axis=1)) <= 1e-7:
+            continue  # a corner or a vertex, already exact
+        f = F[j] / F[j][:, 2].sum()
+        X = np.concatenate([P[j], [f[i, k] for i, k in S.free]])
+        for mode in _seed_modes(A, X):
+            got = _chain(S, modes, mode, X, th[j], section)
+            if got is not None and got[0]:
+                arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in got[0]]
+                items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
+                known = np.vstack([known, arcs[0].start, arcs[-1].end])
+                break
     if not items and np.max(np.ptp(P, axis=0), initial=0.0) <= 10 * tol:
         return ExactBoundary((), section, S)  # a point to the SOCP's tolerance: no closed boundary
     if not items:
@@ -651,27 +681,6 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
             arcs.append(_piece(A, A.mode(mid), "straight", [t], np.array([p, mid, q])))
     arcs = [_with_residual(S, a) for a in _merge(arcs) if a.kind != "vertex"]
     return ExactBoundary(tuple(arcs), section, S)
-
-
-def _close(A: _Affine, arc: Arc, end, corners, first: bool) -> Arc:
-    """An arc that ends because a contact's force reaches zero has the edge's corner (where that
-    contact is broken) as its limit: append it when it is within ``CORNER_RADIUS``."""
-    kind, idx = end
-    X = arc.params[0 if first else -1]
-    F = A.forces(X)
-    fading = int(np.argmin(np.linalg.norm(F, axis=1)))
-    if kind == "break":
-        fading = idx
-    elif kind != "fail" or np.linalg.norm(F[fading]) > 1e-6:
-        return arc
-    best = min(((np.linalg.norm(C[:2] - X[:2]), C) for b, C in corners if b == fading),
-               key=lambda t: t[0], default=(np.inf, None))
-    if best[0] > CORNER_RADIUS or best[0] <= CLOSE_TOL:
-        return arc
-    C = best[1][None, :]
-    params = np.vstack([C, arc.params]) if first else np.vstack([arc.params, C])
-    thetas = np.concatenate([arc.thetas[:1], arc.thetas]) if first else np.concatenate([arc.thetas, arc.thetas[-1:]])
-    return _piece(A, arc.mode, "curved", thetas, params)
 
 
 def _merge(arcs: list) -> list:

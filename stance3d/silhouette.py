@@ -50,6 +50,8 @@ import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
+import numpy as np
+
 from stance2d.errors import StanceError
 
 from .contact import Stance
@@ -230,10 +232,25 @@ def derive(stance: Stance) -> SilhouetteSystem:
     M = sum((P[i].cross(f[i]) for i in range(k)), sp.zeros(3, 1))
     eqs = [*(total - sp.Matrix([0, 0, 1])), M[2], M[0] - y, M[1] + x]
     A, b = sp.linear_eq_to_matrix(eqs, list(F))
-    sol, params = A.gauss_jordan_solve(b)
-    u = sp.symbols(f"u0:{params.shape[0]}", real=True)
-    sol = sol.subs(dict(zip(list(params), u, strict=True)))
-    free_cols = [i for i in range(3 * k) if sol[i] in u]
+    # which six components to solve for: the columns a float QR with column pivoting picks, so
+    # that the exact solution's coefficients stay O(1) (Gauss-Jordan's first non-zero pivot can
+    # be a 1e-200 difference of coordinates, and its inverse overflows every float evaluation)
+    import scipy.linalg
+
+    _, _, piv = scipy.linalg.qr(np.array(A.tolist(), dtype=float), pivoting=True)
+    rank = A.rank()
+    basic = sorted(int(c) for c in piv[:rank])
+    free_cols = [c for c in range(3 * k) if c not in basic]
+    u = sp.symbols(f"u0:{len(free_cols)}", real=True)
+    AB = A.extract(list(range(A.rows)), basic)
+    AN = A.extract(list(range(A.rows)), free_cols)
+    rows = [int(r) for r in sp.Matrix(AB.T).rref()[1]] if AB.rows > rank else list(range(A.rows))
+    fB = AB.extract(rows, list(range(rank))).LUsolve(b.extract(rows, [0]) - AN.extract(rows, list(range(len(u)))) * sp.Matrix(u))
+    sol = [None] * (3 * k)
+    for j, c in enumerate(basic):
+        sol[c] = sp.expand(fB[j])
+    for j, c in enumerate(free_cols):
+        sol[c] = u[j]
     forces = tuple(sp.Matrix([sp.expand(sol[3 * i + j]) for j in range(3)]) for i in range(k))
     cones, pushes = [], []
     for i in range(k):

@@ -5,10 +5,17 @@ traced arcs against the certified SOCP section and its contact modes."""
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as hst
 
 import stance3d as s3
 from stance3d import silhouette as sil
 from stance3d.boundary import exact_boundary, silhouette_residual
+
+try:
+    import cvxpy as cp
+except ImportError:  # pragma: no cover - cvxpy is a dependency
+    cp = None
 
 SSS = ("sliding",) * 3
 SS_ = ("sliding", "sliding", "sticking")
@@ -147,6 +154,133 @@ def test_modes_agree_with_the_socp_forces(traced):
     assert total > 0 and agree == total
 
 
+def _equilibrium_errors(st: s3.Stance, arc) -> tuple[float, float]:
+    """Direct oracle, independent of the sympy parametrisation: the arc's forces (per unit
+    weight) against the net force and the torque about the CoM, and their cone violation."""
+    F = arc.forces
+    com = np.column_stack([arc.points, np.zeros(len(arc.points))])
+    net = np.abs(F.sum(axis=1) - [0, 0, 1]).max()
+    torque = np.abs(np.cross(st.positions[None] - com[:, None], F).sum(axis=1)).max()
+    nf = np.einsum("nkj,kj->nk", F, st.normals)
+    tang = np.linalg.norm(F - nf[..., None] * st.normals[None], axis=2)
+    cone = np.max(tang - st.mu[None] * nf)
+    return max(net, torque), cone
+
+
+def test_traced_forces_balance_gravity_inside_the_cones(traced):
+    # unit weight: 1e-12 is ~1e4 ulps of the O(1) forces, the Newton tolerance with margin
+    st = traced.system.stance
+    for a in traced.arcs:
+        eq, cone = _equilibrium_errors(st, a)
+        assert eq <= 1e-12 and cone <= 1e-12, (a.kind, a.mode, eq, cone)
+
+
+def _socp_support(st: s3.Stance, theta: float) -> float:
+    """max d . (x, y) over the exact equilibrium set, by cvxpy (an independent solver)."""
+    f = cp.Variable((3, 3))
+    c = cp.Variable(2)
+    P, N, mu = st.positions, st.normals, st.mu
+    cons = [cp.sum(f, axis=0) == np.array([0, 0, 1.0])]
+    torque = sum(cp.hstack([P[i, 1] * f[i, 2] - P[i, 2] * f[i, 1], P[i, 2] * f[i, 0] - P[i, 0] * f[i, 2],
+                            P[i, 0] * f[i, 1] - P[i, 1] * f[i, 0]]) for i in range(3))
+    cons += [torque == cp.hstack([c[1], -c[0], 0.0])]
+    for i in range(3):
+        nf = N[i] @ f[i]
+        cons += [cp.norm(f[i] - nf * N[i]) <= mu[i] * nf]
+    d = np.array([np.cos(theta), np.sin(theta)])
+    prob = cp.Problem(cp.Maximize(d @ c), cons)
+    prob.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    return float(prob.value)
+
+
+@pytest.mark.skipif(cp is None, reason="cvxpy missing")
+def test_ruled_piece_is_a_face_of_the_section():
+    # bowl seed 3 has a 0.43 m straight piece with no broken contact: contacts 0 and 2 slide on
+    # fixed generators of their (ruled) cones while contact 0's force shrinks to zero, contact 1
+    # sticks. An independent SOCP in its direction reaches the same support value, and its
+    # three points are equilibria inside the cones
+    B = exact_boundary(bowl(3), tol=1e-8)
+    ruled = [a for a in B.arcs if a.kind == "straight" and "broken" not in a.mode]
+    assert ruled and max(a.length for a in ruled) > 0.1
+    for a in ruled:
+        t = float(a.thetas[0])
+        d = np.array([np.cos(t), np.sin(t)])
+        # Clarabel's gap tolerance 1e-12 on an O(1) objective; 1e-8 leaves room for its
+        # termination on a problem whose optimal face is a segment
+        assert abs(_socp_support(B.system.stance, t) - d @ a.start) <= 1e-8
+        assert np.ptp(a.points @ d) <= 1e-12
+
+
+def test_degenerate_sections_have_no_closed_boundary():
+    # too steep for the friction: empty
+    up = np.array([np.sin(np.radians(40)), 0, np.cos(np.radians(40))])
+    P = [[1.0, 0, 0], [-0.5, 0.8, 0], [-0.5, -0.8, 0]]
+    B = exact_boundary(s3.Stance.from_arrays(P, [up] * 3, 0.3))
+    assert B.section.status == "empty" and B.arcs == ()
+    # all three normals vertical and coplanar: the support triangle, three edges
+    B = exact_boundary(s3.Stance.from_arrays(P, [[0, 0, 1.0]] * 3, 0.5))
+    assert [a.kind for a in B.arcs] == ["straight"] * 3
+    def cross(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+
+    shoelace = 0.5 * sum(cross(a.start, a.end) for a in B.arcs)
+    Q = np.array(P)[:, :2]
+    assert abs(shoelace - 0.5 * abs(cross(Q[1] - Q[0], Q[2] - Q[0]))) <= 1e-12
+
+
+def test_frictionless_contact_is_always_sliding():
+    # mu = 0 at one contact: its force is along its normal (generator form with two multipliers)
+    st = bowl(1)
+    st = s3.Stance.from_arrays(st.positions, st.normals, [0.5, 0.0, 0.5])
+    B = exact_boundary(st, tol=1e-8)
+    if B.section.status == "polygon":
+        for a in B.arcs:
+            assert a.mode[1] in ("sliding", "broken")
+            eq, cone = _equilibrium_errors(st, a)
+            assert eq <= 1e-12 and cone <= 1e-12
+
+
+@hst.composite
+def stances(draw):
+    """Three contacts on a metre-sized patch, heights within 0.3 m, normals tilted up to 45
+    degrees in any azimuth, mu in [0.2, 1]; triangles of area >= 0.05 m^2."""
+    f = hst.floats
+    xy = np.array([[draw(f(-1, 1)), draw(f(-1, 1))] for _ in range(3)])
+    area = 0.5 * abs((xy[1, 0] - xy[0, 0]) * (xy[2, 1] - xy[0, 1]) - (xy[1, 1] - xy[0, 1]) * (xy[2, 0] - xy[0, 0]))
+    hypothesis_assume(area >= 0.05)
+    z = [draw(f(-0.3, 0.3)) for _ in range(3)]
+    tilt = [np.radians(draw(f(0, 45))) for _ in range(3)]
+    az = [draw(f(0, 2 * np.pi)) for _ in range(3)]
+    N = [[np.sin(t) * np.cos(a), np.sin(t) * np.sin(a), np.cos(t)] for t, a in zip(tilt, az, strict=True)]
+    mu = [draw(f(0.2, 1.0)) for _ in range(3)]
+    return s3.Stance.from_arrays(np.column_stack([xy, z]), N, mu)
+
+
+def hypothesis_assume(cond):
+    from hypothesis import assume
+
+    assume(cond)
+
+
+@settings(max_examples=6, deadline=None, derandomize=True)
+@given(stances())
+def test_random_stances_trace_between_the_certified_bounds(st):
+    B = exact_boundary(st, tol=1e-8)
+    sec = B.section
+    if sec.status != "polygon" or not B.arcs:  # empty, a point, a segment, unbounded
+        return
+    for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True):
+        assert np.linalg.norm(b.start - a.end) <= 1e-12
+        assert a.residual <= 1e-10
+        eq, cone = _equilibrium_errors(st, a)
+        assert eq <= 1e-12 and cone <= 1e-12
+    ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
+    for j in ok[:: max(1, len(ok) // 40)]:
+        d = sec.directions[j]
+        h = float(d @ B.support_point(np.arctan2(d[1], d[0])))
+        assert d @ sec.points[j] - 1e-12 <= h <= sec.values[j] + 1e-12
+
+
 def test_symmetric_flat_stance_is_the_triangle():
     # by hand: three contacts at one height, 120 degrees apart on a unit circle, normals tilted
     # 20 degrees inward with mu = 0.5 (> tan 20): horizontal forces at equal heights produce no
@@ -157,7 +291,7 @@ def test_symmetric_flat_stance_is_the_triangle():
     a = np.radians(20)
     P = np.column_stack([np.cos(ang), np.sin(ang), np.zeros(3)])
     N = np.column_stack([-np.sin(a) * np.cos(ang), -np.sin(a) * np.sin(ang), np.full(3, np.cos(a))])
-    B = exact_boundary(s3.Stance.from_arrays(P, N, 0.5))
+    B = s3.exact_boundary(s3.Stance.from_arrays(P, N, 0.5))  # the public name (DESIGN.md)
     assert [arc.kind for arc in B.arcs] == ["straight"] * 3
     for arc in B.arcs:
         b = arc.mode.index("broken")
