@@ -49,7 +49,9 @@ NEWTON_TOL = 1e-13  # residual of the square system (unit weight, metres)
 STEP = np.radians(0.5)  # rad: the continuation step in theta
 BREAK_TOL = 1e-9  # a force below this (per unit weight) is broken
 MAX_STEPS = 20_000
-CLOSE_TOL = 1e-12  # m: consecutive pieces meet to this
+# m: consecutive pieces meet to this (a corner, bisected to 1e-13 rad, moves up to ~100 m/rad)
+CLOSE_TOL = 1e-11
+MAX_MOVE = 0.02  # m: the largest step along an arc, so that its points sample it
 SLIDE_TOL = 1e-9  # relative cone slack below which a contact slides (mode labels)
 
 
@@ -117,7 +119,14 @@ class ExactBoundary:
                     self._modes[a.mode] = _Mode(self.system, a.mode, _Affine(self.system))
                 M = self._modes[a.mode]
                 j = int(np.argmin(np.abs(a.thetas - t)))
-                z, ok = M.newton(M.seed(a.params[j], t), t)
+                z, ok = M.newton(M.seed(a.params[j], a.thetas[j]), a.thetas[j])
+                # continuation from the nearest sample (at most MAX_MOVE away along the arc)
+                for k in range(1, 5):
+                    if not ok:
+                        break
+                    t_k = a.thetas[j] + (t - a.thetas[j]) * k / 4
+                    dz = M.solve(z, t_k - (t - a.thetas[j]) / 4, -np.asarray(M.dth(z, t_k), float))
+                    z, ok = M.newton(z + dz * (t - a.thetas[j]) / 4, t_k)
                 if ok:
                     return z[:2]
         d = np.array([np.cos(theta), np.sin(theta)])
@@ -308,13 +317,22 @@ def _step(M: _Mode, z, theta, t_new, section):
     """Newton at ``t_new`` from a tangent predictor at ``(z, theta)``; a result is accepted only
     if it stays on the branch of support points: the two points are each extreme in their own
     direction against the other, and the new one is inside every certified half-plane of the
-    SOCP section."""
+    SOCP section; and Newton lands near the tangent's prediction (within a quarter of the
+    predicted move): across a straight piece of the boundary -- a segment of solutions at one
+    direction -- the point jumps along the segment however small the step, and that jump must end
+    the arc instead of being taken as part of it."""
     try:
         dz = M.solve(z, theta, -np.asarray(M.dth(z, theta), float))
-        guess = z + dz * (t_new - theta) if np.all(np.isfinite(dz)) else z
+        if not np.all(np.isfinite(dz)):
+            return z, False
     except np.linalg.LinAlgError:
-        guess = z
+        return z, False
+    guess = z + dz * (t_new - theta)
     z_new, ok = M.newton(guess, t_new)
+    if ok:
+        predicted = np.linalg.norm(guess[:2] - z[:2])
+        ok = (np.linalg.norm(z_new[:2] - guess[:2]) <= 0.25 * predicted + 1e-10
+              and np.linalg.norm(z_new[:2] - z[:2]) <= MAX_MOVE)
     if ok:
         # support points of a convex set: p(theta) maximises d(theta) . p over the section, so
         # neither point may beat the other in its own direction (a critical point on another

@@ -245,7 +245,8 @@ def derive(stance: Stance) -> SilhouetteSystem:
     AB = A.extract(list(range(A.rows)), basic)
     AN = A.extract(list(range(A.rows)), free_cols)
     rows = [int(r) for r in sp.Matrix(AB.T).rref()[1]] if AB.rows > rank else list(range(A.rows))
-    fB = AB.extract(rows, list(range(rank))).LUsolve(b.extract(rows, [0]) - AN.extract(rows, list(range(len(u)))) * sp.Matrix(u))
+    rhs = b.extract(rows, [0]) - AN.extract(rows, list(range(len(u)))) * sp.Matrix(u)
+    fB = AB.extract(rows, list(range(rank))).LUsolve(rhs)
     sol = [None] * (3 * k)
     for j, c in enumerate(basic):
         sol[c] = sp.expand(fB[j])

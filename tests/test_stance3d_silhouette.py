@@ -5,7 +5,7 @@ traced arcs against the certified SOCP section and its contact modes."""
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as hst
 
 import stance3d as s3
@@ -118,9 +118,11 @@ def test_traced_boundary_lies_between_the_certified_bounds(traced):
     P = traced.points
     assert np.all(sec.contains(P) >= 0)  # never outside a certified half-plane
     assert np.max(sec.inner.distance(P)) <= sec.hausdorff_bound + 1e-12
-    # closed: each arc starts where the previous one ends
+    # closed: each arc starts where the previous one ends. A corner is where a force's length
+    # reaches zero, bisected in theta to 1e-13 rad; the support point moves up to ~100 m/rad
+    # on the nearly straight arcs of these stances, so 1e-11 m
     for a, b in zip(traced.arcs, traced.arcs[1:] + traced.arcs[:1], strict=True):
-        assert np.linalg.norm(b.start - a.end) <= 1e-12
+        assert np.linalg.norm(b.start - a.end) <= 1e-11
 
 
 def test_exact_support_between_the_socp_bounds(traced):
@@ -246,20 +248,15 @@ def stances(draw):
     degrees in any azimuth, mu in [0.2, 1]; triangles of area >= 0.05 m^2."""
     f = hst.floats
     xy = np.array([[draw(f(-1, 1)), draw(f(-1, 1))] for _ in range(3)])
-    area = 0.5 * abs((xy[1, 0] - xy[0, 0]) * (xy[2, 1] - xy[0, 1]) - (xy[1, 1] - xy[0, 1]) * (xy[2, 0] - xy[0, 0]))
-    hypothesis_assume(area >= 0.05)
+    e1, e2 = xy[1] - xy[0], xy[2] - xy[0]
+    area = 0.5 * abs(e1[0] * e2[1] - e1[1] * e2[0])
+    assume(area >= 0.05)
     z = [draw(f(-0.3, 0.3)) for _ in range(3)]
     tilt = [np.radians(draw(f(0, 45))) for _ in range(3)]
     az = [draw(f(0, 2 * np.pi)) for _ in range(3)]
     N = [[np.sin(t) * np.cos(a), np.sin(t) * np.sin(a), np.cos(t)] for t, a in zip(tilt, az, strict=True)]
     mu = [draw(f(0.2, 1.0)) for _ in range(3)]
     return s3.Stance.from_arrays(np.column_stack([xy, z]), N, mu)
-
-
-def hypothesis_assume(cond):
-    from hypothesis import assume
-
-    assume(cond)
 
 
 @settings(max_examples=6, deadline=None, derandomize=True)
@@ -270,7 +267,7 @@ def test_random_stances_trace_between_the_certified_bounds(st):
     if sec.status != "polygon" or not B.arcs:  # empty, a point, a segment, unbounded
         return
     for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True):
-        assert np.linalg.norm(b.start - a.end) <= 1e-12
+        assert np.linalg.norm(b.start - a.end) <= 1e-11  # as in the closure test above
         assert a.residual <= 1e-10
         eq, cone = _equilibrium_errors(st, a)
         assert eq <= 1e-12 and cone <= 1e-12

@@ -1,12 +1,16 @@
-"""Silhouettes of the exact cross-section: degrees, eliminations and what each contact mode draws.
+"""Silhouettes of the exact cross-section: degrees, eliminations, what each contact mode draws,
+and the traced exact boundary.
 
 With ``stance3d.silhouette.derive`` (sympy, rational data) this script computes, for a 3-contact
 and a 4-contact stance, the Bezout numbers of every contact mode's constraint and silhouette
 systems from the derived polynomials (the paper's 8 and 24 for three sliding contacts), the
 exact eliminations sympy finishes (the straight edges' lines), and draws a 3-contact exact
 section (certified SOCP bounds) with its support points coloured by contact mode and the lines
-of its broken-contact edges. Writes ``results/degrees.md`` and ``results/modes.png`` next to this
-file (or into ``--out DIR``) and prints the tables.
+of its broken-contact edges. It then traces ``stance3d.exact_boundary`` on bowl and random
+stances and tabulates the pieces found (curved arcs, contact-line edges, ruled pieces), their
+silhouette residuals, closure and agreement with the certified SOCP bounds. Writes
+``results/degrees.md``, ``results/modes.png``, ``results/boundaries.md`` and
+``results/boundaries.png`` next to this file (or into ``--out DIR``) and prints the tables.
 """
 
 from __future__ import annotations
@@ -24,6 +28,12 @@ import sympy as sp
 import stance3d as s3
 from stance2d import plot as sp2
 from stance3d import silhouette as sil
+
+try:
+    from tqdm import tqdm
+except ImportError:  # pragma: no cover - tqdm is optional
+    def tqdm(it, **_):
+        return it
 
 HERE = Path(__file__).resolve().parent
 TOL = 1e-8  # m: the exact section drawn
@@ -127,6 +137,98 @@ def figure(stance: s3.Stance, path: Path) -> Counter:
     return Counter(labels)
 
 
+def random_stance(seed: int) -> s3.Stance:
+    """Three contacts on a 2 m patch, heights within 0.3 m, normals tilted in any azimuth."""
+    rng = np.random.default_rng(1000 + seed)
+    P = np.column_stack([rng.uniform(-1, 1, (3, 2)), rng.uniform(-0.3, 0.3, 3)])
+    N = rng.normal(size=(3, 3))
+    N[:, 2] = np.abs(N[:, 2]) + 1.0
+    N /= np.linalg.norm(N, axis=1)[:, None]
+    return s3.Stance.from_arrays(P, N, rng.uniform(0.2, 1.0, 3))
+
+
+def piece_kind(a) -> str:
+    if a.kind == "curved":
+        return "curved, 3 sliding" if a.mode.count(sil.SLIDING) == 3 else "curved, 2 sliding"
+    return "contact-line edge" if sil.BROKEN in a.mode else "ruled piece"
+
+
+PIECE_COLOURS = {"curved, 3 sliding": "tab:red", "curved, 2 sliding": "tab:orange",
+                 "contact-line edge": "tab:blue", "ruled piece": "tab:green"}
+
+
+def trace(name: str, stance: s3.Stance) -> dict:
+    t0 = time.perf_counter()
+    B = s3.exact_boundary(stance, tol=TOL)
+    seconds = time.perf_counter() - t0
+    sec = B.section
+    row = {"name": name, "status": sec.status, "seconds": seconds, "boundary": B}
+    if not B.arcs:
+        return row
+    kinds = Counter(piece_kind(a) for a in B.arcs)
+    ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
+    above_inner = below_outer = np.inf
+    for j in ok[:: max(1, len(ok) // 200)]:
+        d = sec.directions[j]
+        h = float(d @ B.support_point(np.arctan2(d[1], d[0])))
+        above_inner = min(above_inner, h - float(d @ sec.points[j]))
+        below_outer = min(below_outer, float(sec.values[j]) - h)
+    ruled = [a.length for a in B.arcs if piece_kind(a) == "ruled piece"]
+    row.update(arcs=len(B.arcs), kinds=kinds, residual=max(a.residual for a in B.arcs),
+               gap=max(np.linalg.norm(b.start - a.end)
+                       for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True)),
+               above_inner=above_inner, below_outer=below_outer, ruled=max(ruled, default=0.0),
+               hausdorff=sec.hausdorff_bound)
+    return row
+
+
+def boundary_figure(rows: list[dict], path: Path) -> None:
+    fig, axes = plt.subplots(2, 2, figsize=(11, 9.5))
+    for ax, row in zip(axes.flat, rows, strict=False):
+        B = row["boundary"]
+        st = B.system.stance
+        sp2.draw_polygon(ax, B.section.outer, facecolor="0.93", edgecolor="none",
+                         label="SOCP section (outer)")
+        sp2.draw_polygon(ax, s3.support_polygon(st), facecolor="none", edgecolor="k", ls="--", lw=0.8,
+                         label="support polygon")
+        drawn = set()
+        for a in B.arcs:
+            k = piece_kind(a)
+            ax.plot(*a.points.T, "-", color=PIECE_COLOURS[k], lw=2.2, label=None if k in drawn else k)
+            drawn.add(k)
+        ax.plot(*B.corners.T, "o", ms=4, mfc="white", mec="k", label="mode changes")
+        xy = st.positions[:, :2]
+        ax.plot(*xy.T, "k^", ms=8, label="contacts")
+        for i, p in enumerate(xy):
+            ax.annotate(f"{i}", p, textcoords="offset points", xytext=(6, 6))
+        ax.set_aspect("equal")
+        ax.set_title(f"{row['name']}: {row['arcs']} pieces, residual {row['residual']:.0e}, "
+                     f"closed to {row['gap']:.0e} m", fontsize=8)
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.set_ylabel("y (m)", fontsize=8)
+        ax.legend(fontsize=6, loc="best")
+    fig.suptitle("stance3d.exact_boundary: the exact section's boundary, piece by piece", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def boundary_markdown(rows: list[dict]) -> str:
+    out = ["| stance | section | pieces | curved (3 / 2 sliding) | edges | ruled (longest, m) | "
+           "max residual | closure (m) | traced − SOCP inner (min, m) | SOCP outer − traced (min, m) | "
+           "SOCP bound (m) | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "arcs" not in r:
+            out.append(f"| {r['name']} | {r['status']} | — | | | | | | | | | {r['seconds']:.1f} |")
+            continue
+        k = r["kinds"]
+        out.append(f"| {r['name']} | {r['status']} | {r['arcs']} | {k['curved, 3 sliding']} / "
+                   f"{k['curved, 2 sliding']} | {k['contact-line edge']} | {k['ruled piece']} "
+                   f"({r['ruled']:.3g}) | {r['residual']:.1e} | {r['gap']:.1e} | {r['above_inner']:.1e} | "
+                   f"{r['below_outer']:.1e} | {r['hausdorff']:.1e} | {r['seconds']:.1f} |")
+    return "\n".join(out)
+
+
 def markdown(tables) -> str:
     out = []
     for k, rows, t_derive in tables:
@@ -145,6 +247,8 @@ def markdown(tables) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=HERE / "results")
+    ap.add_argument("--bowls", type=int, default=30, help="bowl stances to trace (seeds 0..N-1)")
+    ap.add_argument("--random", type=int, default=30, help="random stances to trace")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     tables = []
@@ -158,7 +262,35 @@ def main(argv=None) -> int:
             + "\n".join(f"- {name}: {n}" for name, n in counts.most_common()) + "\n")
     (args.out / "degrees.md").write_text(text)
     print(text)
-    print(f"wrote {args.out / 'degrees.md'} and {args.out / 'modes.png'}")
+    named = [(f"bowl {i}", bowl(i)) for i in range(args.bowls)]
+    named += [(f"random {i}", random_stance(i)) for i in range(args.random)]
+    b1 = bowl(1)
+    frictionless = s3.Stance.from_arrays(b1.positions, b1.normals, [0.5, 0.0, 0.5])
+    named.append(("bowl 1, contact 1 frictionless", frictionless))
+    rows = [trace(name, st) for name, st in tqdm(named, desc="exact boundaries")]
+    by_name = {r["name"]: r for r in rows}
+    boundary_figure([by_name[n] for n in ("bowl 1", "bowl 3", "bowl 24", "bowl 1, contact 1 frictionless")
+                     if n in by_name and "arcs" in by_name[n]], args.out / "boundaries.png")
+    traced = [r for r in rows if "arcs" in r]
+    total = Counter()
+    for r in traced:
+        total.update(r["kinds"])
+    text = ("# Exact boundaries traced\n\nWritten by `papers/silhouettes/run.py`: "
+            f"`stance3d.exact_boundary(stance, tol={TOL:g})` on {args.bowls} bowl stances "
+            "(`bowl(seed)`, mu 0.5) "
+            f"and {args.random} random ones (`random_stance(seed)`), and bowl 1 with a frictionless contact. "
+            "Residual: the largest first-order distance of a traced point to its mode's silhouette "
+            "equations (`silhouette_residual`); closure: the largest gap between consecutive pieces; "
+            "the two SOCP columns are the smallest margins, over the SOCP's own directions, of the traced "
+            "support value above the certified inner point's and below the certified half-plane's "
+            "(both must be >= 0, to rounding).\n\n"
+            + boundary_markdown(rows) + "\n\n"
+            + f"Traced: {len(traced)} of {len(rows)} sections (the others are empty, a point, a segment or "
+            "unbounded). Pieces: " + ", ".join(f"{k} {n}" for k, n in total.most_common()) + ".\n")
+    (args.out / "boundaries.md").write_text(text)
+    print(text)
+    print(f"wrote {args.out / 'degrees.md'}, {args.out / 'modes.png'}, {args.out / 'boundaries.md'} and "
+          f"{args.out / 'boundaries.png'}")
     return 0
 
 
