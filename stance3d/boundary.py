@@ -1,35 +1,42 @@
-"""The exact boundary of a 3-contact cross-section with quadratic cones, traced arc by arc.
+"""The exact boundary of a 3-contact cross-section with quadratic cones, traced piece by piece.
 
 The boundary of the exact section (:mod:`stance3d.silhouette` tabulates what each contact mode
-draws) is made of three kinds of pieces, each computed by its own exact condition:
+draws) is made of four kinds of pieces, each computed from its own exact condition:
 
 * **curved arcs** (two or three contacts sliding, none broken), followed by continuation in the
-  support direction ``theta``: at each ``theta`` the Lagrange form of the mode's silhouette
-  (lambdified from sympy) plus the direction condition
-  ``sum_S lam_i grad_(x,y) c_i + (cos theta, sin theta) = 0`` is a square system in
-  ``(x, y, u, lam)``, solved by Newton from a tangent predictor. An arc's mode changes where a
-  sliding contact's multiplier reaches zero (it sticks) or a sticking contact's cone slack does
-  (it slides); these events are located by bisection in ``theta`` to ``EVENT_TOL`` and the arc
-  goes on in the new mode. Each arc is started from the certified SOCP section's support points
-  and their contact modes;
-* **straight edges** on the line through two contacts with the third broken: the 2-contact stance
-  holds the CoM only on that line, and the edge's end points are the extreme positions along it
-  for which some internal force keeps both forces in their cones. With ``f_b = 0`` the forces are
-  affine in (position ``s``, internal force ``t``); at fixed ``s`` each cone admits an interval of
-  ``t`` (the roots of a quadratic), so the end points are where the two intervals stop meeting,
-  found by bisection on ``s`` to rounding. Such an edge is on the boundary when the broken
-  contact's cone can only push the CoM to one side of that line (its moment about the axis
-  through the other two contacts has one sign);
-* **ruled pieces**: a cone is a ruled surface, so next to a corner where a contact breaks the
-  boundary can contain a straight segment at one support direction along which that contact
-  slides on a fixed generator while its force shrinks to zero (the silhouette system's solution
-  set is a segment there and its Jacobian singular, so continuation stops at the segment's first
-  end). The segment joins the arc's end to the edge's corner; its mode is read off the midpoint
-  of its two end solutions (which is itself a solution: the set of balancing forces is convex).
+  support direction ``theta``: at each ``theta`` the mode's Lagrange system plus the direction
+  condition is a square system, lambdified from sympy and solved by Newton from a tangent
+  predictor. The sliding forces are written in *generator form* (:class:`_Mode`): on the
+  polynomial form ``c_i = 0`` a multiplier grows like ``1 / |f_i|`` as a force vanishes and the
+  Newton matrix becomes singular (condition 1e17) well before the corner -- arcs then stopped
+  1e-4 m short of it; in generator form the system stays regular and the force's length simply
+  reaches zero there. Mode changes (a multiplier reaching zero: the contact sticks; a sticking
+  cone's slack reaching zero: it slides; a force's length reaching zero: a corner) are bisected
+  in ``theta`` to ``EVENT_TOL`` and the arc goes on in the new mode. A step is accepted only if
+  the two points are each extreme in their own direction against the other (support points of a
+  convex set), the new one is inside every certified half-plane of the SOCP section, Newton lands
+  near the tangent's prediction and the move is at most ``MAX_MOVE`` (so that the points sample
+  the arc). Arcs are started from the certified SOCP section's support points;
+* **contact-line edges** on the line through two contacts with the third broken: the 2-contact
+  stance holds the CoM only on that line, and the edge's ends are the extreme positions along it
+  for which some internal force keeps both forces in their cones. With ``f_b = 0`` the forces
+  are affine in (position ``s``, internal force ``t``); at fixed ``s`` each cone admits an
+  interval of ``t`` (the roots of a quadratic), so the ends are where the two intervals stop
+  meeting, found by bisection on ``s``; an end where one contact holds alone is solved as a
+  linear system. Such an edge is on the boundary when the broken contact's cone can only push
+  the CoM to one side of that line (its moment about the axis through the other two contacts has
+  one sign);
+* **ruled pieces**: a cone is a ruled surface, so the set of balancing forces at one support
+  direction can be a segment along which the sliding contacts keep fixed generators (one force
+  shrinking to zero at a corner). Continuation stops at its first end (the next step would jump
+  along it); the piece joins that end to the next piece's start, is checked to lie on the arc's
+  supporting line, and its mode is read off the midpoint of its two end solutions (itself a
+  solution: the balancing set is convex);
+* **vertices**: a contact that holds the body alone (the vertical in its cone) at a support point.
 
-Where an arc runs into a corner (a contact's force reaching zero), its limit is the edge's end
-point, which closes it exactly. The pieces are put in counter-clockwise order of their support
-directions; consecutive pieces meet to ``CLOSE_TOL``.
+The pieces are put in counter-clockwise order of their support directions; consecutive pieces
+meet to ``CLOSE_TOL``. A join that is not on a supporting line raises ``RuntimeError`` (a piece
+would be missing), rather than return a boundary with a chord in it.
 """
 
 from __future__ import annotations
@@ -276,6 +283,29 @@ class _Mode:
         R = np.asarray(self.res(z, theta), float)
         return z, bool(np.max(np.abs(R)) <= 1e2 * NEWTON_TOL)
 
+    def corner(self, z, theta, j: int, maxit: int = 20):
+        """Newton on the system plus ``rho_j = 0`` in ``(z, theta)``: where the ``j``-th sliding
+        contact's force vanishes along the arc. ``(z, theta)``, or ``(None, None)``."""
+        m = 2 + self.r + 3 * j
+        z = np.array(z, float)
+        for _ in range(maxit):
+            R = np.append(np.asarray(self.res(z, theta), float), z[m])
+            if np.max(np.abs(R)) <= NEWTON_TOL:
+                return z, theta
+            J = np.asarray(self.jac(z, theta), float)
+            Jt = np.asarray(self.dth(z, theta), float)
+            row = np.zeros(len(z) + 1)
+            row[m] = 1.0
+            K = np.vstack([np.column_stack([J, Jt]), row])
+            try:
+                step = np.linalg.solve(K, -R)
+            except np.linalg.LinAlgError:
+                return None, None
+            if not np.all(np.isfinite(step)) or abs(step[-1]) > 1e-6:
+                return None, None
+            z, theta = z + step[:-1], theta + step[-1]
+        return None, None
+
     def solve(self, z, theta, rhs) -> np.ndarray:
         return np.linalg.solve(np.asarray(self.jac(z, theta), float), rhs)
 
@@ -386,6 +416,12 @@ def _trace(M: _Mode, z, theta, direction, theta_stop, section):
             return ths, zs, ("fail", None)
         s = M.signs(z_hi)
         key = min(s, key=s.get)
+        if key[0] == "break" and key[1] in M.sliding:
+            # the corner itself: rho_b = 0 with theta as an unknown (bisection leaves rho_b at
+            # |d rho / d theta| * EVENT_TOL, up to ~1e-10 where the force vanishes fast)
+            z_c, t_c = M.corner(zlo, lo, M.sliding.index(key[1]))
+            if z_c is not None:
+                ths[-1], zs[-1] = t_c, z_c
         return ths, zs, key
     return ths, zs, ("stop", None)
 

@@ -22,15 +22,18 @@ is the multihomogeneous Bezout number of ``{c_i = 0, Lagrange equations}`` cut b
 in the CoM plane: ``2^s C(r, s - 1)`` for ``s`` sliding contacts, ``24`` for three (the paper's
 "24"), ``12`` for two, ``2`` for one.
 
-What each mode draws on the boundary of a 3-contact section (:data:`MEANINGS`):
+What each mode draws on the boundary of a 3-contact section (:data:`MEANINGS`; found along the
+boundaries :func:`stance3d.exact_boundary` traces):
 
 ============================  ==========================================================
 mode                          boundary piece
 ============================  ==========================================================
 3 sliding                     a curved arc (degree <= 24): every contact at its friction
                               limit, the CoM as far as friction lets it go
-2 sliding, 1 sticking         a curved arc (degree <= 12): two contacts slide, the third
-                              holds with friction to spare
+2 sliding, 1 sticking         a curved arc (degree <= 12), or a *ruled* straight piece:
+                              a cone is a ruled surface, and where the two sliding
+                              forces stay on fixed generators (one shrinking to zero)
+                              the balancing set at one support direction is a segment
 1 broken, 2 sticking          a straight edge on the line through the other two contacts:
                               a 2-contact stance, whose CoM must lie on that line
 1 broken, 2 sliding           a corner: where a straight edge ends and a curved arc begins
@@ -61,7 +64,8 @@ SLIDING, STICKING, BROKEN = "sliding", "sticking", "broken"
 
 MEANINGS = {
     (3, 0, 0): "curved arc: every contact at its friction limit",
-    (2, 1, 0): "curved arc: two contacts slide, the third holds with friction to spare",
+    (2, 1, 0): "curved arc: two contacts slide, the third holds with friction to spare; or a ruled straight "
+               "piece: the sliding forces on fixed cone generators",
     (0, 2, 1): "straight edge on the line through the two unbroken contacts (a 2-contact stance)",
     (2, 0, 1): "corner: a straight edge meets a curved arc",
     (1, 2, 0): "no boundary piece: forces the sliding contact's force to zero (the broken mode)",
