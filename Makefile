@@ -37,6 +37,7 @@ bench: $(BENCH_STAMP)
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_3d_polyhedral.py
 	$(BIN)/python benchmarks/bench_3d_exact.py
 	$(BIN)/python benchmarks/bench_robots.py
+	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -763,11 +763,11 @@ def silhouette_residual(S: SilhouetteSystem, mode, params: np.ndarray) -> np.nda
     largest over its equations (:meth:`SilhouetteSystem.silhouette`: the active cones, the
     broken forces' components and the maximal minors of their Jacobian in ``u``) of
     ``|e(X)| / |grad e(X)|``, the first-order distance to the equation's zero set (metres for the
-    CoM, unit-weight force for ``u``). Values and gradients are evaluated with 50-digit mpmath
-    at the given floats, so that the expanded polynomials' rounding (coefficients up to ~1e10 on
-    a metre-sized stance) does not pose as a residual; an equation whose value and gradient both
-    vanish (a cone at its apex) counts as satisfied."""
-    import mpmath
+    CoM, unit-weight force for ``u``). The expanded polynomials are evaluated in floats (their
+    coefficients are O(1): :func:`derive` solves for the force components a pivoted QR picks),
+    and in 50-digit mpmath at the points where that is not below 1e-13 (next to a cone's apex,
+    where value and gradient both vanish); an equation whose value is exactly zero counts as
+    satisfied."""
     import sympy as sp
 
     eqs = S.silhouette(mode)
@@ -775,22 +775,38 @@ def silhouette_residual(S: SilhouetteSystem, mode, params: np.ndarray) -> np.nda
     if not eqs:
         return np.zeros(len(params))
     X = list(S.variables)
-    val = sp.lambdify([X], eqs, "mpmath")
-    grad = sp.lambdify([X], [[sp.diff(e, v) for v in X] for e in eqs], "mpmath")
-    out = np.empty(len(params))
-    with mpmath.workdps(50):
-        for n, row in enumerate(params):
-            p = [mpmath.mpf(float(v)) for v in row]
-            vals, grads = val(p), grad(p)
-            worst = 0.0
-            for v, g in zip(vals, grads, strict=True):
-                v = abs(mpmath.mpf(v))
-                gn = mpmath.sqrt(sum(mpmath.mpf(gi) ** 2 for gi in g))
-                if v == 0:
-                    continue
-                worst = max(worst, float(v / gn) if gn > 0 else float("inf"))
-            out[n] = worst
-    return out
+    cols = list(params.T)
+    n = len(params)
+
+    def evaluate(exprs):
+        fn = sp.lambdify(X, exprs, "numpy")
+        return np.array([np.broadcast_to(np.asarray(v, float), (n,)) for v in fn(*cols)])
+
+    diffs = [sp.diff(e, v) for e in eqs for v in X]
+    vals = np.abs(evaluate(eqs))  # (equations, points)
+    gn = np.linalg.norm(evaluate(diffs).reshape(len(eqs), len(X), n), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dist = np.max(np.where(vals == 0, 0.0, vals / gn), axis=0)
+    # next to a cone's apex value and gradient are both tiny and the float value is rounding:
+    # re-evaluate those points exactly (50-digit mpmath at the given floats)
+    redo = np.flatnonzero(~(dist <= 1e-13))
+    if len(redo):
+        import mpmath
+
+        val = sp.lambdify([X], eqs, "mpmath")
+        grad = sp.lambdify([X], diffs, "mpmath")
+        with mpmath.workdps(50):
+            for i in redo:
+                p = [mpmath.mpf(float(v)) for v in params[i]]
+                v, g = val(p), grad(p)
+                worst = 0.0
+                for q in range(len(eqs)):
+                    vq = abs(mpmath.mpf(v[q]))
+                    gq = mpmath.sqrt(sum(mpmath.mpf(x) ** 2 for x in g[q * len(X):(q + 1) * len(X)]))
+                    if vq != 0:
+                        worst = max(worst, float(vq / gq) if gq > 0 else float("inf"))
+                dist[i] = worst
+    return dist
 
 
 def _with_residual(S: SilhouetteSystem, a: Arc) -> Arc:
