@@ -106,10 +106,12 @@ def main(argv=None) -> int:
              str(r["pieces"]), f"{r['residual']:.0e}", f"{r['gap']:.0e}",
              f"{r['tight_s'] * 1e3:.1f}" if r["tight_bound"] is not None else "failed",
              f"{r['tight_bound']:.1e}" if r["tight_bound"] is not None else "—"] for r in rows]
-    summary = (f"Median ratio trace / SOCP(1e-8): {statistics.median(r1):.0f}x; trace / SOCP(1e-10): "
-               + (f"{statistics.median(r2):.0f}x" if r2 else "—")
-               + f" ({len(r2)} of {len(rows)} stances converged at 1e-10). The trace delivers the boundary "
-               "to its silhouette residual (~1e-14) with every piece labelled by contact mode; the SOCP "
+    worst = max(r["residual"] for r in rows)
+    summary = (f"Median ratio trace / SOCP(1e-8): {statistics.median(r1):.2g}x; trace / SOCP(1e-10): "
+               + (f"{statistics.median(r2):.2g}x" if r2 else "—")
+               + f" (the native SOCP reached 1e-10 on {len(r2)} of {len(rows)} stances and raised "
+               "SolverError on the others). The trace gives the boundary to its silhouette residual "
+               f"(at most {worst:.0e} here) with every piece labelled by its contact mode; the SOCP "
                "brackets it to its bound.")
     md = (f"# bench_boundary ({dt.date.today()})\n\nCommand: `.venv/bin/python benchmarks/bench_boundary.py"
           f" --stances {args.stances}`; commit {info['stancelab_commit']}; {info['cpu_count']} CPUs "

@@ -164,6 +164,8 @@ def trace(name: str, stance: s3.Stance) -> dict:
     sec = B.section
     row = {"name": name, "status": sec.status, "seconds": seconds, "boundary": B}
     if not B.arcs:
+        if sec.status == "polygon":
+            row["status"] = "a point to the SOCP's tol"
         return row
     kinds = Counter(piece_kind(a) for a in B.arcs)
     ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
