@@ -44,21 +44,11 @@ from stance2d.errors import SolverError
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "papers" / "silhouettes"))
-from run import bowl  # noqa: E402  (the study's stance family)
+from run import agreement, bowl  # noqa: E402  (the study's stance family and its checks)
 
 
 def check(B) -> dict:
-    sec = B.section
-    gap = max(np.linalg.norm(b.start - a.end) for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True))
-    ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
-    lo = hi = np.inf
-    for j in ok[:: max(1, len(ok) // 100)]:
-        d = sec.directions[j]
-        h = float(d @ B.support_point(np.arctan2(d[1], d[0])))
-        lo = min(lo, h - float(d @ sec.points[j]))
-        hi = min(hi, float(sec.values[j]) - h)
-    return {"gap": float(gap), "residual": max(a.residual for a in B.arcs), "above_inner": lo,
-            "below_outer": hi, "pieces": len(B.arcs)}
+    return {**agreement(B, 100), "pieces": len(B.arcs)}
 
 
 def main(argv=None) -> int:

@@ -157,6 +157,24 @@ PIECE_COLOURS = {"curved, 3 sliding": "tab:red", "curved, 2 sliding": "tab:orang
                  "contact-line edge": "tab:blue", "ruled piece": "tab:green"}
 
 
+def agreement(B, samples: int) -> dict:
+    """A traced boundary against its SOCP section: the largest silhouette residual, the largest
+    gap between consecutive pieces, and the smallest margins of the traced support value above
+    the certified inner point and below the certified half-plane over ``samples`` of the SOCP's
+    directions (both must be >= 0)."""
+    sec = B.section
+    ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
+    above_inner = below_outer = np.inf
+    for j in ok[:: max(1, len(ok) // samples)]:
+        d = sec.directions[j]
+        h = float(d @ B.support_point(np.arctan2(d[1], d[0])))
+        above_inner = min(above_inner, h - float(d @ sec.points[j]))
+        below_outer = min(below_outer, float(sec.values[j]) - h)
+    gap = max(np.linalg.norm(b.start - a.end) for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True))
+    return {"residual": max(a.residual for a in B.arcs), "gap": float(gap), "above_inner": above_inner,
+            "below_outer": below_outer}
+
+
 def trace(name: str, stance: s3.Stance) -> dict:
     t0 = time.perf_counter()
     B = s3.exact_boundary(stance, tol=TOL)
@@ -168,19 +186,9 @@ def trace(name: str, stance: s3.Stance) -> dict:
             row["status"] = "a point to the SOCP's tol"
         return row
     kinds = Counter(piece_kind(a) for a in B.arcs)
-    ok = np.flatnonzero(np.isfinite(sec.points[:, 0]) & np.isfinite(sec.values))
-    above_inner = below_outer = np.inf
-    for j in ok[:: max(1, len(ok) // 200)]:
-        d = sec.directions[j]
-        h = float(d @ B.support_point(np.arctan2(d[1], d[0])))
-        above_inner = min(above_inner, h - float(d @ sec.points[j]))
-        below_outer = min(below_outer, float(sec.values[j]) - h)
     ruled = [a.length for a in B.arcs if piece_kind(a) == "ruled piece"]
-    row.update(arcs=len(B.arcs), kinds=kinds, residual=max(a.residual for a in B.arcs),
-               gap=max(np.linalg.norm(b.start - a.end)
-                       for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True)),
-               above_inner=above_inner, below_outer=below_outer, ruled=max(ruled, default=0.0),
-               hausdorff=sec.hausdorff_bound)
+    row.update(arcs=len(B.arcs), kinds=kinds, ruled=max(ruled, default=0.0), hausdorff=sec.hausdorff_bound,
+               **agreement(B, 200))
     return row
 
 
