@@ -122,8 +122,9 @@ class ExactBoundary:
             lo, hi = a.thetas[0], a.thetas[-1]
             t = lo + np.mod(theta - lo, 2 * np.pi)
             if t <= hi:
-                if a.mode not in self._modes:
-                    self._modes[a.mode] = _Mode(self.system, a.mode, _Affine(self.system))
+                if a.mode not in self._modes:  # the tracer's own systems are already here
+                    A = next(iter(self._modes.values())).A if self._modes else _Affine(self.system)
+                    self._modes[a.mode] = _Mode(self.system, a.mode, A)
                 M = self._modes[a.mode]
                 j = int(np.argmin(np.abs(a.thetas - t)))
                 z, ok = M.newton(M.seed(a.params[j], a.thetas[j]), a.thetas[j])
@@ -245,16 +246,9 @@ class _Mode:
         """Unknowns at ``X = (x, y, u)``: each sliding force's length along ``n`` and its angle
         in the tangent plane, and the multipliers that best satisfy the stationarity rows (least
         squares, with ``rho`` and ``phi`` fixed)."""
-        A = self.A
         X = np.asarray(X, float)
-        F = A.forces(X)
-        z = [X]
-        for i in self.sliding:
-            n = A.n[i]
-            rho = float(F[i] @ n) / float(n @ n)
-            phi = float(np.arctan2(F[i] @ self.t2[i], F[i] @ self.t1[i]))
-            z.append([rho, phi, 0.0])
-        z = np.concatenate(z)
+        F = self.A.forces(X)
+        z = np.concatenate([X, *(self.on_cone(i, F[i]) for i in self.sliding)])
         # the stationarity rows are linear in the multipliers: read their matrix off the Jacobian
         J = np.asarray(self.jac(z, theta), float)
         R = np.asarray(self.res(z, theta), float)
@@ -266,6 +260,11 @@ class _Mode:
         sol, *_ = np.linalg.lstsq(J[rows][:, cols], -R[rows], rcond=None)
         z[cols] += sol
         return z
+
+    def on_cone(self, i: int, f: np.ndarray) -> list[float]:
+        """``(rho, phi, 0)`` of contact ``i``'s force ``f`` in generator form (multiplier zero)."""
+        n = self.A.n[i]
+        return [float(f @ n) / float(n @ n), float(np.arctan2(f @ self.t2[i], f @ self.t1[i])), 0.0]
 
     def newton(self, z, theta, maxit=30):
         z = np.array(z, float)
@@ -333,14 +332,8 @@ class _Mode:
         for contacts sliding in both, a new sliding contact's multiplier zero."""
         m = 2 + self.r
         old = {i: z[m + 3 * j:m + 3 * j + 3] for j, i in enumerate(self.sliding)}
-        seeded = new.seed(z[:m], 0.0)
-        out = [z[:m]]
-        for j, i in enumerate(new.sliding):
-            part = old.get(i, seeded[m + 3 * j:m + 3 * j + 3].copy())
-            if i not in old:
-                part[2] = 0.0
-            out.append(part)
-        return np.concatenate(out)
+        F = self.A.forces(z[:m])
+        return np.concatenate([z[:m], *(old[i] if i in old else new.on_cone(i, F[i]) for i in new.sliding)])
 
 
 def _step(M: _Mode, z, theta, t_new, section):
@@ -429,49 +422,37 @@ def _trace(M: _Mode, z, theta, direction, theta_stop, section):
 def _chain(S, modes, mode, X, theta, section):
     """The arcs through the SOCP support point ``X = (x, y, u)`` at ``theta``: traced both ways
     with the mode changing at sticking / sliding events, until a contact breaks or the
-    continuation stops. Returns the arcs in counter-clockwise order and the two ends'
-    ``(kind, index)``."""
+    continuation stops. Returns ``(mode, thetas, zs)`` per arc in counter-clockwise order, or
+    None when Newton does not take the seed onto the SOCP's point in a valid mode."""
+    M0 = modes(mode)
+    z0, ok = M0.newton(M0.seed(X, theta), theta)
+    if not ok or np.linalg.norm(z0[:2] - X[:2]) > 1e-6 or not _good(M0, z0)[0]:
+        return None
     out = {}
     for direction in (-1, +1):
-        m = mode
-        M = modes(m)
-        z, ok = M.newton(M.seed(X, theta), theta)
-        # the seed must converge to the SOCP's point (within its tolerance) in a valid mode
-        if not ok or np.linalg.norm(z[:2] - X[:2]) > 1e-6 or not _good(M, z)[0]:
-            return None
-        t = theta
+        m, M, z, t = mode, M0, z0, theta
         pieces = []
         stop = theta + direction * 2 * np.pi
-        while True:
+        while len(pieces) <= 64:
             ths, zs, end = _trace(M, z, t, direction, stop, section)
             if len(ths) > 1:
                 pieces.append((m, np.array(ths), np.array(zs)))
             t, z = ths[-1], zs[-1]
-            if end[0] not in ("unslide", "slide") or len(pieces) > 64:
+            if end[0] not in ("unslide", "slide"):
                 break
             new = list(m)
             new[end[1]] = STICKING if end[0] == "unslide" else SLIDING
             new = tuple(new)
             if new.count(SLIDING) < 2:
-                end = ("fail", None)
                 break
             Mn = modes(new)
-            z = M.switch(z, Mn)
-            z, ok = Mn.newton(z, t)
-            if not ok:
-                end = ("fail", None)
-                break
+            z, ok = Mn.newton(M.switch(z, Mn), t)
             # the new mode must move on: a segment of solutions (a ruled piece) stops it at once
-            ths2, _, _ = _trace(Mn, z, t, direction, t + direction * 1e-9, section)
-            if len(ths2) < 2:
-                end = ("fail", None)
+            if not ok or len(_trace(Mn, z, t, direction, t + direction * 1e-9, section)[0]) < 2:
                 break
             m, M = new, Mn
-        out[direction] = (pieces, end)
-    back, end_b = out[-1]
-    fwd, end_f = out[+1]
-    arcs = [(m, th[::-1], zs[::-1]) for m, th, zs in back[::-1]] + fwd
-    return arcs, end_b, end_f
+        out[direction] = pieces
+    return [(m, th[::-1], zs[::-1]) for m, th, zs in out[-1][::-1]] + out[+1]
 
 
 def _interval(f: np.ndarray, ft: np.ndarray, Q: np.ndarray, n: np.ndarray):
@@ -702,8 +683,8 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
         X = np.concatenate([P[j], [f[i, k] for i, k in S.free]])
         for mode in _seed_modes(A, X):
             got = _chain(S, modes, mode, X, th[j], section)
-            if got is not None and got[0]:
-                arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in got[0]]
+            if got:
+                arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in got]
                 items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
                 known = np.vstack([known, arcs[0].start, arcs[-1].end])
                 break
@@ -734,7 +715,7 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
             mid = 0.5 * (p + q)
             arcs.append(_piece(A, A.mode(mid), "straight", [t], np.array([p, mid, q])))
     arcs = [_with_residual(S, a) for a in _merge(arcs) if a.kind != "vertex"]
-    return ExactBoundary(tuple(arcs), section, S)
+    return ExactBoundary(tuple(arcs), section, S, cache)
 
 
 def _merge(arcs: list) -> list:

@@ -235,11 +235,12 @@ def test_frictionless_contact_is_always_sliding():
     st = bowl(1)
     st = s3.Stance.from_arrays(st.positions, st.normals, [0.5, 0.0, 0.5])
     B = exact_boundary(st, tol=1e-8)
-    if B.section.status == "polygon":
-        for a in B.arcs:
-            assert a.mode[1] in ("sliding", "broken")
-            eq, cone = _equilibrium_errors(st, a)
-            assert eq <= 1e-12 and cone <= 1e-12
+    assert B.section.status == "polygon" and B.arcs
+    for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True):
+        assert a.mode[1] in ("sliding", "broken")
+        assert np.linalg.norm(b.start - a.end) <= 1e-11 and a.residual <= 1e-10
+        eq, cone = _equilibrium_errors(st, a)
+        assert eq <= 1e-12 and cone <= 1e-12
 
 
 @hst.composite

@@ -18,17 +18,12 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
+from tqdm import tqdm
 
 import stance3d as s3
 from stance2d import plot as sp
 from stance2d.errors import StanceError
 from stance2d.polygon import ConvexPolygon
-
-try:
-    from tqdm import tqdm
-except ImportError:  # pragma: no cover - tqdm is optional
-    def tqdm(it, **_):
-        return it
 
 HERE = Path(__file__).resolve().parent
 DPI = 120

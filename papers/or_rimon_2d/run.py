@@ -20,16 +20,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 from scipy.optimize import brentq
+from tqdm import tqdm
 
 import stance2d as s2
 from stance2d import plot as sp
 from stance2d.polygon import ConvexPolygon
-
-try:
-    from tqdm import tqdm
-except ImportError:  # pragma: no cover - tqdm is optional
-    def tqdm(it, **_):
-        return it
 
 HERE = Path(__file__).resolve().parent
 DPI = 120

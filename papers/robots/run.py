@@ -16,15 +16,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from tqdm import tqdm
 
 import robots
 from robots.plot import top_view
-
-try:
-    from tqdm import tqdm
-except ImportError:  # pragma: no cover - tqdm is optional
-    def tqdm(it, **_):
-        return it
 
 HERE = Path(__file__).resolve().parent
 MU = 0.6

@@ -24,16 +24,11 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
+from tqdm import tqdm
 
 import stance3d as s3
 from stance2d import plot as sp2
 from stance3d import silhouette as sil
-
-try:
-    from tqdm import tqdm
-except ImportError:  # pragma: no cover - tqdm is optional
-    def tqdm(it, **_):
-        return it
 
 HERE = Path(__file__).resolve().parent
 TOL = 1e-8  # m: the exact section drawn
