@@ -105,8 +105,8 @@ METHODS = {
     "pypoman": ("pypoman.project_polytope_bretl, metres (default)", "approximate"),
     "pypoman_mm": ("pypoman.project_polytope_bretl, projected in mm", "exact"),
 }
-STANCELAB_MODULES = {"vertex": ("stance3d.vertex", "vertex-enumeration"),
-                     "projection": ("stance3d.bretl", "projection")}
+STANCELAB_MODULES = {"vertex": ("stance3d.polyhedral.vertex", "vertex-enumeration"),
+                     "projection": ("stance3d.polyhedral.projection", "projection")}
 
 
 # --------------------------------------------------------------------------------------------

@@ -13,14 +13,14 @@ mode (curved arcs, contact-line edges and ruled straight pieces) to machine prec
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
-from .boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
-from .exact import ExactSection
+from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
+from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 
 __all__ = [
     "Arc",

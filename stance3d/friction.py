@@ -16,7 +16,7 @@ import numpy as np
 from stance2d.errors import StanceError
 
 from .contact import Stance
-from .exact import ExactSection, exact_section
+from .exact.section import ExactSection, exact_section
 from .problem import Wrench3, as_stance, as_wrench3
 
 

@@ -15,7 +15,8 @@ from stance2d import ConvexPolygon
 from stance2d._validate import points as as_points
 
 from .contact import Stance
-from .exact import ExactSection
+from .exact.section import ExactSection
+from .section import cross_section
 
 
 def polygon_margin(region: ConvexPolygon, points: object) -> np.ndarray | float:
@@ -54,8 +55,6 @@ def margin(stance: Stance, com: object, friction: str = "polyhedral", **section)
     """Signed margin of a CoM ``(2,)`` or ``(3,)`` (only ``x, y`` matter under gravity) in the
     stance's cross-section; for exact cones its certified lower bound. ``section`` goes to
     :func:`stance3d.cross_section` (``edges``, ``cone``, ``method``, ``tol``, ``solver``)."""
-    from .section import cross_section
-
     c = np.asarray(com, dtype=float).ravel()
     region = cross_section(stance, friction=friction, **section)
     lower, _ = margin_bounds(region, c[:2])

@@ -1,4 +1,4 @@
-"""The exact integer double description (stance3d._dd) behind vertex enumeration's fallback:
+"""The exact integer double description (stance3d.polyhedral.dd) behind vertex enumeration's fallback:
 its facets against floating-point cdd's and against their definition, and the section it gives
 on exactly coplanar soles, where floating-point cdd fails, against the shadow simplex."""
 
@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from strategies3d import TOL, assert_same_region, stances3d
 
 import stance3d as s3
-from stance3d import _dd
-from stance3d import vertex as V
+from stance3d.polyhedral import dd as _dd
+from stance3d.polyhedral import vertex as V
 from stance3d.problem import as_wrench3, projection
 
 

@@ -132,19 +132,23 @@ def test_cross_section_needs_a_3d_stance(stance):
     (dict(edges=3.5), "edges"),
     (dict(edges=8.0), "edges"),
     (dict(edges="8"), "edges"),
-    (dict(edges=None), "edges"),
     (dict(cone="inner"), "cone"),
     (dict(cone="Inscribed"), "cone"),
-    (dict(cone=None), "cone"),
     (dict(method="simplex"), "method"),
-    (dict(method=None), "method"),
     (dict(friction="exact", solver="mosek"), "solver"),
     (dict(friction="exact", tol=-1.0), "tol"),
     (dict(friction="coulomb"), "friction"),
+    # an argument of the other friction model is refused, never silently ignored
+    (dict(friction="exact", method="bogus"), "method"),
+    (dict(friction="exact", edges=-5), "edges"),
+    (dict(friction="exact", cone="x"), "cone"),
+    (dict(solver="bogus"), "solver"),
+    (dict(solver="native"), "solver"),
     (dict(wrench=s2.Wrench((0.0, -1.0), 0.0)), "Wrench3"),
     (dict(wrench=(0.0, 0.0, -1.0)), "Wrench3"),
 ])
 def test_bad_cross_section_arguments_are_named(kwargs, match):
+    """Each bad or inapplicable argument raises a StanceError naming it."""
     with pytest.raises(s3.StanceError, match=match) as err:
         s3.cross_section(good_stance(), **kwargs)
     assert isinstance(err.value, ValueError)
@@ -224,3 +228,10 @@ def test_no_result_carries_nan(stance, model, w):
     assert np.isfinite(R.certificate)
     sp = s3.support_polygon(stance)
     assert_well_formed(sp)
+
+
+def test_none_means_the_default():
+    """None is each argument's default, so a wrapper can pass its own None through."""
+    a = s3.cross_section(good_stance(), edges=None, cone=None, method=None, tol=None)
+    b = s3.cross_section(good_stance(), edges=8, cone="inscribed", method="shadow")
+    assert np.array_equal(a.vertices, b.vertices)

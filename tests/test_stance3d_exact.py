@@ -698,7 +698,7 @@ def test_default_tolerance_and_result_summary():
 @given(stance=stances3d(min_k=2, max_k=5))
 def test_reference_solvers_agree_with_the_native_one(solver, stance):
     note(code(stance))
-    pytest.importorskip("stance3d.socp")
+    pytest.importorskip("stance3d.exact.socp")
     a, b = exact(stance), exact(stance, solver=solver)
     assert b.solver == solver
     assert_exact_well_formed(b, stance, solver)
@@ -807,7 +807,7 @@ def _within(seconds, f, *args, **kwargs):
 # noise; the planar hull once dropped its true ends as collinear, and the loop never closed.
 
 def test_planar_hull_keeps_the_ends_of_a_segment_with_rounding_noise():
-    from stance3d import _plane
+    from stance3d.exact import plane as _plane
 
     P = np.array([[-0.331, 0.0], [-0.33100000000000007, 0.2], [-0.331, 0.4], [-0.33099999999999996, 0.1]])
     H = _plane.hull(P)

@@ -10,7 +10,8 @@ from hypothesis import strategies as hst
 
 import stance3d as s3
 from stance3d import silhouette as sil
-from stance3d.boundary import exact_boundary, silhouette_residual
+from stance3d.silhouette import system as sys_
+from stance3d.silhouette.boundary import exact_boundary, silhouette_residual
 
 try:
     import cvxpy as cp
@@ -53,7 +54,7 @@ def test_forces_balance_gravity_exactly(system):
     st = system.stance
     tot = sp.expand(sum((f for f in system.forces), sp.zeros(3, 1)))
     assert list(tot) == [0, 0, 1]
-    P = [sp.Matrix([sil._rational(v) for v in p]) for p in st.positions]
+    P = [sp.Matrix([sys_._rational(v) for v in p]) for p in st.positions]
     M = sp.expand(sum((P[i].cross(system.forces[i]) for i in range(3)), sp.zeros(3, 1)))
     assert list(M) == [system.y, -system.x, 0]
 
@@ -66,7 +67,7 @@ def test_broken_contact_is_the_line_through_the_other_two(system):
         assert sp.Poly(line, system.x, system.y).total_degree() == 1
         for i in range(3):
             if i != b:  # exact rational evaluation at the contacts: zero, not small
-                val = line.subs({system.x: sil._rational(xy[i, 0]), system.y: sil._rational(xy[i, 1])})
+                val = line.subs({system.x: sys_._rational(xy[i, 0]), system.y: sys_._rational(xy[i, 1])})
                 assert val == 0
 
 

@@ -57,8 +57,8 @@ import numpy as np
 
 from stance2d.errors import StanceError
 
-from .contact import Stance
-from .problem import as_stance
+from ..contact import Stance
+from ..problem import as_stance
 
 SLIDING, STICKING, BROKEN = "sliding", "sticking", "broken"
 

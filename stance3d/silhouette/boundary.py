@@ -47,9 +47,9 @@ import numpy as np
 
 from stance2d.errors import StanceError
 
-from .contact import Stance
-from .problem import as_stance
-from .silhouette import BROKEN, SLIDING, STICKING, SilhouetteSystem, derive
+from ..contact import Stance
+from ..problem import as_stance
+from .system import BROKEN, SLIDING, STICKING, SilhouetteSystem, derive
 
 EVENT_TOL = 1e-13  # rad: bisection of an event's theta
 NEWTON_TOL = 1e-13  # residual of the square system (unit weight, metres)
@@ -204,8 +204,8 @@ class _Mode:
     def __init__(self, S: SilhouetteSystem, mode: tuple, A: _Affine):
         import sympy as sp
 
-        from .contact import tangent_frame
-        from .silhouette import _rational
+        from ..contact import tangent_frame
+        from .system import _rational
 
         self.mode = mode
         self.A = A
@@ -633,7 +633,7 @@ def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
     docstring), seeded from ``cross_section(stance, friction="exact", tol=tol)``; CoM-plane
     coordinates in metres, forces per unit weight. Sections that are empty, a point, a segment or
     unbounded have no closed boundary: ``arcs`` is empty."""
-    from .section import cross_section
+    from ..section import cross_section
 
     stance = as_stance(stance)
     if len(stance) != 3:

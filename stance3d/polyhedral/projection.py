@@ -36,8 +36,8 @@ import numpy as np
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
 
-from ._lp import polish, solve
-from .problem import Projection
+from ..problem import Projection
+from .lp import polish, solve
 
 MAX_LPS = 5000
 TWO_PI = 2.0 * np.pi

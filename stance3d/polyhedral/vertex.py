@@ -30,7 +30,7 @@ balancing force. Together these bound the Hausdorff distance to the true section
 failure the conversion is redone once: with exact rational arithmetic when the installed cdd
 offers it (``cdd.gmp``, full pycddlib), otherwise in floating point on a rotated and reordered
 copy of the generators. If that answer fails the check too, the facets are computed exactly by
-the integer double description of :mod:`stance3d._dd` (exact coplanar soles, whose corners line
+the integer double description of :mod:`stance3d.polyhedral.dd` (exact coplanar soles, whose corners line
 up to 1e-10 m, defeat floating-point cdd), and when their nearly parallel lines still do not
 assemble into the section to 1e-9 m, the vertices are taken as the LP optima in the enumerated
 polygon's edge normals and vertex bisectors (``stats["vertices_by_lp"]``). Only if that fails
@@ -50,9 +50,9 @@ from scipy import sparse
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError
 
-from . import _dd
-from ._lp import polish, solve
-from .problem import Projection
+from ..problem import Projection
+from . import dd as _dd
+from .lp import polish, solve
 
 ZERO_Y = 1e-10  # |h_y| (of a unit facet row) below which a facet does not involve y
 EMPTY_TOL = 1e-9  # a y-free facet violated by more than this (unit row) makes the section empty

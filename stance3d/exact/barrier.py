@@ -3,7 +3,7 @@
 Contact ``i`` in local coordinates ``w_i = (w0, w1, w2)`` has world force ``f_i = J_i^T w_i`` with
 ``J_i = [n_i; mu_i t1_i; mu_i t2_i]``, so ``f_i`` is in its Coulomb cone iff ``w_i`` is in the
 Lorentz cone ``Q = {w0 >= |(w1, w2)|}`` (``mu_i = 0`` gives ``f_i = w0 n_i``, the ray, with no
-``1 / mu``). With ``B_i`` ``(3, 4)`` and ``E_i`` ``(3, 2)`` from :mod:`stance3d.exact` the support
+``1 / mu``). With ``B_i`` ``(3, 4)`` and ``E_i`` ``(3, 2)`` from :mod:`stance3d.exact.section` the support
 value of the section in direction ``c`` is ``h(c) + c . offset`` where
 
     primal   h(c) = max  c . sum_i E_i^T w_i   s.t.  sum_i B_i^T w_i = b,   w_i in Q,

@@ -1,4 +1,4 @@
-"""Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.shadow` for the method).
+"""Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.polyhedral.shadow` for the method).
 
 One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows; a batch is a loop over
 problems inside the compiled code, so a stance costs microseconds, not the ~3 us of each numpy

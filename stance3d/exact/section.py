@@ -16,8 +16,8 @@ Support directions are refined where the bounds differ most: every outer vertex 
 directions are solved together, warm-started from the bracketing solved directions (``u`` is
 linear in ``(y, c)``, so a conic combination of feasible duals is feasible).
 
-The support solves (``solver``) are ``"native"`` (:mod:`stance3d._barrier`, a compiled barrier
-method on the 4-variable dual) or ``"cvxpy"`` / ``"clarabel"`` (:mod:`stance3d.socp`); whichever
+The support solves (``solver``) are ``"native"`` (:mod:`stance3d.exact.barrier`, a compiled barrier
+method on the 4-variable dual) or ``"cvxpy"`` / ``"clarabel"`` (:mod:`stance3d.exact.socp`); whichever
 solved, the certificates are checked here in the same way.
 
 Unbounded sections are returned clipped to a square ``window`` about the contacts' centroid
@@ -38,10 +38,11 @@ from stance2d import ConvexPolygon
 from stance2d._validate import points as as_points
 from stance2d.errors import SolverError, StanceError
 
-from . import _barrier as kb
-from . import _plane
-from .contact import Stance, tangent_frame
-from .problem import Wrench3, _rows, as_stance, as_wrench3, section_frame
+from ..contact import Stance, tangent_frame
+from ..polyhedral.section import polyhedral_section
+from ..problem import Wrench3, _rows, as_stance, as_wrench3, section_frame
+from . import barrier as kb
+from . import plane as _plane
 
 SOLVERS = ("native", "cvxpy", "clarabel")
 # relative slack below which a force counts as on its cone boundary (sliding) or zero (broken);
@@ -57,7 +58,7 @@ ANGLE_TOL = 1e-13  # rad: directions closer than this are one direction
 
 @dataclass(frozen=True)
 class ExactData:
-    """The exact-cone problem of a stance in the section frame (see :mod:`stance3d._barrier`).
+    """The exact-cone problem of a stance in the section frame (see :mod:`stance3d.exact.barrier`).
 
     ``B`` ``(k, 3, 4)``, ``E`` ``(k, 3, 2)``, ``b`` ``(4,)``, ``offset`` ``(2,)``; ``J`` ``(k, 3, 3)``
     maps local forces ``w_i`` to world forces ``J_i^T w_i`` (per unit ``|f|``); ``frame`` rows
@@ -112,7 +113,7 @@ Oracle = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
 
 
 def native_oracle(data: ExactData, tol: float) -> Oracle:
-    """Support solves by :func:`stance3d._barrier.support_batch`, to a per-direction gap of
+    """Support solves by :func:`stance3d.exact.barrier.support_batch`, to a per-direction gap of
     ``tol / 10``."""
     t_final = _t_final(len(data.B), tol)
     # warm starts go straight to the final t: 13 Newton steps per solve instead of 22 when
@@ -487,9 +488,7 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
 def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
     """Points of the section with inscribed 16-edge cones (inside the exact ones, so their
     balancing forces are exact-cone forces): its vertices, or boundary anchors when it has none."""
-    from .section import cross_section
-
-    poly = cross_section(stance, edges=16, wrench=wrench)
+    poly = polyhedral_section(stance, edges=16, wrench=wrench)
     if poly.is_empty:
         return np.zeros((0, 2))
     return np.asarray(poly.vertices if len(poly.vertices) else poly.anchors, dtype=float)

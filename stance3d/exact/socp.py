@@ -1,15 +1,15 @@
 """Reference support solves for exact Coulomb cones, and a direct membership oracle.
 
-:func:`reference_oracle` gives :func:`stance3d.exact.exact_section` the support solves of
+:func:`reference_oracle` gives :func:`stance3d.exact.section.exact_section` the support solves of
 ``solver="cvxpy"`` (one parametrised DPP problem per stance, re-solved by Clarabel through
 cvxpy) and ``solver="clarabel"`` (Clarabel's own Python API, one solver built per direction).
-Both solve the primal of :mod:`stance3d._barrier`,
+Both solve the primal of :mod:`stance3d.exact.barrier`,
 
     h(c) = max  c . sum_i E_i^T w_i   s.t.  sum_i B_i^T w_i = b,   w_i in Q = {w0 >= |(w1, w2)|},
 
 and read the dual ``y`` (``u_i = B_i y - E_i c in Q``) off the equality constraint. Nothing the
 solver reports is trusted as such: its answer is re-certified with the checks of
-:mod:`stance3d._barrier`, so that a solver tolerance never decides a side:
+:mod:`stance3d.exact.barrier`, so that a solver tolerance never decides a side:
 
 * outer: ``c . x <= b . y + c . offset`` only when ``_barrier.dual_margin(B, E, c, y) >
   DUAL_MARGIN`` (weak duality), the value from ``_barrier.certified_value`` raised by
@@ -19,7 +19,7 @@ solver reports is trusted as such: its answer is re-certified with the checks of
   ``B_i y_d`` strictly inside ``Q``; exists when no internal forces are possible) or towards a
   strictly feasible ``y1``, ``(1 - s) y + s y1``, with ``y1`` a conic combination of the solver's
   largest-margin duals of the two anchor directions bracketing ``c`` (``u`` is linear in
-  ``(y, c)`` and ``Q`` convex), and phase I of :mod:`stance3d._barrier` as the last resort; the
+  ``(y, c)`` and ``Q`` convex), and phase I of :mod:`stance3d.exact.barrier` as the last resort; the
   lower value wins. The solver tolerances are tight (``_solver_tol``: 1e-10) because each
   repair costs in proportion.
 * inner: the forces are projected on ``sum_i B_i^T w_i = b`` (``_barrier.project``) and kept when
@@ -45,7 +45,7 @@ solver reports is trusted as such: its answer is re-certified with the checks of
 
 :func:`is_feasible_exact` and :func:`exact_balancing_forces` answer membership for a given CoM
 directly: Clarabel on the 6D equilibrium in world coordinates, written from the stance's
-positions, normals and ``mu`` (not from :class:`stance3d.exact.ExactData`), so that they share no
+positions, normals and ``mu`` (not from :class:`stance3d.exact.section.ExactData`), so that they share no
 code with the section paths they test.
 """
 
@@ -61,10 +61,10 @@ from scipy import sparse
 
 from stance2d.errors import StanceError
 
-from . import _barrier as kb
-from .contact import Stance
-from .oracle import _com_points
-from .problem import Wrench3, as_stance, as_wrench3
+from ..contact import Stance
+from ..oracle import _com_points
+from ..problem import Wrench3, as_stance, as_wrench3
+from . import barrier as kb
 
 REFERENCE_SOLVERS = ("cvxpy", "clarabel")
 # weights tried, smallest first, when mixing an uncertified dual or primal with a strict point
@@ -99,8 +99,8 @@ Oracle = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
 
 
 class _Certifier:
-    """Certifies solver answers for one :class:`stance3d.exact.ExactData` with the checks of
-    :mod:`stance3d._barrier`. The solver path provides (each called only when a repair needs
+    """Certifies solver answers for one :class:`stance3d.exact.section.ExactData` with the checks of
+    :mod:`stance3d.exact.barrier`. The solver path provides (each called only when a repair needs
     it, and then once): ``interior()`` its primal for ``c = 0`` (forces near the analytic centre),
     ``interior_ray()`` its answer to the ray problem with ``c = 0`` and ``anchor(c)`` its
     largest-margin dual for ``c`` (``max s: u_i(y) - s e0 in Q, s <= 1``), or ``None``."""
@@ -208,7 +208,7 @@ class _Certifier:
         repaired with the smallest passing weight ``s`` of ``MIX_WEIGHTS``: along the lifting
         direction, ``y + s |y| y_d`` (``u_i`` grows by a multiple of ``B_i y_d``, strictly inside
         ``Q``), or towards the anchored strict dual ``y1``, ``(1 - s) y + s y1`` (``Q`` is convex);
-        the lower value wins. Phase I of :mod:`stance3d._barrier` gives ``y1`` when neither
+        the lower value wins. Phase I of :mod:`stance3d.exact.barrier` gives ``y1`` when neither
         exists."""
         candidates = [y for y in candidates if y is not None and np.all(np.isfinite(y))]
         found = [y for y in candidates if kb.dual_margin(self.B, self.E, c, y) > kb.DUAL_MARGIN]
@@ -292,7 +292,7 @@ class _Certifier:
 
     def checked(self, w: np.ndarray, b: np.ndarray, res: float) -> bool:
         """Whether projected forces ``w`` (residual ``res`` from ``_barrier.project``) pass the
-        checks of :mod:`stance3d._barrier` -- equations to EQUATION_TOL, cones to PRIMAL_TOL --
+        checks of :mod:`stance3d.exact.barrier` -- equations to EQUATION_TOL, cones to PRIMAL_TOL --
         and are small enough for the equation check to mean something: it evaluates
         ``b - sum_i B_i^T w_i`` in floating point, whose rounding (``~1e-16`` of the terms'
         magnitude) must stay below ``EQUATION_TOL (1 + |b|)`` (a solver that runs off to
@@ -389,7 +389,7 @@ class _Certifier:
 
 
 class _Outputs:
-    """The 7 arrays of :func:`stance3d._barrier.support_batch` for ``D`` directions."""
+    """The 7 arrays of :func:`stance3d.exact.barrier.support_batch` for ``D`` directions."""
 
     def __init__(self, D: int, k: int):
         self.status = np.full(D, kb.UNDECIDED, dtype=np.int64)
@@ -660,11 +660,11 @@ def _cvxpy_oracle(data, tol: float) -> Oracle:
 
 
 def reference_oracle(data, tol: float, solver: str) -> Oracle:
-    """Support solves for :func:`stance3d.exact.exact_section` by ``solver`` (``"cvxpy"``:
+    """Support solves for :func:`stance3d.exact.section.exact_section` by ``solver`` (``"cvxpy"``:
     a DPP problem re-solved by Clarabel through cvxpy; ``"clarabel"``: Clarabel's API, a solver
-    per direction) for ``data`` (:class:`stance3d.exact.ExactData`) and section tolerance ``tol``
+    per direction) for ``data`` (:class:`stance3d.exact.section.ExactData`) and section tolerance ``tol``
     (m). Returns ``oracle(C, Y0, warm)`` for unit directions ``C`` ``(D, 2)`` with the outputs of
-    :func:`stance3d._barrier.support_batch`: ``status`` ``(D,)`` int64 (``OK``, ``UNBOUNDED``,
+    :func:`stance3d.exact.barrier.support_batch`: ``status`` ``(D,)`` int64 (``OK``, ``UNBOUNDED``,
     ``UNDECIDED``, ``EMPTY``), ``outer`` ``(D,)`` certified upper bounds of ``c . x`` (m; inf
     without a certificate), ``P`` ``(D, 2)`` certified section points (NaN without one), ``W``
     ``(D, k, 3)`` their local forces, ``Y`` ``(D, 4)`` the certified duals, ``rays`` ``(D, 2)``
@@ -781,7 +781,7 @@ def exact_balancing_forces(stance: Stance, com: object, wrench: Wrench3 | None =
     The forces are the ones with the largest common cone slack, so they are strictly inside the
     cones when the CoM is strictly inside the region; within ``FEASIBLE_SLACK`` (per unit force)
     of the boundary they may be outside a cone by that much. Solved by Clarabel in world
-    coordinates, independently of :mod:`stance3d.exact`."""
+    coordinates, independently of :mod:`stance3d.exact.section`."""
     system = _WorldSystem(stance, wrench)
     c, single = _com_points(com)
     if not single and len(c) != 1:
@@ -794,7 +794,7 @@ def is_feasible_exact(stance: Stance, com: object, wrench: Wrench3 | None = None
     """Whether each CoM location balances ``wrench`` (``None``: unit gravity) with forces in the
     exact Coulomb cones: ``com`` ``(3,)``/``(n, 3)`` world points, or ``(2,)``/``(n, 2)`` meaning
     ``(x, y)`` at height 0. One Clarabel solve per point in world coordinates (no section frame,
-    no :class:`stance3d.exact.ExactData`); decided to Clarabel's tolerance (``FEASIBLE_SLACK``
+    no :class:`stance3d.exact.section.ExactData`); decided to Clarabel's tolerance (``FEASIBLE_SLACK``
     per unit force), so use it on points at least ~1e-7 m from the region's boundary."""
     system = _WorldSystem(stance, wrench)
     c, single = _com_points(com)

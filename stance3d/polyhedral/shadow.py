@@ -10,7 +10,7 @@ degenerate pivots that change the basis at a fixed vertex). The reduced costs ``
 are the projection of the edge direction of ``lambda_j``: when no column bounds the ratio test
 that is a recession ray of ``P``.
 
-The pivoting runs in a compiled kernel (:mod:`stance3d._simplex`), a batch of problems in one
+The pivoting runs in a compiled kernel (:mod:`stance3d.polyhedral.simplex`), a batch of problems in one
 call. Each vertex is then recomputed from its basis by a fresh solve and each basis is
 certified optimal at both ends of its angular range (primal and dual feasibility, vectorised
 over all bases of the batch), so a returned polygon is exact to rounding or the call raises
@@ -25,7 +25,7 @@ import numpy as np
 
 from stance2d.errors import SolverError
 
-from . import _simplex
+from . import simplex as _simplex
 
 TWO_PI = 2.0 * np.pi
 CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
