@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import contact_list, scalar, unit, vector
+from .validate import contact_list, scalar, unit, vector
 from .errors import StanceError
 
 
@@ -120,7 +120,7 @@ class Stance:
                 value = {"position": pos, "normal": nor, "mu": mus}[fieldname][i]
                 raise StanceError(f"contact {i}: {fieldname} {what}, got {np.asarray(value).tolist()}")
         self = object.__new__(cls)
-        # rows already unit to rounding are kept (as ``_validate.unit`` does), so a stance rebuilt
+        # rows already unit to rounding are kept (as ``validate.unit`` does), so a stance rebuilt
         # from its own arrays is bit-identical
         norms = np.where(np.abs(norms - 1.0) <= 4 * np.finfo(float).eps, 1.0, norms)
         cls._fill(self, pos, nor / norms[:, None], mus)

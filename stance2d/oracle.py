@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-from ._validate import points as as_points
+from .validate import points as as_points
 from .contact import Stance, as_stance, cross
 from .errors import SolverError
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon

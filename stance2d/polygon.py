@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import points as as_points
+from .validate import points as as_points
 from .errors import StanceError
 
 _EMPTY2 = np.zeros((0, 2))

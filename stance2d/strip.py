@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linprog
 
-from ._validate import points as as_points
+from .validate import points as as_points
 from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .polygon import ConvexPolygon

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import scalar, vector
+from .validate import scalar, vector
 from .errors import StanceError
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance2d._validate import contact_list, scalar, unit, vector
+from stance2d.validate import contact_list, scalar, unit, vector
 from stance2d.errors import StanceError
 
 

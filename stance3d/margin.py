@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance2d._validate import points as as_points
+from stance2d.validate import points as as_points
 
 from .contact import Stance
 from .exact.section import ExactSection

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stance2d._validate import points as as_points
+from stance2d.validate import points as as_points
 from stance2d.errors import StanceError
 from stance2d.oracle import nonnegative_solution
 

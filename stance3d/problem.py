@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from stance2d._validate import vector
+from stance2d.validate import vector
 from stance2d.errors import StanceError
 
 from .contact import Stance

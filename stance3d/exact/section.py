@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance2d._validate import points as as_points
+from stance2d.validate import points as as_points
 from stance2d.errors import SolverError, StanceError
 
 from ..contact import Stance, tangent_frame

@@ -1,4 +1,5 @@
-"""Input checking shared by the 2D and 3D types: clear errors instead of NaN deep inside numpy."""
+"""Input checking shared by the 2D and 3D types, public so that stance3d and robots use it too:
+clear errors that name the field instead of NaN deep inside numpy."""
 
 from __future__ import annotations
 
