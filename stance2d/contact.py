@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .validate import contact_list, scalar, unit, vector
 from .errors import StanceError
+from .validate import contact_list, scalar, unit, vector
 
 
 def rotate(v: np.ndarray, angle: np.ndarray | float) -> np.ndarray:

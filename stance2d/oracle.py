@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-from .validate import points as as_points
 from .contact import Stance, as_stance, cross
 from .errors import SolverError
+from .validate import points as as_points
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
 
 # Residual, relative to |f_ext| = 1, under which the NNLS fallback calls a stance balanced: the

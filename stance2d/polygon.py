@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validate import points as as_points
 from .errors import StanceError
+from .validate import points as as_points
 
 _EMPTY2 = np.zeros((0, 2))
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validate import scalar, vector
 from .errors import StanceError
+from .validate import scalar, vector
 
 
 @dataclass(frozen=True)

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance2d.validate import contact_list, scalar, unit, vector
 from stance2d.errors import StanceError
+from stance2d.validate import contact_list, scalar, unit, vector
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from stance2d.validate import points as as_points
 from stance2d.errors import StanceError
 from stance2d.oracle import nonnegative_solution
+from stance2d.validate import points as as_points
 
 from .contact import Stance
 from .problem import Wrench3, as_stance, as_wrench3

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from stance2d.validate import vector
 from stance2d.errors import StanceError
+from stance2d.validate import vector
 
 from .contact import Stance
 

@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance2d.validate import points as as_points
 from stance2d.errors import SolverError, StanceError
+from stance2d.validate import points as as_points
 
 from ..contact import Stance, tangent_frame
 from ..polyhedral.section import polyhedral_section
