@@ -157,8 +157,10 @@ class Analysis:
         b = self.body
         return scene(b.terrain.mesh, b.stance, b.com, self.region, **style)
 
-    def save_pictures(self, stem) -> list:
-        """Write ``STEM-top.png`` and ``STEM-scene.glb``; returns their paths."""
+    def save_pictures(self, stem, robot=True) -> list:
+        """Write ``STEM-top.png`` and ``STEM-scene.glb``; returns their paths. ``robot``: put the
+        robot's meshes in the ``.glb`` (``True``: the catalog's geometry, see
+        :func:`robots.visual.body_drawing`; a :class:`robots.visual.RobotDrawing`; ``False``: none)."""
         from pathlib import Path
 
         from .plot import save_top_view
@@ -167,9 +169,21 @@ class Analysis:
         b, stem = self.body, Path(stem)
         png = save_top_view(stem.with_name(stem.name + "-top.png"), b.stance, b.com, self.region,
                             self.support_polygon, title=self.title, labels=list(b.contact_names))
+        if robot is True:
+            from .visual import body_drawing
+
+            robot = body_drawing(b)
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
-                         self.region)
+                         self.region, robot=robot or None)
         return [Path(png), Path(glb)]
+
+    def view(self, **options):
+        """The 3D view (:func:`robots.view.view`): a :class:`robots.view.View` of the robot on its
+        terrain with contacts, cones, CoM and region; ``.html()`` / ``.save(path)`` a
+        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook."""
+        from .view import view
+
+        return view(self, **options)
 
     def __repr__(self) -> str:
         return (f"Analysis({self.body.name!r}, {self.friction}, {self.status}, inside={self.inside}, "

@@ -78,6 +78,15 @@ def cmd_analyse(args) -> int:
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
     report = analyse(body, friction=args.friction, tol=args.tol)
     written = []
+    robot = True  # the .glb's robot: loaded by save_pictures, or the HTML view's, loaded once
+    if args.html:
+        view = report.view()
+        try:
+            Path(args.html).parent.mkdir(parents=True, exist_ok=True)
+            written.append(view.save(args.html))
+        except OSError as exc:
+            raise InputError(f"--html {args.html}: cannot write it ({exc.strerror or exc})") from None
+        robot = view.robot
     if not args.no_pictures or args.out:
         out = Path(args.out or "stancelab-out")
         out.mkdir(parents=True, exist_ok=True)
@@ -85,7 +94,7 @@ def cmd_analyse(args) -> int:
         written.append(stem.with_suffix(".json"))
         written[-1].write_text(report.to_json())
         if not args.no_pictures:
-            written += report.save_pictures(stem)
+            written += report.save_pictures(stem, robot=robot)
     if args.json:
         print(report.to_json())
     else:
@@ -115,6 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default ./stancelab-out)")
     a.add_argument("--no-pictures", action="store_true", help="do not draw the top view and 3D scene")
     a.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    a.add_argument("--html", default=None, metavar="FILE", help="write the 3D view (robot, terrain, "
+                   "contacts, cones, CoM, region; layers switchable) as one self-contained HTML page")
     a.set_defaults(run=cmd_analyse)
     r = sub.add_parser("robots", help="list the catalog")
     r.add_argument("--json", action="store_true")

@@ -4,7 +4,9 @@ The scene holds the terrain, each contact as a sphere with its Coulomb cone (ape
 opening along the normal with half-angle ``atan(mu)``), the CoM as a sphere coloured by whether it
 lies in the region (see :func:`robots.plot.com_verdict`), and the equilibrium prism: the region of
 horizontal CoM positions extruded vertically. Geometry is stored in world coordinates (every node
-transform is the identity), so a mesh's vertices are where it is drawn.
+transform is the identity), so a mesh's vertices are where it is drawn -- except the robot's parts
+(:func:`add_robot`), which keep their own frames and carry their placement ``oMg`` as the node
+transform, as glTF viewers expect of an articulated model.
 """
 
 from __future__ import annotations
@@ -166,9 +168,33 @@ def scene(terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object, reg
     return out
 
 
+def robot_node_names(drawing) -> list[str]:
+    """``"robot NAME"`` for each part of a :class:`robots.visual.RobotDrawing`, made unique."""
+    seen: dict[str, int] = {}
+    names = []
+    for part in drawing.parts:
+        name = f"robot {part.name}"
+        seen[name] = seen.get(name, 0) + 1
+        names.append(name if seen[name] == 1 else f"{name} ({seen[name]})")
+    return names
+
+
+def add_robot(out: trimesh.Scene, drawing) -> trimesh.Scene:
+    """Add each part of a :class:`robots.visual.RobotDrawing` to ``out`` as node ``"robot NAME"``:
+    its mesh in its own frame, its world placement ``(4, 4)`` as the node transform. Returns ``out``."""
+    for name, part in zip(robot_node_names(drawing), drawing.parts, strict=True):
+        out.add_geometry(paint(part.mesh.copy(), part.rgba, name), node_name=name, geom_name=name,
+                         transform=np.asarray(part.placement, dtype=float))
+    return out
+
+
 def export_glb(path: str | pathlib.Path, terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object,
-               region: Region, **kw) -> pathlib.Path:
-    """:func:`scene` written as binary glTF (``.glb``); ``kw`` go to :func:`scene`. Returns the path."""
+               region: Region, robot=None, **kw) -> pathlib.Path:
+    """:func:`scene` written as binary glTF (``.glb``), with the robot's parts when ``robot`` (a
+    :class:`robots.visual.RobotDrawing`) is given; ``kw`` go to :func:`scene`. Returns the path."""
     path = pathlib.Path(path)
-    scene(terrain_mesh, stance, com, region, **kw).export(file_obj=str(path), file_type="glb")
+    out = scene(terrain_mesh, stance, com, region, **kw)
+    if robot is not None:
+        add_robot(out, robot)
+    out.export(file_obj=str(path), file_type="glb")
     return path

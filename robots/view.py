@@ -130,9 +130,7 @@ class View:
     def commands(self) -> list:
         """meshcat commands (``meshcat.commands.SetObject`` / ``SetTransform`` / ``SetProperty``)
         that build the scene under ``/meshcat`` and hide meshcat's grid and axes."""
-        import meshcat.geometry as mg
-        from meshcat.commands import SetObject, SetProperty, SetTransform
-        from meshcat.path import Path
+        mg, (SetObject, SetProperty, SetTransform), Path = _meshcat()
 
         out = [SetProperty("visible", False, Path(("Grid",))), SetProperty("visible", False, Path(("Axes",)))]
         for node in self.nodes:
@@ -171,9 +169,8 @@ class View:
         a new one, which starts a local meshcat server) and return it. meshcat orbits about the
         world origin, so the camera keeps its direction and distance to the target, not its
         target."""
+        _, (_, SetProperty, _), Path = _meshcat()
         import meshcat
-        from meshcat.commands import SetProperty
-        from meshcat.path import Path
 
         vis = meshcat.Visualizer() if vis is None else vis
         for command in self.commands():
@@ -189,6 +186,18 @@ class View:
     def __repr__(self) -> str:
         counts = ", ".join(f"{name} {len(self.layer(name))}" for name in LAYERS if self.layer(name))
         return f"View({self.title!r}: {counts})"
+
+
+def _meshcat():
+    """meshcat's geometry module, its (SetObject, SetProperty, SetTransform) commands and Path."""
+    import warnings
+
+    with warnings.catch_warnings():  # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop.ioloop
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat.geometry as mg
+        from meshcat.commands import SetObject, SetProperty, SetTransform
+        from meshcat.path import Path
+    return mg, (SetObject, SetProperty, SetTransform), Path
 
 
 def meshcat_javascript() -> str:

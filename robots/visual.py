@@ -133,6 +133,10 @@ def axis_marker(size: float = MARKER_SIZE) -> trimesh.Trimesh:
 def _placements(model, q, geometry_model) -> list[np.ndarray]:
     import pinocchio as pin
 
+    for obj in geometry_model.geometryObjects:  # pinocchio reads oMi[parentJoint] unchecked
+        if not 0 <= int(obj.parentJoint) < model.njoints:
+            raise ValueError(f"geometry {obj.name!r} hangs on joint {obj.parentJoint}; the model has "
+                             f"{model.njoints} joints")
     data = model.createData()
     gdata = geometry_model.createData()
     pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
