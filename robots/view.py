@@ -16,7 +16,6 @@ from __future__ import annotations
 import base64
 import html as html_lib
 import importlib.util
-import json
 import math
 import pathlib
 from dataclasses import dataclass
@@ -27,7 +26,7 @@ import trimesh
 from stance3d import ExactSection
 
 from .plot import box_polygon, com_verdict
-from .scene import COM_RGBA, PRISM_RGBA, prism_heights, prism_mesh, prism_polygon, scene
+from .scene import COM_RGBA, PRISM_RGBA, prism_mesh, prism_polygon, scene
 from .visual import RobotDrawing, body_drawing
 
 LAYERS = ("robot", "terrain", "contacts", "cones", "com", "region")
@@ -45,6 +44,7 @@ class ViewNode:
     mesh: trimesh.Trimesh
     placement: np.ndarray
     rgba: tuple[int, int, int, int]
+    on_top: bool = False  # drawn over what is in front of it (the CoM, inside the robot's body)
 
     @property
     def layer(self) -> str:
@@ -136,8 +136,10 @@ class View:
         for node in self.nodes:
             r, g, b, a = node.rgba
             extra = {"depthWrite": False} if a < 255 else {}
+            if node.on_top:  # in three.js's transparent pass, after every opaque mesh, untested
+                extra = {"depthTest": False, "depthWrite": False}
             material = mg.MeshPhongMaterial(color=(r << 16) + (g << 8) + b, opacity=a / 255.0,
-                                            transparent=a < 255, **extra)
+                                            transparent=a < 255 or node.on_top, **extra)
             geometry = mg.TriangularMeshGeometry(np.asarray(node.mesh.vertices, dtype=np.float32),
                                                  np.asarray(node.mesh.faces, dtype=np.uint32))
             path = Path(("meshcat", *node.path.split("/")))
@@ -147,9 +149,9 @@ class View:
 
     def html(self) -> str:
         """One self-contained HTML page of the view (see the module doc)."""
-        from .page import page
-
         import umsgpack
+
+        from .page import page
 
         blobs = [base64.b64encode(umsgpack.packb(c.lower())).decode("ascii") for c in self.commands()]
         cam = self.camera
@@ -176,7 +178,8 @@ class View:
         for command in self.commands():
             vis.window.send(command)
         offset = np.asarray(self.camera.position, float) - np.asarray(self.camera.target, float)
-        vis.window.send(SetProperty("position", _three(offset), Path(("Cameras", "default", "rotated", "<object>"))))
+        camera = Path(("Cameras", "default", "rotated", "<object>"))
+        vis.window.send(SetProperty("position", _three(offset), camera))
         return vis
 
     def _repr_html_(self) -> str:  # a notebook shows the page inline
@@ -223,7 +226,8 @@ def _colour(mesh: trimesh.Trimesh) -> tuple[int, int, int, int]:
     return tuple(int(v) for v in c) if c is not None else (200, 200, 200, 255)
 
 
-_STANCE_LAYERS = {"terrain": "terrain", "contact": "contacts", "cone": "cones", "com": "com", "prism": "region"}
+_STANCE_LAYERS = {"terrain": "terrain", "contact": "contacts", "cone": "cones", "com": "com",
+                  "prism": "region"}
 
 
 def stance_nodes(report, **style) -> list[ViewNode]:
@@ -237,7 +241,7 @@ def stance_nodes(report, **style) -> list[ViewNode]:
         if layer is None:
             continue
         plain = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-        out.append(ViewNode(f"{layer}/{name}", plain, np.eye(4), _colour(mesh)))
+        out.append(ViewNode(f"{layer}/{name}", plain, np.eye(4), _colour(mesh), on_top=name == "com"))
     return out
 
 
@@ -253,7 +257,8 @@ def plumb_nodes(report, verdict: int, foot_radius: float) -> list[ViewNode]:
     rgba = COM_RGBA[verdict]
     out = []
     if c[2] - ground > 1e-6:
-        line = trimesh.creation.cylinder(radius=foot_radius / 6, segment=[[c[0], c[1], ground], c], sections=12)
+        line = trimesh.creation.cylinder(radius=foot_radius / 6, segment=[[c[0], c[1], ground], c],
+                                         sections=12)
         out.append(ViewNode("com/plumb line", line, np.eye(4), rgba))
     disc = trimesh.creation.cylinder(radius=foot_radius, height=foot_radius / 10, sections=24)
     out.append(ViewNode("com/plumb foot", disc.apply_translation([c[0], c[1], ground]), np.eye(4), rgba))
@@ -270,6 +275,13 @@ def _outline(vertices: np.ndarray, z: float, radius: float) -> trimesh.Trimesh |
     return trimesh.util.concatenate(bars) if bars else None
 
 
+def slice_node(poly, z: float, foot_radius: float) -> ViewNode:
+    """The region at the CoM's height ``z`` (m): a slab ``foot_radius / 10`` thick over ``poly``."""
+    t = foot_radius / 20
+    return ViewNode("region/at com height", prism_mesh(poly, z - t, z + t, foot_radius / 2), np.eye(4),
+                    SLICE_RGBA)
+
+
 def polygon_region_nodes(report, foot_radius: float, window) -> list[ViewNode]:
     """The region of a polygon or exact section at the CoM's height: a thin slab over the region
     (``inner`` for an exact section) and, for an exact section, an outline of ``outer``."""
@@ -279,9 +291,7 @@ def polygon_region_nodes(report, foot_radius: float, window) -> list[ViewNode]:
     out = []
     poly = prism_polygon(region, window)
     if poly is not None:
-        t = foot_radius / 20
-        out.append(ViewNode("region/at com height", prism_mesh(poly, z - t, z + t, foot_radius / 2), np.eye(4),
-                            SLICE_RGBA))
+        out.append(slice_node(poly, z, foot_radius))
     if isinstance(region, ExactSection) and not region.is_empty:
         outer = region.outer if region.outer.is_bounded else region.outer.intersection(box_polygon(window))
         ring = _outline(outer.vertices, z, foot_radius / 8)
@@ -308,10 +318,7 @@ def polytope_nodes(region, com: np.ndarray, foot_radius: float) -> list[ViewNode
     if len(pts):
         from stance2d import ConvexPolygon
 
-        poly = ConvexPolygon.from_points(pts)
-        t = foot_radius / 20
-        out.append(ViewNode("region/at com height", prism_mesh(poly, z - t, z + t, foot_radius / 2), np.eye(4),
-                            SLICE_RGBA))
+        out.append(slice_node(ConvexPolygon.from_points(pts), z, foot_radius))
     return out
 
 
@@ -386,8 +393,9 @@ def view(report, *, region=None, visual_model=None, collision_model=None, robot_
             # polyhedral regions answer booleans, exact ones 1 / 0 / -1 (in, undecided, out)
             verdict = (1 if inside else -1) if inside.dtype == bool else int(np.sign(inside))
             nodes = [n for n in nodes if n.path != "com/com"]
-            com_ball = trimesh.creation.icosphere(subdivisions=2, radius=1.5 * foot_radius).apply_translation(b.com)
-            nodes.append(ViewNode("com/com", com_ball, np.eye(4), COM_RGBA[verdict]))
+            ball = trimesh.creation.icosphere(subdivisions=2, radius=1.5 * foot_radius)
+            nodes.append(ViewNode("com/com", ball.apply_translation(b.com), np.eye(4), COM_RGBA[verdict],
+                                  on_top=True))
             nodes += polytope_nodes(region, np.asarray(b.com, float), foot_radius)
         except Exception as exc:
             verdict = com_verdict(report.region, b.com)
@@ -402,5 +410,5 @@ def view(report, *, region=None, visual_model=None, collision_model=None, robot_
 
 
 __all__ = ["FOV", "LAYERS", "Camera", "View", "ViewNode", "default_camera", "meshcat_javascript",
-           "plumb_nodes", "polygon_region_nodes", "polytope_nodes", "robot_nodes", "stance_nodes", "verdict_words",
-           "view"]
+           "plumb_nodes", "polygon_region_nodes", "polytope_nodes", "robot_nodes", "slice_node",
+           "stance_nodes", "verdict_words", "view"]

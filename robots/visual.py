@@ -81,7 +81,8 @@ def primitive_mesh(g) -> trimesh.Trimesh | None:
     if kind == "Ellipsoid":
         return trimesh.creation.icosphere(subdivisions=2).apply_scale(np.asarray(g.radii, dtype=float))
     if kind == "Cylinder":
-        return trimesh.creation.cylinder(radius=float(g.radius), height=2.0 * float(g.halfLength), sections=32)
+        return trimesh.creation.cylinder(radius=float(g.radius), height=2.0 * float(g.halfLength),
+                                         sections=32)
     if kind == "Capsule":  # trimesh's height is the distance between the two caps' centres
         return trimesh.creation.capsule(height=2.0 * float(g.halfLength), radius=float(g.radius))
     if kind == "Cone":  # coal: base at z = -halfLength, apex at +halfLength; trimesh: base at 0
@@ -243,9 +244,11 @@ def body_geometry(body) -> tuple[object | None, object | None, tuple[str, ...]]:
     try:
         wrapper = load(body.name)
     except Exception as exc:
-        return None, None, (f"{body.name}: its geometry could not be loaded ({exc.__class__.__name__}: {exc})",)
+        why = f"{exc.__class__.__name__}: {exc}"
+        return None, None, (f"{body.name}: its geometry could not be loaded ({why})",)
     if not same_structure(wrapper.model, body.model):
-        return None, None, (f"{body.name}: the body's model is not the catalog's, so its geometry is not used",)
+        return None, None, (f"{body.name}: the body's model is not the catalog's, so its geometry is "
+                            "not used",)
     return wrapper.visual_model, wrapper.collision_model, ()
 
 

@@ -65,7 +65,8 @@ class Chromium:
         self.session = None
         targets = self.call("Target.getTargets")["targetInfos"]
         page = next(t for t in targets if t["type"] == "page")
-        self.session = self.call("Target.attachToTarget", targetId=page["targetId"], flatten=True)["sessionId"]
+        attached = self.call("Target.attachToTarget", targetId=page["targetId"], flatten=True)
+        self.session = attached["sessionId"]
         for domain in ("Page", "Runtime", "Log"):
             self.call(f"{domain}.enable")
         self.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1,
@@ -100,7 +101,8 @@ class Chromium:
             self.messages.append(("console", p.get("type", ""), text))
         elif method == "Runtime.exceptionThrown":
             d = p.get("exceptionDetails", {})
-            self.messages.append(("exception", "error", d.get("exception", {}).get("description", d.get("text", ""))))
+            text = d.get("exception", {}).get("description", d.get("text", ""))
+            self.messages.append(("exception", "error", text))
         elif method == "Log.entryAdded":
             e = p.get("entry", {})
             self.messages.append(("log", e.get("level", ""), e.get("text", "")))
@@ -130,7 +132,8 @@ class Chromium:
     # ------------------------------------------------------------------ page
     def evaluate(self, expression: str, await_promise: bool = False):
         """The value of a JavaScript expression in the page (JSON-like values)."""
-        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=await_promise)
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True,
+                      awaitPromise=await_promise)
         if "exceptionDetails" in r:
             raise BrowserError(f"{expression!r}: {r['exceptionDetails'].get('text')}")
         return r["result"].get("value")

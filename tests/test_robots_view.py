@@ -59,8 +59,8 @@ def _page_commands(html: str) -> list[dict]:
     """The meshcat commands embedded in a page, decoded."""
     import umsgpack
 
-    blob = re.search(r'<script id="stancelab-scene" type="application/json">(.*?)</script>', html, re.S).group(1)
-    data = json.loads(blob)
+    blob = re.search(r'<script id="stancelab-scene" type="application/json">(.*?)</script>', html, re.S)
+    data = json.loads(blob.group(1))
     return [umsgpack.unpackb(base64.b64decode(c)) for c in data["commands"]]
 
 
@@ -79,9 +79,11 @@ def test_one_node_per_visual_geometry_at_its_placement(solo):
     commands = _page_commands(v.html())
     objects = [c["path"] for c in commands if c["type"] == "set_object"]
     assert objects == [f"/meshcat/{p}" for p in v.paths]
-    transforms = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in commands if c["type"] == "set_transform"}
+    transforms = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T
+                  for c in commands if c["type"] == "set_transform"}
     for g in fresh.visual_model.geometryObjects:
-        assert np.abs(transforms[f"/meshcat/robot/{g.name}"] - expected[g.name]).max() <= PLACEMENT_TOL, g.name
+        T = transforms[f"/meshcat/robot/{g.name}"]
+        assert np.abs(T - expected[g.name]).max() <= PLACEMENT_TOL, g.name
 
 
 def test_glb_has_the_robot_at_its_placements(solo, tmp_path):
@@ -109,7 +111,8 @@ def test_title_layers_and_scene_contents(solo):
     line = next(n for n in v.nodes if n.path == "com/plumb line").world_vertices()
     com = report.body.com
     assert np.allclose(line[:, :2].mean(axis=0), com[:2], atol=1e-9)
-    assert line[:, 2].max() == pytest.approx(com[2], abs=1e-9) and line[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+    assert line[:, 2].max() == pytest.approx(com[2], abs=1e-9)
+    assert line[:, 2].min() == pytest.approx(0.0, abs=1e-9)
     # the region's slice sits at the CoM's height and is the region (inner bound) there
     cut = next(n for n in v.nodes if n.path == "region/at com height").world_vertices()
     assert np.all(np.abs(cut[:, 2] - com[2]) <= 0.02 / 20 + 1e-12)
@@ -147,7 +150,8 @@ def test_bad_geometry_still_gives_a_page(solo):
     assert [p.name for p in markers] == lost and len(v.layer("robot")) == vm.ngeoms
     assert any(all(n in note for n in lost) for note in v.notes)
     # every mesh missing: the collision model is drawn instead
-    v = view(report, visual_model=_without_meshes(vm, [g.name for g in vm.geometryObjects]), collision_model=cm)
+    every = [g.name for g in vm.geometryObjects]
+    v = view(report, visual_model=_without_meshes(vm, every), collision_model=cm)
     assert v.robot.source == "collision" and len(v.layer("robot")) == cm.ngeoms
     assert any("collision geometry" in n for n in v.notes)
     # no visual model at all
@@ -185,7 +189,8 @@ class _Box3D:
 def test_region_hook_draws_a_polytope_and_its_slice(solo):
     report = solo["report"]
     com = report.body.com
-    box = _Box3D(com - [0.05, 0.04, 0.1], com + [0.05, 0.04, 0.1])
+    half = np.array([0.05, 0.04, 0.1])
+    box = _Box3D(com - half, com + half)
     v = view(report, region=box, visual_model=solo["fresh"].visual_model)
     paths = set(v.paths)
     assert "region/polytope" in paths and "region/prism" not in paths
@@ -193,7 +198,8 @@ def test_region_hook_draws_a_polytope_and_its_slice(solo):
     assert np.allclose(cut[:, :2].min(axis=0), box.lo[:2], atol=1e-9)
     assert np.allclose(cut[:, :2].max(axis=0), box.hi[:2], atol=1e-9)
     assert "balanced" in v.title
-    broken = type("Broken", (), {"to_trimesh": lambda self: 1 / 0, "contains": lambda self, p: np.array([True])})()
+    broken = type("Broken", (), {"to_trimesh": lambda self: 1 / 0,
+                                 "contains": lambda self, p: np.array([True])})()
     v = view(report, region=broken, visual_model=solo["fresh"].visual_model)
     assert any("region could not be drawn" in n for n in v.notes) and "region/polytope" not in v.paths
 
@@ -241,6 +247,8 @@ def test_page_in_headless_chromium(solo, tmp_path):
     from scipy import ndimage
 
     exe = find_chromium()
+    if exe is None and os.environ.get("STANCELAB_REQUIRE_CHROMIUM"):  # .ci/run: the check must run
+        pytest.fail("no Chromium found, and $STANCELAB_REQUIRE_CHROMIUM is set")
     if exe is None:
         pytest.skip("no Chromium found: install Debian's chromium package (or set $CHROMIUM) to open the "
                     "HTML view in a headless browser")
