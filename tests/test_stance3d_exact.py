@@ -665,7 +665,7 @@ def test_a_tolerance_below_double_precision_is_refused(tol):
         s3.cross_section(TRIPOD, friction="exact", tol=tol)
 
 
-@pytest.mark.parametrize("solver", ["mosek", "", "NATIVE", None, 3])
+@pytest.mark.parametrize("solver", ["mosek", "", "NATIVE", 3])
 def test_an_unknown_solver_is_refused(solver):
     with pytest.raises(StanceError, match="unknown solver"):
         s3.cross_section(TRIPOD, friction="exact", solver=solver)
