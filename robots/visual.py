@@ -254,8 +254,12 @@ def body_geometry(body) -> tuple[object | None, object | None, tuple[str, ...]]:
 
 def body_drawing(body, visual_model=None, collision_model=None, rgba=None) -> RobotDrawing:
     """:func:`robot_drawing` of a body at its configuration; the geometry models default to the
-    catalog's (:func:`body_geometry`) when neither is given."""
+    body's own (``visual_model`` / ``collision_model`` attributes, if it keeps them), else the
+    catalog's (:func:`body_geometry`)."""
     notes: tuple[str, ...] = ()
+    if visual_model is None and collision_model is None:
+        visual_model = getattr(body, "visual_model", None)
+        collision_model = getattr(body, "collision_model", None)
     if visual_model is None and collision_model is None:
         visual_model, collision_model, notes = body_geometry(body)
     d = robot_drawing(body.model, body.q, visual_model, collision_model, rgba)

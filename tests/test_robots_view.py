@@ -215,6 +215,31 @@ def test_cli_writes_the_page(tmp_path, capsys):
     assert err.startswith("stancelab: error: --html /proc/no/such.html") and err.count("\n") == 1
 
 
+def test_live_meshcat_server_holds_the_scene(solo):
+    """View.show sends the scene to a meshcat server (started here, on 127.0.0.1); the server's
+    own static page then holds one object per view node at the same paths."""
+    import warnings
+
+    import umsgpack
+
+    with warnings.catch_warnings():  # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop.ioloop
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+
+    v = solo["view"]
+    vis = meshcat.Visualizer()
+    try:
+        assert v.show(vis) is vis
+        page = vis.static_html()
+    finally:
+        vis.window.server_proc.kill()
+        vis.window.server_proc.wait()
+    commands = [umsgpack.unpackb(base64.b64decode(b)) for b in re.findall(r'base64,([A-Za-z0-9+/=]+)"', page)]
+    objects = sorted(c["path"] for c in commands
+                     if c["type"] == "set_object" and c["path"].startswith("/meshcat/"))
+    assert objects == sorted(f"/meshcat/{p}" for p in v.paths)
+
+
 # ----------------------------------------------------------------------------------- the browser
 def _png(data: bytes) -> np.ndarray:
     from PIL import Image
