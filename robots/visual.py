@@ -12,6 +12,7 @@ note in :attr:`RobotDrawing.notes`; drawing never raises on a bad model.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,8 +96,10 @@ def primitive_mesh(g) -> trimesh.Trimesh | None:
 
 def _file_mesh(obj) -> trimesh.Trimesh | None:
     path = str(getattr(obj, "meshPath", "") or "")
-    if not path or path.isupper():  # pinocchio names primitives "BOX", "SPHERE", ...
+    if not path:
         return None
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: no such mesh file")
     loaded = trimesh.load(path, force="mesh")
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         return None
@@ -116,7 +119,9 @@ def geometry_mesh(obj) -> trimesh.Trimesh:
     if mesh is None:
         try:
             mesh = _file_mesh(obj)
-        except Exception as exc:  # trimesh raises many kinds for a missing or unreadable file
+        except ValueError:
+            raise
+        except Exception as exc:  # trimesh raises many kinds for an unreadable file
             raise ValueError(f"{obj.meshPath}: {exc.__class__.__name__}: {exc}") from None
     if mesh is None:
         raise ValueError(f"no triangles in {type(g).__name__} {getattr(obj, 'meshPath', '')!r}")

@@ -2,7 +2,7 @@
 JSON messages separated by NUL bytes on file descriptors 3 and 4), with no client library.
 
 Used by the view test to open a page from a file URL, collect every console message, uncaught
-exception and log entry, evaluate JavaScript and take screenshots. WebGL is SwiftShader's
+exception, log entry and network request, evaluate JavaScript and take screenshots. WebGL is SwiftShader's
 software GL, so no GPU is needed.
 """
 
@@ -41,6 +41,7 @@ class Chromium:
     def __init__(self, executable: str, width: int, height: int, timeout: float = 30.0):
         self.timeout = timeout
         self.messages: list[tuple[str, str, str]] = []
+        self.requests: list[str] = []  # the URL of every request the page made
         self._profile = tempfile.mkdtemp(prefix="stancelab-chromium-")
         to_child_r, self._to_child = os.pipe()
         self._from_child, from_child_w = os.pipe()
@@ -67,7 +68,7 @@ class Chromium:
         page = next(t for t in targets if t["type"] == "page")
         attached = self.call("Target.attachToTarget", targetId=page["targetId"], flatten=True)
         self.session = attached["sessionId"]
-        for domain in ("Page", "Runtime", "Log"):
+        for domain in ("Page", "Runtime", "Log", "Network"):
             self.call(f"{domain}.enable")
         self.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1,
                   mobile=False)
@@ -103,6 +104,8 @@ class Chromium:
             d = p.get("exceptionDetails", {})
             text = d.get("exception", {}).get("description", d.get("text", ""))
             self.messages.append(("exception", "error", text))
+        elif method == "Network.requestWillBeSent":
+            self.requests.append(p.get("request", {}).get("url", ""))
         elif method == "Log.entryAdded":
             e = p.get("entry", {})
             self.messages.append(("log", e.get("level", ""), e.get("text", "")))

@@ -306,6 +306,7 @@ def test_page_in_headless_chromium(solo, tmp_path):
         browser.evaluate('console.error("stancelab probe"), true')
         browser.frames(1)
         messages = list(browser.messages)
+        requests = list(browser.requests)
     if os.environ.get("STANCELAB_VIEW_SCREENSHOT"):  # how the README's picture is made
         with open(os.environ["STANCELAB_VIEW_SCREENSHOT"], "wb") as f:
             f.write(shot)
@@ -313,6 +314,9 @@ def test_page_in_headless_chromium(solo, tmp_path):
     bad = [m for m in messages if m[1] in ("error", "assert") and m[2] != "stancelab probe"]
     assert bad == [], bad
     assert title == v.title
+    # nothing fetched from a network: the page's own file, and nothing but file and data URLs
+    assert page.resolve().as_uri() in requests
+    assert all(u.startswith(("file:", "data:", "about:", "blob:")) for u in requests), requests
     # the browser's camera is the one the view set: same matrices (three.js works in float32)
     assert (camera["width"], camera["height"]) == (WIDTH, HEIGHT)
     three = np.diag([1.0, 1.0, 1.0, 1.0])
