@@ -25,7 +25,7 @@ import trimesh
 
 from stance3d import ExactSection
 
-from .plot import box_polygon, com_verdict
+from .plot import COM_WORDS, box_polygon, com_verdict
 from .scene import COM_RGBA, PRISM_RGBA, prism_mesh, prism_polygon, scene
 from .visual import RobotDrawing, body_drawing
 
@@ -383,28 +383,33 @@ def view(report, *, region=None, visual_model=None, collision_model=None, robot_
     style = {"foot_radius": foot_radius, "cone_height": cone_height}
     nodes = [n for n in stance_nodes(report, **style) if region is None or n.layer != "region"]
     notes: list[str] = []
+    suffix = ""
     window = default_scene_window(b.stance)
     if region is None:
         verdict = com_verdict(report.region, b.com)
         nodes += polygon_region_nodes(report, foot_radius, window)
     else:
+        verdict = com_verdict(report.region, b.com)
         try:
             inside = np.asarray(region.contains(np.asarray(b.com, float)[None])).reshape(-1)[0]
             # polyhedral regions answer booleans, exact ones 1 / 0 / -1 (in, undecided, out)
-            verdict = (1 if inside else -1) if inside.dtype == bool else int(np.sign(inside))
-            nodes = [n for n in nodes if n.path != "com/com"]
+            drawn = (1 if inside else -1) if inside.dtype == bool else int(np.sign(inside))
+            extra = polytope_nodes(region, np.asarray(b.com, float), foot_radius)
+        except Exception as exc:
+            notes.append(f"the region could not be drawn ({exc.__class__.__name__}: {exc})")
+        else:
+            verdict = drawn
             ball = trimesh.creation.icosphere(subdivisions=2, radius=1.5 * foot_radius)
+            nodes = [n for n in nodes if n.path != "com/com"]
             nodes.append(ViewNode("com/com", ball.apply_translation(b.com), np.eye(4), COM_RGBA[verdict],
                                   on_top=True))
-            nodes += polytope_nodes(region, np.asarray(b.com, float), foot_radius)
-        except Exception as exc:
-            verdict = com_verdict(report.region, b.com)
-            notes.append(f"the region could not be drawn ({exc.__class__.__name__}: {exc})")
+            nodes += extra
+            suffix = f"; the CoM is {COM_WORDS[verdict]} the region drawn"
     nodes += plumb_nodes(report, verdict, foot_radius)
     drawing = body_drawing(b, visual_model, collision_model, robot_rgba)
     nodes += robot_nodes(drawing)
     notes = list(drawing.notes) + notes
-    title = f"{report.title}: {verdict_words(report)}"
+    title = f"{report.title}: {verdict_words(report)}{suffix}"
     cam = camera if camera is not None else default_camera(nodes)
     return View(title, tuple(nodes), cam, tuple(notes), drawing)
 

@@ -20,6 +20,7 @@ import trimesh
 
 import robots
 from robots.cli import EXIT_BAD_INPUT, main
+from robots.scene import COM_RGBA
 from robots.view import LAYERS, View, view
 
 PLACEMENT_TOL = 1e-9  # m: the placements are Pinocchio's own numbers, passed through in float64
@@ -197,7 +198,11 @@ def test_region_hook_draws_a_polytope_and_its_slice(solo):
     cut = next(n for n in v.nodes if n.path == "region/at com height").world_vertices()
     assert np.allclose(cut[:, :2].min(axis=0), box.lo[:2], atol=1e-9)
     assert np.allclose(cut[:, :2].max(axis=0), box.hi[:2], atol=1e-9)
-    assert "balanced" in v.title
+    assert v.title.endswith(": balanced; the CoM is inside the region drawn")
+    outside = _Box3D(com + 2 * half, com + 4 * half)  # the CoM is not in it
+    v = view(report, region=outside, visual_model=solo["fresh"].visual_model)
+    assert v.title.endswith("the CoM is outside the region drawn")
+    assert next(n for n in v.nodes if n.path == "com/com").rgba == COM_RGBA[-1]
     broken = type("Broken", (), {"to_trimesh": lambda self: 1 / 0,
                                  "contains": lambda self, p: np.array([True])})()
     v = view(report, region=broken, visual_model=solo["fresh"].visual_model)
