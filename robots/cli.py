@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -69,11 +70,25 @@ def cmd_robots(args) -> int:
     return 0
 
 
+def html_folder(path: str) -> Path:
+    """The folder of ``--html PATH``, created if needed and checked writable."""
+    folder = Path(path).parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--html {path}: cannot write it ({exc.strerror or exc})") from None
+    if Path(path).is_dir() or not os.access(folder, os.W_OK):
+        raise InputError(f"--html {path}: cannot write it (not a writable file path)")
+    return folder
+
+
 def cmd_analyse(args) -> int:
     from . import analyse, lump
     from .analyse import parse_friction
 
     friction, edges = parse_friction(args.friction)
+    if args.html:  # before the analysis: a page that cannot be written fails at once
+        html_folder(args.html)
     q = read_configuration(args.q) if args.q else None
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
     report = analyse(body, friction=args.friction, tol=args.tol)
@@ -82,7 +97,6 @@ def cmd_analyse(args) -> int:
     if args.html:
         view = report.view()
         try:
-            Path(args.html).parent.mkdir(parents=True, exist_ok=True)
             written.append(view.save(args.html))
         except OSError as exc:
             raise InputError(f"--html {args.html}: cannot write it ({exc.strerror or exc})") from None

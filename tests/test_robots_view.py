@@ -123,7 +123,11 @@ def test_title_layers_and_scene_contents(solo):
     assert f"<title>{v.title}</title>" in page
     for layer in LAYERS:
         assert f'data-layer="{layer}"' in page
-    assert "http://" not in page.split("<script>", 1)[0] and "<link" not in page  # nothing to fetch
+    assert "<link" not in page.split("<script>", 1)[0]  # no stylesheet to fetch (the browser test checks all)
+    # a notebook shows the page inline, escaped into an iframe
+    inline = v._repr_html_()
+    assert inline.startswith('<iframe srcdoc="&lt;!DOCTYPE html&gt;')
+    assert '"' not in inline[len('<iframe srcdoc="'):inline.rindex('" style=')]
 
 
 def _without_meshes(vm, names):
@@ -218,6 +222,8 @@ def test_cli_writes_the_page(tmp_path, capsys):
     assert main(["analyse", "solo12", "--html", "/proc/no/such.html", "--no-pictures"]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err
     assert err.startswith("stancelab: error: --html /proc/no/such.html") and err.count("\n") == 1
+    assert main(["analyse", "solo12", "--html", str(tmp_path), "--no-pictures"]) == EXIT_BAD_INPUT
+    assert "cannot write it" in capsys.readouterr().err
 
 
 def test_live_meshcat_server_holds_the_scene(solo):
@@ -322,14 +328,15 @@ def test_page_in_headless_chromium(solo, tmp_path):
     # nothing fetched from a network: the page's own file, and nothing but file and data URLs
     assert page.resolve().as_uri() in requests
     assert all(u.startswith(("file:", "data:", "about:", "blob:")) for u in requests), requests
-    # the browser's camera is the one the view set: same matrices (three.js works in float32)
+    # the browser's camera is the one the view set: the same matrices (three.js keeps them in
+    # double precision; orbit controls rebuild the view matrix from position and target)
     assert (camera["width"], camera["height"]) == (WIDTH, HEIGHT)
     three = np.diag([1.0, 1.0, 1.0, 1.0])
     three[1:3, 1:3] = [[0.0, 1.0], [-1.0, 0.0]]  # meshcat's three.js world: (x, z, -y)
     view_matrix = np.array(camera["view"]).reshape(4, 4).T @ three
-    assert np.abs(view_matrix - v.camera.view_matrix()).max() <= 1e-5
+    assert np.abs(view_matrix - v.camera.view_matrix()).max() <= 1e-12
     assert np.abs(np.array(camera["projection"]).reshape(4, 4).T
-                  - v.camera.projection_matrix(WIDTH / HEIGHT)).max() <= 1e-5
+                  - v.camera.projection_matrix(WIDTH / HEIGHT)).max() <= 1e-12
     # not blank: the page and the canvas have structure
     assert _png(shot).shape == (HEIGHT, WIDTH, 3) and _png(shot).std() > 20 and canvas.std() > 20
     # the robot's colour is where the robot projects, and nowhere else
