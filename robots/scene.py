@@ -168,21 +168,13 @@ def scene(terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object, reg
     return out
 
 
-def robot_node_names(drawing) -> list[str]:
-    """``"robot NAME"`` for each part of a :class:`robots.visual.RobotDrawing`, made unique."""
-    seen: dict[str, int] = {}
-    names = []
-    for part in drawing.parts:
-        name = f"robot {part.name}"
-        seen[name] = seen.get(name, 0) + 1
-        names.append(name if seen[name] == 1 else f"{name} ({seen[name]})")
-    return names
-
-
 def add_robot(out: trimesh.Scene, drawing) -> trimesh.Scene:
     """Add each part of a :class:`robots.visual.RobotDrawing` to ``out`` as node ``"robot NAME"``:
     its mesh in its own frame, its world placement ``(4, 4)`` as the node transform. Returns ``out``."""
-    for name, part in zip(robot_node_names(drawing), drawing.parts, strict=True):
+    from .visual import unique_names
+
+    names = unique_names(f"robot {part.name}" for part in drawing.parts)
+    for name, part in zip(names, drawing.parts, strict=True):
         out.add_geometry(paint(part.mesh.copy(), part.rgba, name), node_name=name, geom_name=name,
                          transform=np.asarray(part.placement, dtype=float))
     return out

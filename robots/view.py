@@ -27,7 +27,7 @@ from stance3d import ExactSection
 
 from .plot import COM_WORDS, box_polygon, com_verdict
 from .scene import COM_RGBA, PRISM_RGBA, prism_mesh, prism_polygon, scene
-from .visual import RobotDrawing, body_drawing
+from .visual import RobotDrawing, body_drawing, unique_names
 
 LAYERS = ("robot", "terrain", "contacts", "cones", "com", "region")
 SLICE_RGBA = (40, 90, 200, 150)  # the region at the CoM's height: more opaque than the prism
@@ -324,15 +324,9 @@ def polytope_nodes(region, com: np.ndarray, foot_radius: float) -> list[ViewNode
 
 def robot_nodes(drawing: RobotDrawing) -> list[ViewNode]:
     """One node per robot part, at its placement."""
-    seen: dict[str, int] = {}
-    out = []
-    for part in drawing.parts:
-        name = _safe(part.name)
-        seen[name] = seen.get(name, 0) + 1
-        if seen[name] > 1:
-            name = f"{name} ({seen[name]})"
-        out.append(ViewNode(f"robot/{name}", part.mesh, part.placement, part.rgba))
-    return out
+    names = unique_names(_safe(part.name) for part in drawing.parts)
+    return [ViewNode(f"robot/{name}", part.mesh, part.placement, part.rgba)
+            for name, part in zip(names, drawing.parts, strict=True)]
 
 
 def default_camera(nodes: list[ViewNode], azimuth: float = -50.0, elevation: float = 25.0,

@@ -190,6 +190,16 @@ def stick_parts(model, q, rgba=STICK_RGBA) -> list[RobotPart]:
     return parts
 
 
+def unique_names(names) -> list[str]:
+    """The names, a repeated one suffixed `` (2)``, `` (3)``, ... (scene nodes need unique names)."""
+    seen: dict[str, int] = {}
+    out = []
+    for name in names:
+        seen[name] = seen.get(name, 0) + 1
+        out.append(name if seen[name] == 1 else f"{name} ({seen[name]})")
+    return out
+
+
 def _translation(p: np.ndarray) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = p
@@ -272,4 +282,5 @@ def body_drawing(body, visual_model=None, collision_model=None, rgba=None) -> Ro
 
 
 __all__ = ["RobotDrawing", "RobotPart", "axis_marker", "body_drawing", "body_geometry", "geometry_mesh",
-           "geometry_parts", "primitive_mesh", "rgba255", "robot_drawing", "same_structure", "stick_parts"]
+           "geometry_parts", "primitive_mesh", "rgba255", "robot_drawing", "same_structure", "stick_parts",
+           "unique_names"]
