@@ -167,26 +167,35 @@ def geometry_parts(model, q, geometry_model, source: str,
 
 
 def stick_parts(model, q, rgba=STICK_RGBA) -> list[RobotPart]:
-    """The kinematic tree at ``q``: a sphere at each joint origin and a cylinder from each joint to
-    its parent's origin, in world coordinates (identity placements)."""
+    """The kinematic tree at ``q``: a sphere at each joint origin, a cylinder from each joint to its
+    parent's origin and, from a joint with no child joint, one to its farthest frame (a foot, a
+    hand), in world coordinates (identity placements)."""
     import pinocchio as pin
 
     data = model.createData()
     pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
+    pin.updateFramePlacements(model, data)
     origins = np.array([np.asarray(M.translation) for M in data.oMi])
     reach = float(np.ptp(origins, axis=0).max()) if len(origins) > 1 else 0.0
     r = max(reach, 0.1) / 80
     colour = rgba255(rgba)
+    parents = set(model.parents[1:])
     parts = []
     for j in range(1, model.njoints):
         parts.append(RobotPart(f"joint {model.names[j]}",
                                trimesh.creation.icosphere(subdivisions=1, radius=2 * r),
                                _translation(origins[j]), colour, "stick"))
-        a, b = origins[model.parents[j]], origins[j]
-        if model.parents[j] > 0 and np.linalg.norm(b - a) > 1e-9:
-            parts.append(RobotPart(f"link {model.names[j]}",
-                                   trimesh.creation.cylinder(radius=r, segment=[a, b], sections=12),
-                                   np.eye(4), colour, "stick"))
+        ends = [origins[model.parents[j]]] if model.parents[j] > 0 else []
+        if j not in parents:  # a leaf joint: on to its farthest frame
+            tips = [np.asarray(data.oMf[f].translation) for f in range(model.nframes)
+                    if model.frames[f].parentJoint == j]
+            if tips:
+                ends.append(max(tips, key=lambda p: float(np.linalg.norm(p - origins[j]))))
+        for k, a in enumerate(ends):
+            if np.linalg.norm(origins[j] - a) > 1e-9:
+                name = f"link {model.names[j]}" + (" tip" if k or model.parents[j] == 0 else "")
+                stick = trimesh.creation.cylinder(radius=r, segment=[a, origins[j]], sections=12)
+                parts.append(RobotPart(name, stick, np.eye(4), colour, "stick"))
     return parts
 
 
@@ -255,7 +264,7 @@ def body_geometry(body) -> tuple[object | None, object | None, tuple[str, ...]]:
     from .catalog import NAMES, load
 
     if body.name not in NAMES:
-        return None, None, (f"{body.name}: not a catalog robot, and no visual model was given",)
+        return None, None, (f"{body.name}: not a catalog robot, and no geometry model was given",)
     try:
         wrapper = load(body.name)
     except Exception as exc:
