@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -69,15 +70,37 @@ def cmd_robots(args) -> int:
     return 0
 
 
+def html_folder(path: str) -> Path:
+    """The folder of ``--html PATH``, created if needed and checked writable."""
+    folder = Path(path).parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--html {path}: cannot write it ({exc.strerror or exc})") from None
+    if Path(path).is_dir() or not os.access(folder, os.W_OK):
+        raise InputError(f"--html {path}: cannot write it (not a writable file path)")
+    return folder
+
+
 def cmd_analyse(args) -> int:
     from . import analyse, lump
     from .analyse import parse_friction
 
     friction, edges = parse_friction(args.friction)
+    if args.html:  # before the analysis: a page that cannot be written fails at once
+        html_folder(args.html)
     q = read_configuration(args.q) if args.q else None
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
     report = analyse(body, friction=args.friction, tol=args.tol)
     written = []
+    robot = True  # the .glb's robot: loaded by save_pictures, or the HTML view's, loaded once
+    if args.html:
+        view = report.view()
+        try:
+            written.append(view.save(args.html))
+        except OSError as exc:
+            raise InputError(f"--html {args.html}: cannot write it ({exc.strerror or exc})") from None
+        robot = view.robot
     if not args.no_pictures or args.out:
         out = Path(args.out or "stancelab-out")
         out.mkdir(parents=True, exist_ok=True)
@@ -85,7 +108,7 @@ def cmd_analyse(args) -> int:
         written.append(stem.with_suffix(".json"))
         written[-1].write_text(report.to_json())
         if not args.no_pictures:
-            written += report.save_pictures(stem)
+            written += report.save_pictures(stem, robot=robot)
     if args.json:
         print(report.to_json())
     else:
@@ -115,6 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default ./stancelab-out)")
     a.add_argument("--no-pictures", action="store_true", help="do not draw the top view and 3D scene")
     a.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    a.add_argument("--html", default=None, metavar="FILE", help="write the 3D view (robot, terrain, "
+                   "contacts, cones, CoM, region; layers switchable) as one self-contained HTML page")
     a.set_defaults(run=cmd_analyse)
     r = sub.add_parser("robots", help="list the catalog")
     r.add_argument("--json", action="store_true")
