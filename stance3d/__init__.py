@@ -9,6 +9,9 @@ boundary of a region. :mod:`stance3d.silhouette` derives the exact section's sil
 system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
 :func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
+:mod:`stance3d.robust`: :func:`robust_region` of a :class:`WrenchSet` (a
+:class:`ConvexPolyhedron`, the 3D form of Theorem 2), :func:`disturbance_scale` and
+:func:`force_margin` at a CoM.
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
@@ -19,33 +22,44 @@ from .friction import FrictionComparison, compare_friction
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
+from .robust.margins import Margin, disturbance_scale, force_margin
+from .robust.polyhedron import ConvexPolyhedron
+from .robust.region import RobustRegion3, robust_region
+from .robust.wrenchset import WrenchSet
 from .section import CrossSection, cross_section, cross_sections, support_polygon
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 
 __all__ = [
     "Arc",
     "Contact",
+    "ConvexPolyhedron",
     "CrossSection",
     "ExactBoundary",
     "ExactSection",
     "FrictionComparison",
+    "Margin",
     "NotUpwardError",
     "Projection",
+    "RobustRegion3",
     "SolverError",
     "Stance",
     "StanceError",
     "Wrench3",
+    "WrenchSet",
     "balancing_forces",
     "compare_friction",
     "cone_edges",
     "cross_section",
     "cross_sections",
+    "disturbance_scale",
     "exact_boundary",
+    "force_margin",
     "is_feasible",
     "margin",
     "margin_bounds",
     "polygon_margin",
     "projection",
+    "robust_region",
     "rotation_z",
     "section_frame",
     "silhouette_residual",

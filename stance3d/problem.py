@@ -200,6 +200,49 @@ def _rows_batch(positions, normals, mu, edges, scale, phase, frame, tau):
     return A, b, L, off
 
 
+@njit(cache=True)
+def _frame_of(f):
+    """:func:`section_frame` compiled, by the same arithmetic (same bits)."""
+    fx, fy, fz = f[0], f[1], f[2]
+    nrm = math.sqrt(fx * fx + fy * fy + fz * fz)
+    a0, a1, a2 = -fx / nrm, -fy / nrm, -fz / nrm
+    if abs(a0) < 0.9:
+        r0, r1, r2 = 1.0, 0.0, 0.0
+    else:
+        r0, r1, r2 = 0.0, 1.0, 0.0
+    d = r0 * a0 + r1 * a1 + r2 * a2
+    u0, u1, u2 = r0 - d * a0, r1 - d * a1, r2 - d * a2
+    nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    u0, u1, u2 = u0 / nu, u1 / nu, u2 / nu
+    out = np.empty((3, 3))
+    out[0, 0], out[0, 1], out[0, 2] = u0, u1, u2
+    out[1, 0], out[1, 1], out[1, 2] = a1 * u2 - a2 * u1, a2 * u0 - a0 * u2, a0 * u1 - a1 * u0
+    out[2, 0], out[2, 1], out[2, 2] = a0, a1, a2
+    return out
+
+
+@njit(cache=True)
+def _rows_wrenches(points, g, forces, torques):
+    """:func:`projection`'s rows for one stance (generators ``g`` at ``points``) under each of
+    ``n`` wrenches ``(forces, torques)`` ``(n, 3)``: ``A`` ``(n, 4, m)``, ``b`` ``(n, 4)``, ``L``
+    ``(n, 2, m)``, ``offset`` ``(n, 2)`` and ``frames`` ``(n, 3, 3)``, by the compiled arithmetic
+    of the single-wrench path (same bits)."""
+    n, m = forces.shape[0], g.shape[0]
+    A = np.empty((n, 4, m))
+    b = np.empty((n, 4))
+    L = np.empty((n, 2, m))
+    off = np.empty((n, 2))
+    frames = np.empty((n, 3, 3))
+    for v in range(n):
+        f = forces[v]
+        frame = _frame_of(f)
+        mag = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+        tau = torques[v] / mag
+        A[v], b[v], L[v], off[v] = _rows(points, g, frame, tau)
+        frames[v] = frame
+    return A, b, L, off, frames
+
+
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
                cone: str = "inscribed") -> Projection:
     """The polytope and map whose image is the cross-section (module docstring).

@@ -30,9 +30,12 @@ from ..problem import (
     Projection,
     Wrench3,
     _cone_kind,
+    _polyhedral,
     _rows_batch,
+    _rows_wrenches,
     as_stance,
     as_wrench3,
+    generator_set,
     projection,
     section_frame,
 )
@@ -323,4 +326,34 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     return out  # type: ignore[return-value]
 
 
-__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections"]
+def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,
+                    cone: str = "inscribed") -> list[CrossSection]:
+    """:func:`polyhedral_section` (shadow method) of one stance under each of ``n`` wrenches
+    (``forces``, ``torques`` ``(n, 3)``, nonzero forces, torques about the CoM), built and solved
+    as one compiled batch: the vertex wrenches of a robust region. A section whose certificate
+    fails is recomputed alone (with the single path's fallback)."""
+    stance = as_stance(stance)
+    _check("shadow", edges, cone)
+    F = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
+    T = np.ascontiguousarray(torques, dtype=float).reshape(-1, 3)
+    if all(g is None for g in stance.explicit):
+        scale, phase = _cone_kind(edges, cone)
+        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
+        owner = np.repeat(np.arange(len(stance)), edges)
+    else:
+        g, owner = generator_set(stance, edges, cone)
+    points = np.ascontiguousarray(stance.positions[owner])
+    A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
+    out = []
+    for v, res in enumerate(shadow(A, b, L)):
+        if res.status == "failed":
+            out.append(polyhedral_section(stance, edges, cone, "shadow", Wrench3(F[v], T[v])))
+            continue
+        frame = frames[v]
+        frame.setflags(write=False)
+        out.append(_wrap(_polygon_from_shadow(res, offset[v]), frame, "shadow", edges, cone,
+                         res.certificate, {"pivots": res.pivots}))
+    return out
+
+
+__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections", "wrench_sections"]
