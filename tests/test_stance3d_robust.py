@@ -24,6 +24,7 @@ from strategies3d import stances3d
 import stance2d
 import stance3d as s3
 from stance2d import StanceError
+from stance3d.exact.socp import is_feasible_exact
 
 TOL = 1e-9  # LP-exact geometry (shadow vertices certified to 1e-9; in practice ~1e-13 m)
 MARGIN = 1e-6  # oracle points at least this far from the boundary (HiGHS' 1e-7 tolerances)
@@ -458,3 +459,68 @@ def test_hpp_robustness():
     # the same CoM's force margin: the net extra force (N) the stance resists, by redistributing
     fm = s3.force_margin(stance, com, wrench=s3.Wrench3((0, 0, -weight)))
     assert fm.status == "held" and fm.value > 0
+
+
+# ---------------------------------------------------------------- exact cones
+
+
+def _cut_y0(P: s3.ConvexPolyhedron) -> stance2d.ConvexPolygon:
+    """The section of a polyhedron by the plane y = 0, in (x, z)."""
+    keep = np.abs(P.A[:, [0, 2]]).sum(axis=1) > 1e-12
+    return stance2d.ConvexPolygon.from_halfplanes(P.A[keep][:, [0, 2]], P.b[keep])
+
+
+def test_planar_exact_region_is_the_theorem_2_parallelogram():
+    """Contacts and normals in the x-z plane, W in that plane: the region's section by y = 0 is
+    stance2d's Theorem 2 parallelogram (2D (x, y) -> 3D (x, 0, z), 2D (p, q) -> p_x = p,
+    q_y = -q), between the sections of inner and outer and within the certified bound."""
+    rows = [(0.0, 0.0, 10.0, 0.5), (1.0, 0.3, -20.0, 0.6), (0.4, 0.8, 80.0, 0.4)]
+    s2 = stance2d.Stance([stance2d.Contact((x, z), (math.sin(math.radians(t)), math.cos(math.radians(t))), mu)
+                          for x, z, t, mu in rows])
+    s3d = s3.Stance([s3.Contact((x, 0.0, z), (math.sin(math.radians(t)), 0.0, math.cos(math.radians(t))), mu)
+                     for x, z, t, mu in rows])
+    kappa, nu = (-0.15, 0.1), (-0.05, 0.08)
+    R2 = stance2d.robust_region(s2, stance2d.WrenchBox(kappa, nu))
+    W = s3.WrenchSet.box(p=(kappa, (0.0, 0.0)), q=((0.0, 0.0), (-nu[1], -nu[0]), (0.0, 0.0)))
+    R = s3.robust_region(s3d, W, friction="exact", tol=1e-6)
+    assert R.status == "polytope" and R.inner is not R.outer
+    inner, outer = _cut_y0(R.inner), _cut_y0(R.outer)
+    assert np.all(R2.contains(inner.vertices, tol=1e-9))  # inner ⊆ theorem 2
+    assert np.all(outer.contains(R2.vertices, tol=1e-9))  # theorem 2 ⊆ outer
+    assert outer.hausdorff(R2) <= R.hausdorff_bound + 1e-9
+    assert inner.hausdorff(R2) <= R.hausdorff_bound + 1e-9
+    assert R.hausdorff_bound <= 1e-5
+    # polyhedral cones (an edge of each inscribed cone lies in the plane): the same parallelogram
+    assert _cut_y0(s3.robust_region(s3d, W).outer).hausdorff(R2) <= TOL
+
+
+def test_exact_region_bounds_and_oracles():
+    stance = flat_stance(0.5)
+    W = s3.WrenchSet.box(p=((-0.1, 0.1), (-0.1, 0.1)), q=((0, 0), (0, 0), (-0.03, 0.03)))
+    R = s3.robust_region(stance, W, friction="exact", tol=1e-6)
+    assert R.status == "polytope" and 0 < R.hausdorff_bound <= 1e-4
+    rng = np.random.default_rng(4)
+    for d in random_directions(rng, 20):  # inner ⊆ outer, and no farther apart than the bound
+        hi, lo = R.outer.support(d), R.inner.support(d)
+        assert lo <= hi + 1e-12 and hi - lo <= R.hausdorff_bound + 1e-12
+    # inscribed cones: inside the true region (exact oracle), and within the bound of inner;
+    # circumscribed cones: a region containing the true one
+    ins = s3.robust_region(stance, W, edges=8)
+    circ = s3.robust_region(stance, W, edges=8, cone="circumscribed")
+    assert float(slack(R.inner, ins.outer.vertices).max()) <= R.hausdorff_bound + 1e-9
+    # (circumscribed cones touch the exact ones along inscribed edges, so there the true region's
+    # boundary is theirs and outer may stick out of it by up to the bound)
+    assert float(slack(circ.outer, R.outer.vertices).max()) <= R.hausdorff_bound + 1e-9
+    assert np.all(circ.contains(R.inner.vertices))
+    for x in ins.outer.vertices[:4]:
+        assert all(is_feasible_exact(stance, x, s3.Wrench3(v[:3], v[3:])) for v in W.vertices)
+    # membership: +1 held by every vertex wrench (exact oracle), -1 not held by one of them
+    V = R.outer.vertices
+    c = V.mean(axis=0)
+    probe = np.vstack([c + (V[:6] - c) * 0.97, c + (V[:6] - c) * 1.03])
+    verdict = R.contains(probe)
+    assert set(verdict.tolist()) == {1, -1}
+    for x, r in zip(probe, verdict, strict=True):
+        held = all(is_feasible_exact(stance, x, s3.Wrench3(v[:3], v[3:])) for v in W.vertices)
+        assert held == (r == 1)
+    assert R.max_height()[1] <= R.outer.max_height()[1] <= R.max_height()[1] + R.hausdorff_bound

@@ -163,3 +163,55 @@ def clip(lo, hi, A, b, eps, capV, capF, capD):
         deg, deg2 = deg2, deg
         nV, nF = n2, f2
     return V[:nV].copy(), F[:nF].copy(), deg[:nF].copy(), OK
+
+
+@njit(cache=True)
+def violations(A, b, X, tol):
+    """For points ``X`` ``(n, 3)`` and half-spaces ``A x <= b``: the largest violation, and for
+    each half-space whether some point is within ``tol`` of its plane (compiled: the vertex check
+    of an exact-cone region is millions of products)."""
+    worst = -np.inf
+    tight = np.zeros(A.shape[0], np.bool_)
+    for h in range(A.shape[0]):
+        for i in range(X.shape[0]):
+            r = A[h, 0] * X[i, 0] + A[h, 1] * X[i, 1] + A[h, 2] * X[i, 2] - b[h]
+            if r > worst:
+                worst = r
+            if r >= -tol:
+                tight[h] = True
+    return worst, tight
+
+
+@njit(cache=True)
+def incidence(A, b, X, tol):
+    """The points of ``X`` within ``tol`` of each plane ``A x = b``, as CSR ``(indptr, indices)``."""
+    m, n = A.shape[0], X.shape[0]
+    count = np.zeros(m + 1, np.int64)
+    for h in range(m):
+        for i in range(n):
+            if abs(A[h, 0] * X[i, 0] + A[h, 1] * X[i, 1] + A[h, 2] * X[i, 2] - b[h]) <= tol:
+                count[h + 1] += 1
+    indptr = np.cumsum(count)
+    indices = np.empty(indptr[-1], np.int64)
+    fill = indptr[:-1].copy()
+    for h in range(m):
+        for i in range(n):
+            if abs(A[h, 0] * X[i, 0] + A[h, 1] * X[i, 1] + A[h, 2] * X[i, 2] - b[h]) <= tol:
+                indices[fill[h]] = i
+                fill[h] += 1
+    return indptr, indices
+
+
+@njit(cache=True)
+def most_violated(A, b, P, k):
+    """For each point of ``P`` ``(n, 3)``, the ``k`` half-spaces ``A x <= b`` it violates most."""
+    n, m = P.shape[0], A.shape[0]
+    out = np.empty((n, k), np.int64)
+    r = np.empty(m)
+    for i in range(n):
+        for h in range(m):
+            r[h] = A[h, 0] * P[i, 0] + A[h, 1] * P[i, 1] + A[h, 2] * P[i, 2] - b[h]
+        order = np.argsort(r)
+        for q in range(k):
+            out[i, q] = order[m - 1 - q]
+    return out

@@ -31,6 +31,7 @@ from . import clip as _clip
 
 TOL = 1e-9  # m, relative beyond 1 m: vertex / half-space agreement of a returned polyhedron
 _CAPS = (256, 128, 64)  # vertices, faces, face degree of the clipping work arrays (grown on overflow)
+QHULL_ABOVE = 600  # half-spaces beyond which a bounded set goes to Qhull first
 STATUSES = ("empty", "point", "segment", "polygon", "polytope", "unbounded")
 
 
@@ -108,10 +109,41 @@ class ConvexPolyhedron:
             return cls._with_lines(A, b, Vt, rank, tol)
         if box is not None:
             lo, hi = (np.asarray(x, dtype=float) for x in box)
+            if len(A) > QHULL_ABOVE:
+                P = cls._qhull(A, b, lo, hi, tol)
+                if P is not None:
+                    return P
             P = cls._clipped(A, b, lo, hi, tol)
             if P is not None:
                 return P
         return cls._general(A, b, tol)
+
+    @classmethod
+    def _qhull(cls, A, b, lo, hi, tol) -> ConvexPolyhedron | None:
+        """Many half-spaces (an exact-cone region's thousands) and a bounding box: Qhull's
+        half-space intersection about the Chebyshev centre (one HiGHS LP), O(m log m) where
+        cutting is O(m n). ``None`` when the set is (nearly) flat or Qhull fails: the caller
+        cuts instead."""
+        from scipy.optimize import linprog
+        from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+        c = 0.5 * (lo + hi)
+        bc = b - A @ c
+        Ab = np.vstack([A, np.eye(3), -np.eye(3)])
+        bb = np.concatenate([bc, hi - c, c - lo])
+        res = linprog(np.r_[0.0, 0.0, 0.0, -1.0], A_ub=np.c_[Ab, np.ones(len(Ab))], b_ub=bb,
+                      bounds=[(None, None)] * 3 + [(0, None)], method="highs")
+        size = max(1.0, float(np.max(hi - lo)))
+        if res.status != 0 or res.x[3] <= 1e-6 * size:
+            return None
+        try:
+            hs = HalfspaceIntersection(np.c_[A, -bc], res.x[:3])
+            X = hs.intersections[ConvexHull(hs.intersections).vertices]
+        except (QhullError, ValueError):
+            return None
+        if np.any(np.abs(X) >= 0.5 * (hi - lo) * (1.0 - 1e-9)):
+            return None
+        return cls._finish(A, b, X + c, np.zeros((0, 3)), tol, {"method": "qhull"})
 
     @classmethod
     def _with_lines(cls, A, b, Vt, rank, tol) -> ConvexPolyhedron:
@@ -226,13 +258,14 @@ class ConvexPolyhedron:
         """Vertices from the cut points ``X``: merged, reduced to the extreme ones, checked."""
         scale = max(1.0, float(np.abs(X).max(initial=0.0)))
         X = _unique_rows(X, 1e-9 * scale)
-        worst = float((A @ X.T - b[:, None]).max(initial=-np.inf))
-        if worst > tol * scale:
-            raise SolverError(f"polyhedron: a vertex violates a half-space by {worst:.2e}", 3, "clip")
         dim, V = _extreme(X, scale)
+        A, b, V = (np.ascontiguousarray(x, dtype=float) for x in (A, b, V))
+        worst, tight = _clip.violations(A, b, V, tol * scale)
+        if worst > tol * scale:
+            raise SolverError(f"polyhedron: a vertex violates a half-space by {worst:.2e}", 3,
+                              stats.get("method", "clip"))
         if len(R):
             dim = max(dim, _rank(np.vstack([V - V[0], R]), 1e-9) if len(V) else 0)
-        tight = (A @ V.T - b[:, None] >= -tol * scale).any(axis=1) if len(V) else np.zeros(len(A), bool)
         keep = tight | (len(R) > 0)
         stats = dict(stats, check=max(worst, 0.0))
         return cls(_frozen(A[keep], (3,)), _frozen(b[keep]), _frozen(V, (3,)), _frozen(R, (3,)), int(dim),
@@ -346,7 +379,10 @@ class ConvexPolyhedron:
 
 
 def _run_clip(lo, hi, A, b, eps):
-    caps = _CAPS
+    # a cut adds at most one vertex per crossed edge; start from capacities that fit the usual
+    # polytope of m half-spaces (Euler: at most 2m - 4 vertices, each of degree >= 3)
+    m = len(A)
+    caps = (max(_CAPS[0], 4 * m + 16), max(_CAPS[1], 2 * m + 16), max(_CAPS[2], m + 8))
     for _ in range(6):
         V, _, _, code = _clip.clip(lo, hi, np.ascontiguousarray(A), np.ascontiguousarray(b), eps, *caps)
         if code != _clip.OVERFLOW:
@@ -356,19 +392,21 @@ def _run_clip(lo, hi, A, b, eps):
 
 
 def _unique_rows(X: np.ndarray, tol: float) -> np.ndarray:
-    """Rows of ``X`` with near-duplicates (within ``tol``, max norm) merged, the first kept."""
+    """Rows of ``X`` with near-duplicates (within ``tol`` in every coordinate) merged, the first
+    of each cluster kept."""
     if len(X) <= 1:
         return X
-    if len(X) <= 1500:
+    if len(X) <= 400:
         D = np.max(np.abs(X[:, None, :] - X[None]), axis=2) <= tol
         dup = np.tril(D, -1).any(axis=1)  # close to an earlier row
         return X[~dup]
-    keep = np.ones(len(X), bool)
-    for i in range(len(X)):
-        if keep[i]:
-            close = np.max(np.abs(X[i + 1:] - X[i]), axis=1) <= tol
-            keep[i + 1:][close] = False
-    return X[keep]
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(X).query_pairs(tol, p=np.inf, output_type="ndarray")
+    dup = np.zeros(len(X), bool)
+    if len(pairs):
+        dup[np.max(pairs, axis=1)] = True
+    return X[~dup]
 
 
 def _rank(M: np.ndarray, rel: float) -> int:

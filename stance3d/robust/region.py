@@ -246,23 +246,37 @@ def _hausdorff(outer: ConvexPolyhedron, inner: ConvexPolyhedron) -> float:
     prisms = outer.stats.get("method") == "prism" and inner.stats.get("method") == "prism"
     if not outer.is_bounded and not (prisms and len(outer.rays) == 2 and len(inner.rays) == 2):
         return np.inf
-    return float(np.max(distance_upper(outer.vertices, inner.vertices)))
+    return float(np.max(distance_upper(outer.vertices, inner)))
 
 
-def distance_upper(points: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """For each point ``(n, 3)``, the distance to a point of ``conv(V)`` (``V`` ``(m, 3)``) chosen
-    near it by non-negative least squares with a heavily weighted sum-to-one row, then
-    renormalised: an upper bound of the distance to ``conv(V)``, equal to it to the solver's
-    accuracy."""
+def distance_upper(points: np.ndarray, inner: ConvexPolyhedron, near: int = 12) -> np.ndarray:
+    """For each point ``(n, 3)``, the distance to a point of ``inner`` (bounded) chosen near it:
+    non-negative least squares, with a heavily weighted sum-to-one row, over candidate vertices
+    (the ``near`` nearest ones and those on the four half-spaces the point violates most: the
+    nearest point of a convex polytope to an outside point lies on a face whose plane the point
+    violates), renormalised to a convex combination. Whatever the solver's accuracy that point is
+    in ``inner``, so the distance is an upper bound of the distance to ``inner``."""
     from scipy.optimize import nnls
+    from scipy.spatial import cKDTree
 
+    from .clip import incidence, most_violated
+
+    V, A, b = inner.vertices, inner.A, inner.b
+    P = np.ascontiguousarray(points, dtype=float)
+    k = min(near, len(V))
+    _, idx = cKDTree(V).query(points, k=k)
+    idx = np.asarray(idx).reshape(len(points), k)
     scale = max(1.0, float(np.abs(V).max()))
     rho = 1e3 * scale
-    M = np.vstack([V.T, rho * np.ones(len(V))])
     out = np.empty(len(points))
-    for i, x in enumerate(points):
-        lam, _ = nnls(M, np.append(x, rho), maxiter=50 * len(V))
+    indptr, indices = incidence(A, b, V, 1e-9 * scale)
+    top = most_violated(A, b, P, min(4, len(A)))
+    for i, x in enumerate(P):
+        on = [indices[indptr[h]:indptr[h + 1]] for h in top[i]]
+        cand = np.union1d(idx[i], np.concatenate(on))
+        Vi = V[cand]
+        lam, _ = nnls(np.vstack([Vi.T, rho * np.ones(len(cand))]), np.append(x, rho), maxiter=50 * len(cand))
         s = lam.sum()
-        y = (lam / s) @ V if s > 0 else V[int(np.argmin(np.linalg.norm(V - x, axis=1)))]
-        out[i] = float(np.linalg.norm(x - y))
+        y = (lam / s) @ Vi if s > 0 else V[idx[i, 0]]
+        out[i] = min(float(np.linalg.norm(x - y)), float(np.linalg.norm(x - V[idx[i, 0]])))
     return out
