@@ -215,3 +215,17 @@ def most_violated(A, b, P, k):
         for q in range(k):
             out[i, q] = order[m - 1 - q]
     return out
+
+
+@njit(cache=True)
+def duplicates(X, tol):
+    """Whether each row of ``X`` is within ``tol`` (every coordinate) of an earlier kept row."""
+    n = X.shape[0]
+    dup = np.zeros(n, np.bool_)
+    for i in range(n):
+        for j in range(i):
+            if not dup[j] and abs(X[i, 0] - X[j, 0]) <= tol and abs(X[i, 1] - X[j, 1]) <= tol \
+                    and abs(X[i, 2] - X[j, 2]) <= tol:
+                dup[i] = True
+                break
+    return dup

@@ -379,10 +379,10 @@ class ConvexPolyhedron:
 
 
 def _run_clip(lo, hi, A, b, eps):
-    # a cut adds at most one vertex per crossed edge; start from capacities that fit the usual
-    # polytope of m half-spaces (Euler: at most 2m - 4 vertices, each of degree >= 3)
+    # capacities that fit the usual polytope of m half-spaces (Euler: at most 2m - 4 vertices and
+    # m faces), grown when a cut overflows them
     m = len(A)
-    caps = (max(_CAPS[0], 4 * m + 16), max(_CAPS[1], 2 * m + 16), max(_CAPS[2], m + 8))
+    caps = (max(_CAPS[0], 2 * m + 16), max(_CAPS[1], m + 8), _CAPS[2])
     for _ in range(6):
         V, _, _, code = _clip.clip(lo, hi, np.ascontiguousarray(A), np.ascontiguousarray(b), eps, *caps)
         if code != _clip.OVERFLOW:
@@ -396,10 +396,8 @@ def _unique_rows(X: np.ndarray, tol: float) -> np.ndarray:
     of each cluster kept."""
     if len(X) <= 1:
         return X
-    if len(X) <= 400:
-        D = np.max(np.abs(X[:, None, :] - X[None]), axis=2) <= tol
-        dup = np.tril(D, -1).any(axis=1)  # close to an earlier row
-        return X[~dup]
+    if len(X) <= 2000:
+        return X[~_clip.duplicates(np.ascontiguousarray(X, dtype=float), tol)]
     from scipy.spatial import cKDTree
 
     pairs = cKDTree(X).query_pairs(tol, p=np.inf, output_type="ndarray")

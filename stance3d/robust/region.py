@@ -44,6 +44,7 @@ from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
 from stance2d.validate import points as as_points
 
+from ..contact import cross3
 from ..problem import Wrench3, as_stance
 from .polyhedron import ConvexPolyhedron
 from .wrenchset import WrenchSet, as_wrench_set
@@ -128,7 +129,7 @@ def _box(sections: list, frames: np.ndarray, origin: np.ndarray) -> tuple[np.nda
     ``a1`` at angle ``theta``, ``x = alpha a0 + beta a1 + gamma n`` has ``|beta| sin(theta) <= r0``,
     ``|alpha| sin(theta) <= r1`` and ``|gamma| <= min(r0, r1)``."""
     a = frames[:, 2]
-    cross = np.linalg.norm(np.cross(a[0], a), axis=1)
+    cross = np.linalg.norm(cross3(a[0][None], a), axis=1)
     j = int(np.argmax(cross))
     sin = float(cross[j])
     if sin <= PARALLEL:
@@ -144,7 +145,7 @@ def _box(sections: list, frames: np.ndarray, origin: np.ndarray) -> tuple[np.nda
 def _intersect(A: np.ndarray, b: np.ndarray, frames: np.ndarray, bounded: bool, sections: list,
                origin: np.ndarray) -> ConvexPolyhedron:
     a = frames[:, 2]
-    if np.all(np.linalg.norm(np.cross(a[0], a), axis=1) <= PARALLEL):
+    if np.all(np.linalg.norm(cross3(a[0][None], a), axis=1) <= PARALLEL):
         # all forces along one line: a prism over the intersection of the sections (in frame 0)
         poly = ConvexPolygon.from_halfplanes(A @ frames[0][:2].T, b)
         return ConvexPolyhedron.prism(poly, frames[0])
