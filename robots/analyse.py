@@ -43,6 +43,36 @@ class Analysis:
     support_area: float
     area_ratio: float | None
     seconds: float
+    # with analyse(disturbance=W): the robust analysis (robots.robustness), else None
+    disturbance: object = None
+    robust: object = None
+
+    @property
+    def robust_region(self):
+        """The :class:`stance3d.RobustRegion3` of ``disturbance`` (``None`` without one)."""
+        return None if self.robust is None else self.robust.region
+
+    @property
+    def robust_inside(self) -> bool | None:
+        """Whether the CoM holds every wrench of ``disturbance`` (``None``: undecided, or no
+        disturbance given)."""
+        return None if self.robust is None else self.robust.inside
+
+    @property
+    def robust_margin(self) -> float | None:
+        """Signed distance (m) of the CoM to the robust region, positive inside."""
+        return None if self.robust is None else self.robust.margin
+
+    @property
+    def disturbance_scale(self) -> float | None:
+        """The largest ``s``: the CoM holds ``nominal + s (W - nominal)`` (for limb disturbances at
+        ``qd = 0``: the limbs may accelerate ``s`` times the given bounds here)."""
+        return None if self.robust is None else self.robust.scale
+
+    @property
+    def max_robust_height(self) -> tuple | None:
+        """``(point (3,), height)`` of the highest robust CoM (``(None, -inf)`` when empty)."""
+        return None if self.robust is None else self.robust.max_height
 
     @property
     def is_empty(self) -> bool:
@@ -94,11 +124,42 @@ class Analysis:
             "support_polygon_vertices": self.support_polygon.vertices.tolist(),
             "seconds": self.seconds, "summary": self.summary,
         }
+        if self.robust is not None:
+            out["robust"] = self._robust_dict(num)
         if isinstance(region, ExactSection):
             out["outer_vertices"] = region.outer.vertices.tolist()
             out["hausdorff_bound"] = num(region.hausdorff_bound)
             out["converged"] = bool(region.converged)
         return out
+
+    def _robust_dict(self, num) -> dict:
+        R, W = self.robust.region, self.disturbance
+        point, height = self.robust.max_height
+        return {"status": R.status, "inside": self.robust_inside, "margin": num(self.robust_margin),
+                "disturbance_scale": num(self.disturbance_scale), "scale_status": self.robust.scale_status,
+                "max_height": num(height), "max_height_point": None if point is None else point.tolist(),
+                "volume": num(R.volume), "hausdorff_bound": num(R.hausdorff_bound),
+                "wrenches": len(W.generators) if W.is_zonotope else len(W.vertices),
+                "zonotope": bool(W.is_zonotope), "weight": W.weight,
+                "region_vertices": R.outer.vertices.tolist(), "seconds": self.robust.seconds,
+                "summary": self.robust_summary}
+
+    @property
+    def robust_summary(self) -> str:
+        """One sentence on the robust verdict, or ``""`` without a disturbance."""
+        if self.robust is None:
+            return ""
+        height = self.robust.max_height[1]
+        if self.robust_region.is_empty:
+            return "Robust region empty: no CoM position holds every wrench of the disturbance."
+        state = {True: "holds", False: "does NOT hold",
+                 None: "may or may not hold (undecided)"}[self.robust_inside]
+        s = self.disturbance_scale
+        scale = ("any scale" if s == math.inf else "not even the nominal wrench" if s == -math.inf
+                 else f"{s:.4g} times the disturbance")
+        top = "unbounded" if not math.isfinite(height) else f"{height:.4f} m"
+        return (f"The CoM {state} the disturbance (robust margin {self.robust_margin:.4g} m); "
+                f"it holds {scale}; highest robust CoM {top}.")
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
@@ -132,7 +193,27 @@ class Analysis:
                   f"  margin          {self.margin:.6g} m"
                   + (f"  (bounds {lo:.6g} .. {hi:.6g})" if hi != lo else ""),
                   f"  time            {self.seconds * 1e3:.1f} ms", "", self.summary]
+        if self.robust is not None:
+            lines += self._robust_lines()
         return "\n".join(lines)
+
+    def _robust_lines(self) -> list[str]:
+        R, W = self.robust_region, self.disturbance
+        point, height = self.max_robust_height
+        kind = (f"zonotope of {len(W.generators)} generators" if W.is_zonotope
+                else f"{len(W.vertices)} wrenches")
+        inside = {True: "yes", False: "NO", None: "undecided"}[self.robust_inside]
+        s = self.disturbance_scale
+        top = ("unbounded" if not math.isfinite(height) or point is None
+               else f"{height:.4f} m at ({point[0]:.4f}, {point[1]:.4f})")
+        return ["", f"robust region ({kind}): {R.status}",
+                f"  volume          {R.volume:.6g} m³",
+                f"  robust inside   {inside}",
+                f"  robust margin   {self.robust_margin:.6g} m",
+                f"  disturbance scale {s:.6g}"
+                + ("" if self.robust.scale_status == "held" else f"  ({self.robust.scale_status})"),
+                f"  highest robust CoM {top}",
+                f"  time            {self.robust.seconds * 1e3:.1f} ms", "", self.robust_summary]
 
     def __str__(self) -> str:
         return self.table()
@@ -167,15 +248,22 @@ class Analysis:
         from .scene import export_glb
 
         b, stem = self.body, Path(stem)
+        extra = {} if self.robust is None else {"robust": self.robust_slice()}
         png = save_top_view(stem.with_name(stem.name + "-top.png"), b.stance, b.com, self.region,
-                            self.support_polygon, title=self.title, labels=list(b.contact_names))
+                            self.support_polygon, title=self.title, labels=list(b.contact_names), **extra)
         if robot is True:
             from .visual import body_drawing
 
             robot = body_drawing(b)
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
-                         self.region, robot=robot or None)
+                         self.region, robot=robot or None,
+                         **({} if self.robust is None else {"robust": self.robust_region.outer}))
         return [Path(png), Path(glb)]
+
+    def robust_slice(self):
+        """The robust region's horizontal slice at the CoM's height (a stance2d ConvexPolygon;
+        ``None`` without a disturbance)."""
+        return None if self.robust is None else self.robust_region.slice(float(self.body.com[2]))
 
     def view(self, **options):
         """The 3D view (:func:`robots.view.view`): a :class:`robots.view.View` of the robot on its
@@ -206,11 +294,14 @@ def parse_friction(spec: str) -> tuple[str, int | None]:
 
 
 def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e-6,
-            method: str = "shadow") -> Analysis:
+            method: str = "shadow", disturbance=None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
     ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres) or ``"polyhedral"``
-    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``."""
+    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``.
+    ``disturbance``: a :class:`stance3d.WrenchSet` in newtons (e.g. :func:`robots.limb_disturbance`):
+    the analysis also gives the robust region, verdict, margin, disturbance scale and highest
+    robust CoM (:mod:`robots.robustness`)."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
     kind, n = parse_friction(friction)
@@ -236,8 +327,13 @@ def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e
         area = region.area
     inside = False if status == "empty" else inside
     ratio = None if sp.area <= 0 else (math.inf if not math.isfinite(area) else area / sp.area)
+    robust = None
+    if disturbance is not None:
+        from .robustness import robust_analysis
+
+        robust = robust_analysis(body, disturbance, kind, n, tol)
     return Analysis(body, kind, n, region, sp, status, inside, float(lo), (float(lo), float(hi)),
-                    float(area), float(sp.area), ratio, seconds)
+                    float(area), float(sp.area), ratio, seconds, disturbance, robust)
 
 
 __all__ = ["Analysis", "analyse", "parse_friction"]

@@ -28,6 +28,9 @@ CONE_COLOUR = "tab:brown"
 
 
 # ---------------------------------------------------------------------------------- classification
+ROBUST_COLOUR = "tab:orange"  # the robust slice, apart from the region's colour
+
+
 def com_xy(com: object) -> np.ndarray:
     """The horizontal position ``(2,)`` (m) of a CoM given as ``(2,)`` or ``(3,)``."""
     c = np.asarray(com, dtype=float).reshape(-1)
@@ -171,6 +174,18 @@ def draw_region(ax: Axes, region: Region) -> list:
     return [a for a in arts if a is not None]
 
 
+def draw_robust_slice(ax: Axes, poly: ConvexPolygon):
+    """A robust region's slice at the CoM's height: hatched, or a marker in the legend when empty."""
+    if poly.is_empty:
+        return ax.plot([], [], ls="none", label="robust region at CoM height: empty", gid="robust")[0]
+    art = _draw_set(ax, poly, alpha=0.3, label="robust region at CoM height", gid="robust")
+    if art is not None:
+        art.set_color(ROBUST_COLOUR)
+        if hasattr(art, "set_hatch"):
+            art.set_hatch("//")
+    return art
+
+
 def draw_support_polygon(ax: Axes, poly: ConvexPolygon | None):
     """The support polygon's dashed outline (a cross for a single point); ``None`` if empty."""
     if poly is None or poly.is_empty:
@@ -211,14 +226,16 @@ def draw_com(ax: Axes, region: Region, com: object):
 def top_view(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None, *,
              ax: Axes | None = None, title: str = "", cone_height: float = 0.1,
              labels: list[str] | None = None,
-             window: tuple[float, float, float, float] | None = None) -> Axes:
+             window: tuple[float, float, float, float] | None = None,
+             robust: ConvexPolygon | None = None) -> Axes:
     """Draw the top view (x right, y up, equal aspect, metres) of a stance, its CoM ``(2,)`` or
     ``(3,)`` (m), its region and support polygon on ``ax`` (a new figure when ``None``).
 
     ``labels``: ``k`` strings, one per contact (e.g. foot frame names). ``window``:
     ``(xmin, xmax, ymin, ymax)`` (m), by default :func:`default_window`. Artists carry gids
     (``"region"``, ``"region outer"``, ``"region inner"``, ``"region empty"``, ``"support polygon"``,
-    ``"contacts"``, ``"cone i"``, ``"cone axis i"``, ``"com"``) so they can be found again.
+    ``"contacts"``, ``"cone i"``, ``"cone axis i"``, ``"com"``, ``"robust"``) so they can be found again.
+    ``robust``: a robust region's slice at the CoM's height (world ``(x, y)``), drawn hatched.
     """
     if labels is not None and len(labels) != len(stance):
         raise ValueError(f"labels: {len(labels)} given for {len(stance)} contacts")
@@ -238,6 +255,8 @@ def top_view(stance: Stance, com: object, region: Region, support_polygon: Conve
     ax.grid(alpha=0.2)
     draw_region(ax, region)
     draw_support_polygon(ax, support_polygon)
+    if robust is not None:
+        draw_robust_slice(ax, robust)
     draw_contacts(ax, stance, cone_height, labels)
     draw_com(ax, region, com)
     if region.is_empty:

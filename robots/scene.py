@@ -28,6 +28,7 @@ TERRAIN_RGBA = (165, 165, 165, 255)
 CONTACT_RGBA = (30, 90, 220, 255)
 CONE_RGBA = (255, 140, 0, 90)
 PRISM_RGBA = (70, 130, 230, 70)
+ROBUST_RGBA = (240, 140, 30, 110)  # the robust polytope, apart from the prism
 COM_RGBA = {1: (40, 170, 60, 255), 0: (255, 165, 0, 255), -1: (220, 40, 40, 255)}
 MIN_CONE_MU = 0.01  # a frictionless contact's cone would have no volume: drawn as a needle instead
 
@@ -183,9 +184,14 @@ def add_robot(out: trimesh.Scene, drawing) -> trimesh.Scene:
 def export_glb(path: str | pathlib.Path, terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object,
                region: Region, robot=None, **kw) -> pathlib.Path:
     """:func:`scene` written as binary glTF (``.glb``), with the robot's parts when ``robot`` (a
-    :class:`robots.visual.RobotDrawing`) is given; ``kw`` go to :func:`scene`. Returns the path."""
+    :class:`robots.visual.RobotDrawing`) is given, and node ``"robust region"`` when ``robust`` (a
+    bounded :class:`stance3d.ConvexPolyhedron`) is; other ``kw`` go to :func:`scene`. Returns the path."""
     path = pathlib.Path(path)
+    robust = kw.pop("robust", None)
     out = scene(terrain_mesh, stance, com, region, **kw)
+    if robust is not None and robust.dimension == 3 and robust.is_bounded:
+        out.add_geometry(paint(robust.to_trimesh(), ROBUST_RGBA, "robust region"), node_name="robust region",
+                         geom_name="robust region")
     if robot is not None:
         add_robot(out, robot)
     out.export(file_obj=str(path), file_type="glb")
