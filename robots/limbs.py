@@ -58,9 +58,13 @@ def _joint_names(model) -> list[str]:
 def limbs(body) -> dict[str, tuple[str, ...]]:
     """``{limb name: joint names}`` for a :class:`~robots.lump.Body` of a catalog robot (empty
     for other models: name the joints instead)."""
-    model = body.model
+    return limb_table(body.name, body.model)
+
+
+def limb_table(name: str, model) -> dict[str, tuple[str, ...]]:
+    """:func:`limbs` of catalog robot ``name`` with Pinocchio ``model``."""
     names = _joint_names(model)
-    entry = next((e for e in CATALOG if e.name == body.name), None)
+    entry = next((e for e in CATALOG if e.name == name), None)
     if entry is None:
         return {}
     if entry.kind == "quadruped":
@@ -79,12 +83,16 @@ def limbs(body) -> dict[str, tuple[str, ...]]:
 def limb_feet(body) -> dict[str, tuple[str, ...]]:
     """``{limb name: the foot frames it carries}`` (the catalog's feet whose parent joint is one
     of the limb's joints)."""
-    model = body.model
-    entry = next((e for e in CATALOG if e.name == body.name), None)
+    return feet_table(body.name, body.model)
+
+
+def feet_table(name: str, model) -> dict[str, tuple[str, ...]]:
+    """:func:`limb_feet` of catalog robot ``name`` with Pinocchio ``model``."""
+    entry = next((e for e in CATALOG if e.name == name), None)
     if entry is None:
         return {}
     out = {}
-    for limb, joints in limbs(body).items():
+    for limb, joints in limb_table(name, model).items():
         ids = {model.getJointId(j) for j in joints}
         feet = tuple(f for f in entry.feet if model.existFrame(f) and _ancestor(model, model.frames[
             model.getFrameId(f)].parentJoint, ids))
@@ -212,5 +220,5 @@ def motion_wrench(body, model, data, q, v, a) -> np.ndarray:
     return gravity_wrench(body) - momentum_rate(model, data, q, v, a)
 
 
-__all__ = ["centroidal_terms", "gravity_wrench", "limb_disturbance", "limb_feet", "limb_joints", "limbs",
-           "momentum_rate", "motion_wrench", "velocity_indices"]
+__all__ = ["centroidal_terms", "feet_table", "gravity_wrench", "limb_disturbance", "limb_feet", "limb_joints",
+           "limb_table", "limbs", "momentum_rate", "motion_wrench", "velocity_indices"]

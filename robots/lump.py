@@ -47,6 +47,10 @@ class Body:
     placed: bool
     terrain: terrains.Terrain
     model: object
+    # the robot's Pinocchio geometry when it was loaded with it (robots.visual draws from them)
+    visual_model: object = None
+    collision_model: object = None
+    lifted: tuple[str, ...] = ()  # foot frames dropped from the stance (lump(lift=...))
 
     @property
     def touching(self) -> np.ndarray:
@@ -282,8 +286,35 @@ def _settle(model, data, shapes, q, ground) -> np.ndarray:
     return q
 
 
+def _lifted(name, model, shapes, lift, e) -> tuple[str, ...]:
+    """The foot frames ``lift`` names: limb names (:func:`robots.limbs.limb_feet`, catalog
+    robots) or contact frame names; a :class:`RobotError` listing the valid names otherwise."""
+    if lift is None:
+        return ()
+    items = [lift] if isinstance(lift, str) else list(lift)
+    frames = [s.frame for s in shapes]
+    feet: dict[str, tuple[str, ...]] = {}
+    if e is not None:
+        from .limbs import feet_table
+
+        feet = feet_table(e.name, model)
+    out = []
+    for item in items:
+        if item in feet:
+            out += [f for f in feet[item] if f in frames]
+        elif item in frames:
+            out.append(item)
+        else:
+            raise RobotError(f"lift: {name} has no limb or contact frame {item!r}; valid: "
+                             f"{', '.join([*feet, *frames])}")
+    out = tuple(dict.fromkeys(out))
+    if len(out) == len(frames):
+        raise RobotError(f"lift: {', '.join(items)} would lift every foot of {name}; at least one must stand")
+    return out
+
+
 def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool | None = None,
-         tilt: bool | None = None) -> Body:
+         tilt: bool | None = None, lift=None) -> Body:
     """Lump a robot standing on a terrain into a :class:`Body`.
 
     ``robot``: a catalog name (:data:`robots.catalog.NAMES`), a Pinocchio ``Model`` or an
@@ -296,11 +327,15 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
     terrain (default: when ``q`` is ``None``). ``tilt``: placing tilts the base onto the mean
     terrain normal (a quadruped's body parallel to a slope) or keeps it upright with the feet
     turned onto the terrain by the ankles (a humanoid); default: upright for the catalog's
-    humanoids, tilted otherwise.
+    humanoids, tilted otherwise. ``lift``: limb names (``"LF"``, ``"leg_left"``; see
+    :func:`robots.limbs.limbs`) or contact frame names whose feet are dropped from the stance:
+    a quadruped lifting one leg stands on the other three (placement uses the standing feet).
     """
     import pinocchio as pin
 
-    name, model, _, e, shapes = _resolve(robot, contact_frames)
+    name, model, wrapper, e, shapes = _resolve(robot, contact_frames)
+    lifted = _lifted(name, model, shapes, lift, e)
+    shapes = tuple(s for s in shapes if s.frame not in lifted)
     q0, configuration = _configuration(model, q, e)
     place = q is None if place is None else bool(place)
     if place and not _free_flyer(model):
@@ -332,7 +367,8 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
     for a in (com, gaps, q1):
         a.setflags(write=False)
     return Body(name, stance, com, float(data.mass[0]), frames, names, gaps, q1, configuration, place,
-                ground, model)
+                ground, model, getattr(wrapper, "visual_model", None),
+                getattr(wrapper, "collision_model", None), lifted)
 
 
 __all__ = ["GAP_TOL", "Body", "lump"]
