@@ -82,6 +82,39 @@ def html_folder(path: str) -> Path:
     return folder
 
 
+def _bound(text: str, flag: str):
+    """``--qdd 5`` or ``--qdd 5,5,3``: a number or one per joint (checked by limb_disturbance)."""
+    try:
+        vals = [float(t) for t in re.split(r"[\s,;]+", text.strip()) if t]
+    except ValueError:
+        raise InputError(f"{flag} {text}: expected a number or comma-separated numbers") from None
+    if not vals:
+        raise InputError(f"{flag}: expected a number")
+    return vals[0] if len(vals) == 1 else vals
+
+
+def disturbance_of(args, body):
+    """The limb disturbance ``--move`` / ``--joints`` with ``--qdd`` / ``--qd`` ask for, or ``None``."""
+    from .limbs import limb_disturbance
+
+    if not args.move and not args.joints:
+        if args.qdd is not None or args.qd is not None:
+            raise InputError("--qdd/--qd: name the moving limb with --move (or --joints)")
+        return None
+    joints = [j for j in re.split(r"[\s,]+", args.joints) if j] if args.joints else None
+    qdd = 1.0 if args.qdd is None else _bound(args.qdd, "--qdd")
+    qd = 0.0 if args.qd is None else _bound(args.qd, "--qd")
+    try:
+        return limb_disturbance(body, limb=args.move or None, joints=joints, qdd=qdd, qd=qd)
+    except StanceError as exc:  # name the flag: qdd -> --qdd
+        msg = str(exc)
+        for field in ("qdd", "qd"):
+            if msg.startswith(field + " "):
+                msg = "--" + msg
+                break
+        raise InputError(msg) from None
+
+
 def cmd_analyse(args) -> int:
     from . import analyse, lump
     from .analyse import parse_friction
@@ -90,8 +123,9 @@ def cmd_analyse(args) -> int:
     if args.html:  # before the analysis: a page that cannot be written fails at once
         html_folder(args.html)
     q = read_configuration(args.q) if args.q else None
-    body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
-    report = analyse(body, friction=args.friction, tol=args.tol)
+    body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None,
+                lift=args.lift)
+    report = analyse(body, friction=args.friction, tol=args.tol, disturbance=disturbance_of(args, body))
     written = []
     robot = True  # the .glb's robot: loaded by save_pictures, or the HTML view's, loaded once
     if args.html:
@@ -138,6 +172,15 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default ./stancelab-out)")
     a.add_argument("--no-pictures", action="store_true", help="do not draw the top view and 3D scene")
     a.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    a.add_argument("--move", action="append", default=None, metavar="LIMB", help="a limb that moves "
+                   "(e.g. arm_left, LF; repeatable): the robust analysis against its inertial wrenches")
+    a.add_argument("--joints", default=None, metavar="J1,J2", help="joints that move (instead of, or "
+                   "besides, --move)")
+    a.add_argument("--qdd", default=None, metavar="RAD_S2", help="joint acceleration bound (rad/s², "
+                   "one number or one per joint; default 1)")
+    a.add_argument("--qd", default=None, metavar="RAD_S", help="joint velocity bound (rad/s; default 0)")
+    a.add_argument("--lift", action="append", default=None, metavar="FOOT", help="drop a foot from the "
+                   "stance by limb or frame name (e.g. LF; repeatable)")
     a.add_argument("--html", default=None, metavar="FILE", help="write the 3D view (robot, terrain, "
                    "contacts, cones, CoM, region; layers switchable) as one self-contained HTML page")
     a.set_defaults(run=cmd_analyse)

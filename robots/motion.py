@@ -92,7 +92,8 @@ def check_motion(body: Body, times, q, qd=None, qdd=None, edges: int = 8) -> Mot
     model = body.model
     t = np.atleast_1d(np.asarray(times, dtype=float)) if np.ndim(times) <= 1 else None
     if t is None or t.ndim != 1 or len(t) == 0:
-        raise RobotError(f"check_motion: times must be a 1D array of sample times, got shape {np.shape(times)}")
+        raise RobotError(f"check_motion: times must be a 1D array of sample times, "
+                         f"got shape {np.shape(times)}")
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         raise RobotError("check_motion: times must be finite and strictly increasing")
     T = len(t)
