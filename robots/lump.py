@@ -286,7 +286,7 @@ def _settle(model, data, shapes, q, ground) -> np.ndarray:
     return q
 
 
-def _lifted(name, model, shapes, lift, e) -> tuple[str, ...]:
+def lifted_frames(name, model, shapes, lift, e) -> tuple[str, ...]:
     """The foot frames ``lift`` names: limb names (:func:`robots.limbs.limb_feet`, catalog
     robots) or contact frame names; a :class:`RobotError` listing the valid names otherwise."""
     if lift is None:
@@ -334,7 +334,7 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
     import pinocchio as pin
 
     name, model, wrapper, e, shapes = _resolve(robot, contact_frames)
-    lifted = _lifted(name, model, shapes, lift, e)
+    lifted = lifted_frames(name, model, shapes, lift, e)
     shapes = tuple(s for s in shapes if s.frame not in lifted)
     q0, configuration = _configuration(model, q, e)
     place = q is None if place is None else bool(place)
@@ -371,4 +371,4 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
                 getattr(wrapper, "collision_model", None), lifted)
 
 
-__all__ = ["GAP_TOL", "Body", "lump"]
+__all__ = ["GAP_TOL", "Body", "lifted_frames", "lump"]
