@@ -55,6 +55,7 @@ run).
 
     .venv/bin/python benchmarks/bench_robots.py            # 11 robots x 4 terrains (about 5 minutes)
     .venv/bin/python benchmarks/bench_robots.py --quick    # smoke run: solo12, hyq, talos on flat, slope:20
+    .venv/bin/python benchmarks/bench_robots.py --limbs    # limb_disturbance + robust analyse per robot
 
 hpp's shared library is found only when LD_LIBRARY_PATH holds ``<site-packages>/cmeel.prefix/lib``
 before Python starts: the script re-executes itself with it (``_hpp._reexec_with_cmeel_libdir``).
@@ -817,7 +818,13 @@ def main(argv=None):
     ap.add_argument("--terrains", nargs="+", default=None,
                     help=f"terrain specs (default: {' '.join(TERRAINS)})")
     ap.add_argument("--out", type=Path, default=HERE / "results", help="output directory")
+    ap.add_argument("--limbs", action="store_true", help="instead: limb_disturbance and the robust analyse "
+                    "per robot (benchmarks/_limbs.py; with --quick polyhedral cones only)")
     args = ap.parse_args(argv)
+    if args.limbs:
+        import _limbs
+
+        return _limbs.run(tuple(args.robots or robots.NAMES), args.out, args.quick)
     names = tuple(args.robots or (QUICK_ROBOTS if args.quick else robots.NAMES))
     specs = tuple(args.terrains or (QUICK_TERRAINS if args.quick else TERRAINS))
     command = " ".join([".venv/bin/python", "benchmarks/bench_robots.py",

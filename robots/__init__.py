@@ -8,10 +8,10 @@ analysis (``analyse(body, disturbance=W)``), and :func:`check_motion` checks a s
 The ``stancelab`` command (:mod:`robots.cli`) does both from a shell.
 """
 
-from . import catalog, terrain
+from . import catalog, limbs, terrain
 from .analyse import Analysis, analyse, parse_friction
 from .catalog import CATALOG, NAMES, RobotEntry, RobotError
-from .limbs import limb_disturbance, limbs
+from .limbs import limb_disturbance
 from .lump import Body, lump
 from .motion import MotionCheck, check_motion
 from .terrain import Terrain, TerrainError
