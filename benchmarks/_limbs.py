@@ -71,7 +71,8 @@ def run(names, out: Path, quick: bool, budget: float = 0.3) -> int:
             row[f"qd{qd:g}"] = measure(body, which, qd, quick, budget)
         rows.append(row)
         a, p = row["qd0"], row["qd0"]["polyhedral"]
-        print(f"{name:>9} {label:<16} k={row['contacts']}: limb_disturbance {_ms(a['limb_disturbance_s'])} ms, "
+        print(f"{name:>9} {label:<16} k={row['contacts']}: "
+              f"limb_disturbance {_ms(a['limb_disturbance_s'])} ms, "
               f"robust (poly) {_ms(p['robust_s'])} ms, analyse {_ms(p['analyse_s'])} ms, "
               f"scale {p['scale']:.4g}, top {p['max_height_m']:.3f} m; exact robust "
               f"{_ms(a.get('exact', {}).get('robust_s'))} ms", flush=True)
@@ -82,14 +83,15 @@ def run(names, out: Path, quick: bool, budget: float = 0.3) -> int:
     for r in rows:
         a, b = r["qd0"], r["qd1"]
         ex = a.get("exact", {})
-        lines.append(f"| {r['robot']} | {r['limb']} | {r['contacts']} | {a['generators']}/{b['generators']} | "
+        lines.append(f"| {r['robot']} | {r['limb']} | {r['contacts']} | "
+                     f"{a['generators']}/{b['generators']} | "
                      f"{a['limb_disturbance_s'] * 1e3:.2f} | {_ms(a['polyhedral']['robust_s'])} | "
                      f"{_ms(a['polyhedral']['analyse_s'])} | {_ms(b['polyhedral']['robust_s'])} | "
                      f"{_ms(ex.get('robust_s'))} | {_ms(ex.get('analyse_s'))} | "
                      f"{a['polyhedral']['scale']:.4g} | {a['polyhedral']['max_height_m']:.3f} |")
     out.mkdir(parents=True, exist_ok=True)
-    (out / "bench_robots_limbs.json").write_text(json.dumps(
-        {"rows": rows, "quick": quick, "elapsed_s": time.perf_counter() - t_all}, indent=2, default=float) + "\n")
+    report = {"rows": rows, "quick": quick, "elapsed_s": time.perf_counter() - t_all}
+    (out / "bench_robots_limbs.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
     (out / "bench_robots_limbs.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
