@@ -1,5 +1,11 @@
 """The analysis a user installs stancelab for: a body's equilibrium region against its support
-polygon, and how far its CoM is from losing balance."""
+polygon, and how far its CoM is from losing balance.
+
+Regions are used through the interface every stance3d region shares (``status``, ``inner``,
+``outer``, ``contains``, ``area``, ``is_empty``, ``rays``), never by their class: a polyhedral
+:class:`stance3d.CrossSection` is its own ``inner`` and ``outer``, an :class:`stance3d.ExactSection`
+brackets the true set between them.
+"""
 
 from __future__ import annotations
 
@@ -10,11 +16,84 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance2d import ConvexPolygon
-from stance3d import ExactSection, cross_section, margin_bounds, support_polygon
+from stance3d import cross_section, polygon_margin, support_polygon
 
 from .catalog import RobotError
 from .lump import GAP_TOL, Body
+
+FRICTIONS = ("exact", "polyhedral")
+DEFAULT_EDGES = 8  # polyhedral cones when no edge count is given (stance3d's default)
+
+
+# ---------------------------------------------------------------------------------- regions
+def com_verdict(region, com: object) -> int:
+    """``1`` if the CoM ``(2,)``/``(3,)`` is in the region, ``-1`` if not, ``0`` undecided (between
+    an exact section's certified ``inner`` and ``outer``). ``region.contains`` gives booleans for
+    polyhedral cones and 1 / 0 / -1 for exact ones (DESIGN.md); both read the same here."""
+    c = np.asarray(com, dtype=float).reshape(-1)
+    if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite (2,) or (3,) position, got {np.asarray(com).shape}")
+    r = region.contains(c[:2])
+    if isinstance(r, bool | np.bool_):
+        return 1 if r else -1
+    return int(r)
+
+
+def spans_plane(rays: object) -> bool:
+    """Whether unit directions ``(r, 2)`` leave no angular gap of pi or more, so that a convex set
+    with them as recession directions is the whole plane."""
+    R = np.asarray(rays, dtype=float).reshape(-1, 2)
+    if len(R) < 3:
+        return False
+    ang = np.sort(np.arctan2(R[:, 1], R[:, 0]))
+    gaps = np.diff(np.append(ang, ang[0] + 2.0 * np.pi))
+    return bool(gaps.max() < np.pi - 1e-9)
+
+
+def is_whole_plane(region) -> bool:
+    """An unbounded region whose recession directions span the plane (a convex set is then the
+    plane itself: every horizontal CoM position is held)."""
+    return region.status == "unbounded" and spans_plane(region.rays)
+
+
+def region_margin_bounds(region, com: object) -> tuple[float, float]:
+    """``(lower, upper)`` bounds (m) of the CoM's signed margin in the region, computed on its
+    ``inner`` and ``outer`` sets (equal for polyhedral cones; signed distance is monotone under
+    inclusion, so ``inner ⊆ region ⊆ outer`` brackets it).
+
+    Unbounded regions are not measured against a clipping window: the whole plane has margin
+    ``inf``. An unbounded region given as a bounded, clipped ``outer`` (exact cones clip to a
+    100 m square) keeps the upper bound only when it is nearer than the clipped set's bounding box
+    (then no clipping edge defines it); otherwise the upper bound is ``inf``. The lower bound from
+    the clipped ``inner`` is always valid (a subset of the region)."""
+    c = np.asarray(com, dtype=float).reshape(-1)[:2]
+    if region.is_empty:
+        return -math.inf, -math.inf
+    if is_whole_plane(region):
+        return math.inf, math.inf
+    lo, hi = float(polygon_margin(region.inner, c)), float(polygon_margin(region.outer, c))
+    if region.status == "unbounded" and region.outer.is_bounded:
+        V = np.asarray(region.outer.vertices, dtype=float).reshape(-1, 2)
+        to_box = float(min(np.min(c - V.min(axis=0)), np.min(V.max(axis=0) - c)))
+        if abs(hi) >= to_box:
+            hi = math.inf
+    return lo, hi
+
+
+def _json_number(x, path: str, infinite: dict):
+    """A finite float, or ``None`` with ``infinite[path]`` set to ``"inf"`` / ``"-inf"`` (JSON has no
+    infinities)."""
+    if x is None:
+        return None
+    x = float(x)
+    if math.isfinite(x):
+        return x
+    infinite[path] = "inf" if x > 0 else "-inf"
+    return None
+
+
+def _direction_text(rays: np.ndarray) -> str:
+    return ", ".join(f"({r[0]:.3f}, {r[1]:.3f})" for r in np.where(np.abs(rays) < 5e-4, 0.0, rays))
 
 
 @dataclass(frozen=True, eq=False)
@@ -22,20 +101,25 @@ class Analysis:
     """The equilibrium region of ``body`` under gravity and its CoM's place in it.
 
     ``region`` an :class:`stance3d.ExactSection` (``friction="exact"``: certified ``inner`` and
-    ``outer``) or a polyhedral :class:`stance3d.CrossSection`; ``support_polygon`` the classical
-    rule; ``status`` ``"empty" | "point" | "segment" | "polygon" | "unbounded"``; ``inside`` whether
-    the CoM is in the region (``None``: within the exact bounds' band, undecided); ``margin`` the
-    CoM's signed distance to the region's boundary (m, positive inside; for exact cones the
-    certified lower bound, ``margin_bounds`` both bounds); ``area`` and ``support_area`` m²,
-    ``area_ratio`` their ratio (``inf`` unbounded, ``None`` when the support polygon has no
-    area); ``seconds`` the time the region took."""
+    ``outer``) or a polyhedral :class:`stance3d.CrossSection` (``edges`` edges);
+    ``support_polygon`` the classical rule; ``status`` ``"empty" | "point" | "segment" | "polygon"
+    | "unbounded"``; ``rays`` ``(r, 2)`` the region's recession directions (unit, world x-y; empty
+    when bounded); ``inside`` whether the CoM is in the region (``None``: within the exact bounds'
+    band, undecided); ``margin`` the CoM's signed distance to the region's boundary (m, positive
+    inside, ``-inf`` for an empty region, ``inf`` when the region is the whole plane; for exact
+    cones the certified lower bound, ``margin_bounds`` both bounds); ``area`` and
+    ``support_area`` m² (``area`` ``inf`` when unbounded, never a clipping window's), ``area_ratio``
+    their ratio (``inf`` unbounded, ``None`` when the support polygon has no area); ``seconds`` the
+    time the region took, ``first_seconds`` the first call's time in the process when it was
+    timed separately (it includes numba's compilation of the kernels)."""
 
     body: Body
     friction: str
     edges: int | None
-    region: ConvexPolygon | ExactSection
-    support_polygon: ConvexPolygon
+    region: object
+    support_polygon: object
     status: str
+    rays: np.ndarray
     inside: bool | None
     margin: float
     margin_bounds: tuple[float, float]
@@ -43,10 +127,21 @@ class Analysis:
     support_area: float
     area_ratio: float | None
     seconds: float
+    first_seconds: float | None = None
 
     @property
     def is_empty(self) -> bool:
         return self.status == "empty"
+
+    @property
+    def is_whole_plane(self) -> bool:
+        """The region is the whole plane: no horizontal CoM position loses balance."""
+        return is_whole_plane(self.region)
+
+    @property
+    def balanced(self) -> bool:
+        """The CoM is certainly held (what ``stancelab analyse --check`` asks)."""
+        return self.inside is True and not self.is_empty
 
     @property
     def summary(self) -> str:
@@ -61,25 +156,27 @@ class Analysis:
                 why = (f" (every contact's normal is tilted {tilt.min():.1f}° or more, steeper than its "
                        f"friction angle atan(mu) = {angle.max():.1f}°)")
             return f"The region is empty: no CoM position lets the contacts hold {where}{why}."
+        if self.is_whole_plane:
+            return (f"{where}: balanced; the region is the whole plane (unbounded in every direction), "
+                    "so no horizontal CoM position loses balance.")
         if self.inside is None:
             return (f"{where}: the CoM is within {abs(self.margin):.2g} m of the region's boundary, "
                     "inside the exact bounds' band (undecided).")
         state = "balanced" if self.inside else "NOT balanced"
         rel = "inside" if self.inside else "outside"
-        return (f"{where}: {state}; the CoM is {abs(self.margin):.4g} m {rel} the region's boundary.")
+        shape = " (the region is unbounded)" if self.status == "unbounded" else ""
+        return f"{where}: {state}; the CoM is {abs(self.margin):.4g} m {rel} the region's boundary{shape}."
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready data (lists and floats; infinities as strings)."""
-        b = self.body
-
-        def num(x):
-            if x is None:
-                return None
-            x = float(x)
-            return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
-
-        region = self.region
-        poly = region.inner if isinstance(region, ExactSection) else region
+        """Plain JSON-ready data: lists, strings, booleans and finite floats. JSON has no
+        infinities, so an infinite value (an empty region's margin ``-inf``, an unbounded area
+        ``inf``) is written as ``null`` and named in ``"infinite"``, ``{field: "inf" | "-inf"}``
+        (``"margin_bounds.0"`` for an entry of a list); a ``null`` not named there means "not
+        applicable" (e.g. ``area_ratio`` without a support polygon area, ``edges`` for exact
+        cones). ``region_vertices`` are the certified inner set's, ``outer_vertices`` the outer
+        bound's (both clipped to a window when the region is unbounded: ``region_rays`` are then its
+        recession directions, and ``area`` is infinite)."""
+        b, region, inf = self.body, self.region, {}
         out = {
             "robot": b.name, "terrain": b.terrain.spec, "mass": b.mass, "com": b.com.tolist(),
             "configuration": b.configuration, "friction": self.friction, "edges": self.edges,
@@ -87,21 +184,52 @@ class Analysis:
                           "mu": float(m), "gap": float(g)}
                          for n, f, p, nn, m, g in zip(b.contact_names, b.contact_frames, b.stance.positions,
                                                       b.stance.normals, b.stance.mu, b.gaps, strict=True)],
-            "status": self.status, "inside": self.inside, "margin": num(self.margin),
-            "margin_bounds": [num(m) for m in self.margin_bounds], "area": num(self.area),
-            "support_area": num(self.support_area), "area_ratio": num(self.area_ratio),
-            "region_vertices": poly.vertices.tolist(), "region_rays": poly.rays.tolist(),
+            "status": self.status, "whole_plane": self.is_whole_plane, "inside": self.inside,
+            "balanced": self.balanced, "margin": _json_number(self.margin, "margin", inf),
+            "margin_bounds": [_json_number(m, f"margin_bounds.{i}", inf)
+                              for i, m in enumerate(self.margin_bounds)],
+            "area": _json_number(self.area, "area", inf),
+            "support_area": _json_number(self.support_area, "support_area", inf),
+            "area_ratio": _json_number(self.area_ratio, "area_ratio", inf),
+            "region_vertices": [] if region.is_empty else region.inner.vertices.tolist(),
+            "region_rays": self.rays.tolist(),
+            "outer_vertices": [] if region.is_empty else region.outer.vertices.tolist(),
             "support_polygon_vertices": self.support_polygon.vertices.tolist(),
-            "seconds": self.seconds, "summary": self.summary,
+            "hausdorff_bound": (0.0 if self.friction == "polyhedral"  # polyhedral sections are exact
+                                else _json_number(region.hausdorff_bound, "hausdorff_bound", inf)),
+            "seconds": self.seconds, "first_seconds": self.first_seconds, "summary": self.summary,
         }
-        if isinstance(region, ExactSection):
-            out["outer_vertices"] = region.outer.vertices.tolist()
-            out["hausdorff_bound"] = num(region.hausdorff_bound)
+        if self.friction == "exact":
             out["converged"] = bool(region.converged)
+        out["infinite"] = inf
         return out
 
     def to_json(self, indent: int | None = 2) -> str:
-        return json.dumps(self.to_dict(), indent=indent)
+        """:meth:`to_dict` as JSON text (UTF-8 characters such as ° kept, not escaped)."""
+        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False, allow_nan=False)
+
+    def _region_lines(self) -> list[str]:
+        if self.status != "unbounded":
+            return [f"  area            {self.area:.6g} m²"]
+        if self.is_whole_plane:
+            return ["  area            unbounded: the whole plane"]
+        return [f"  area            unbounded, along {_direction_text(self.rays)}"]
+
+    def _margin_line(self) -> str:
+        lo, hi = self.margin_bounds
+        if self.is_whole_plane:
+            return "  margin          inf (the region is the whole plane)"
+        text = f"  margin          {self.margin:.6g} m"
+        if hi != lo:
+            text += f"  (bounds {lo:.6g} .. {hi:.6g})" if math.isfinite(hi) else \
+                f"  (a lower bound; the region is unbounded and {lo:.6g} m reaches its clipping window)"
+        return text
+
+    def _time_line(self) -> str:
+        text = f"  time            {self.seconds * 1e3:.1f} ms"
+        if self.first_seconds is not None:
+            text += f" (warm; the first call took {self.first_seconds * 1e3:.1f} ms with numba's compilation)"
+        return text
 
     def table(self) -> str:
         """The analysis as a small text table: contacts, then the region's figures."""
@@ -119,19 +247,17 @@ class Analysis:
             lines.append(f"note: {far} contact(s) more than {GAP_TOL * 1e3:g} mm from the terrain are "
                          "analysed at the terrain point under them")
         fr = "exact cones" if self.friction == "exact" else f"polyhedral cones, {self.edges} edges"
-        if isinstance(self.region, ExactSection):
+        if self.friction == "exact":
             fr += f", certified to {self.region.hausdorff_bound:.1e} m"
         inside = {True: "yes", False: "NO", None: "undecided"}[self.inside]
-        ratio = "n/a (support polygon has no area)" if self.area_ratio is None else f"{self.area_ratio:.4f}"
-        lo, hi = self.margin_bounds
-        lines += ["", f"region ({fr}): {self.status}",
-                  f"  area            {self.area:.6g} m²", f"  support polygon {self.support_area:.6g} m²",
-                  f"  area ratio      {ratio}",
+        if self.area_ratio is None:
+            ratio = "n/a (support polygon has no area)"
+        else:
+            ratio = "inf (unbounded region)" if math.isinf(self.area_ratio) else f"{self.area_ratio:.4f}"
+        lines += ["", f"region ({fr}): {self.status}", *self._region_lines(),
+                  f"  support polygon {self.support_area:.6g} m²", f"  area ratio      {ratio}",
                   f"com               ({b.com[0]:.4f}, {b.com[1]:.4f}, {b.com[2]:.4f}) m",
-                  f"  inside          {inside}",
-                  f"  margin          {self.margin:.6g} m"
-                  + (f"  (bounds {lo:.6g} .. {hi:.6g})" if hi != lo else ""),
-                  f"  time            {self.seconds * 1e3:.1f} ms", "", self.summary]
+                  f"  inside          {inside}", self._margin_line(), self._time_line(), "", self.summary]
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -142,13 +268,18 @@ class Analysis:
         fr = "exact" if self.friction == "exact" else f"polyhedral {self.edges}"
         return f"{self.body.name} on {self.body.terrain.spec}, mu {self.body.stance.mu.max():g}, {fr} cones"
 
+    def _drawing(self) -> dict:
+        b = self.body
+        return dict(stance=b.stance, com=b.com, region=self.region, support_polygon=self.support_polygon,
+                    title=self.title, labels=list(b.contact_names), edges=self.edges, margin=self.margin,
+                    uphill=True)
+
     def plot(self, ax=None, **style):
-        """Top view (matplotlib axes): feet, cone footprints, region, support polygon, CoM."""
+        """Top view (matplotlib axes): feet, cone footprints (``edges``-gons for polyhedral cones),
+        region, support polygon, the CoM and its margin circle."""
         from .plot import top_view
 
-        b = self.body
-        return top_view(b.stance, b.com, self.region, self.support_polygon, ax=ax, title=self.title,
-                        labels=list(b.contact_names), **style)
+        return top_view(**{**self._drawing(), **style}, ax=ax)
 
     def scene(self, **style):
         """3D ``trimesh.Scene``: terrain, feet, friction cones, CoM and the equilibrium prism."""
@@ -158,15 +289,14 @@ class Analysis:
         return scene(b.terrain.mesh, b.stance, b.com, self.region, **style)
 
     def save_pictures(self, stem) -> list:
-        """Write ``STEM-top.png`` and ``STEM-scene.glb``; returns their paths."""
+        """Write ``STEM-top.png`` and ``STEM-scene.glb`` (the name's dots kept); returns their paths."""
         from pathlib import Path
 
         from .plot import save_top_view
         from .scene import export_glb
 
         b, stem = self.body, Path(stem)
-        png = save_top_view(stem.with_name(stem.name + "-top.png"), b.stance, b.com, self.region,
-                            self.support_polygon, title=self.title, labels=list(b.contact_names))
+        png = save_top_view(stem.with_name(stem.name + "-top.png"), **self._drawing())
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
                          self.region)
         return [Path(png), Path(glb)]
@@ -177,12 +307,13 @@ class Analysis:
 
 
 def parse_friction(spec: str) -> tuple[str, int | None]:
-    """``"exact"``, ``"polyhedral"`` or ``"polyhedral:N"`` -> (friction, edges)."""
+    """The command line's ``"exact"``, ``"polyhedral"`` or ``"polyhedral:N"`` -> ``(friction,
+    edges)`` (``edges`` ``None`` for exact cones, 8 for a bare ``"polyhedral"``)."""
     s = str(spec).strip().lower()
     if s == "exact":
         return "exact", None
     if s == "polyhedral":
-        return "polyhedral", 8
+        return "polyhedral", DEFAULT_EDGES
     if s.startswith("polyhedral:"):
         tail = s.split(":", 1)[1]
         if tail.isdigit() and int(tail) >= 3:
@@ -191,39 +322,44 @@ def parse_friction(spec: str) -> tuple[str, int | None]:
     raise RobotError(f"friction {spec!r}: expected 'exact', 'polyhedral' or 'polyhedral:N'")
 
 
-def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e-6,
-            method: str = "shadow") -> Analysis:
+def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: float | None = None,
+            method: str | None = None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
-    ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres) or ``"polyhedral"``
-    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``."""
+    ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres, default 1e-6) or
+    ``"polyhedral"`` (``edges`` inscribed edges, default 8, by ``method``, default ``"shadow"``).
+    The edge count is given once, as ``edges`` (``"polyhedral:N"`` is the command line's form and
+    is refused here); an argument of the other friction model is refused
+    (:func:`stance3d.cross_section`). A body none of whose contacts touches the terrain is refused:
+    its region would describe feet in the air."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
-    kind, n = parse_friction(friction)
-    if kind == "polyhedral" and ":" not in str(friction):
-        n = edges
+    if isinstance(friction, str) and friction.strip().lower().startswith("polyhedral:"):
+        raise RobotError(f"analyse: friction={friction!r}: give the edge count as edges=N, with "
+                         "friction='polyhedral' (the 'polyhedral:N' form is the command line's)")
+    if friction not in FRICTIONS:
+        raise RobotError(f"analyse: friction must be 'exact' or 'polyhedral', got {friction!r}")
+    if not np.any(body.touching):
+        worst = float(np.min(np.abs(body.gaps)))
+        hint = ("the terrain is out of the legs' reach even with the robot placed on it" if body.placed
+                else "place the robot on the terrain (place=True, --place) or choose one its feet reach")
+        raise RobotError(f"{body.name} on {body.terrain.spec}: no contact touches the terrain (the nearest "
+                         f"is {worst:.3g} m from it, more than {GAP_TOL:g} m), so there is no stance to "
+                         f"analyse; {hint}")
     t0 = time.perf_counter()
-    if kind == "exact":
-        region = cross_section(body.stance, friction="exact", tol=tol)
-        status = region.status
-    else:
-        region = cross_section(body.stance, friction="polyhedral", edges=n, method=method)
-        status = region.status
+    region = cross_section(body.stance, friction=friction, edges=edges, method=method, tol=tol)
     seconds = time.perf_counter() - t0
     sp = support_polygon(body.stance)
-    c = body.com[:2]
-    lo, hi = margin_bounds(region, c)
-    if isinstance(region, ExactSection):
-        code = region.contains(c)
-        inside = {1: True, -1: False}.get(int(code))
-        area = region.area
-    else:
-        inside = bool(region.contains(c))
-        area = region.area
-    inside = False if status == "empty" else inside
-    ratio = None if sp.area <= 0 else (math.inf if not math.isfinite(area) else area / sp.area)
-    return Analysis(body, kind, n, region, sp, status, inside, float(lo), (float(lo), float(hi)),
-                    float(area), float(sp.area), ratio, seconds)
+    lo, hi = region_margin_bounds(region, body.com)
+    status = region.status
+    inside = False if region.is_empty else {1: True, -1: False}.get(com_verdict(region, body.com))
+    area = math.inf if status == "unbounded" else float(region.area)
+    ratio = None if sp.area <= 0 else (math.inf if math.isinf(area) else area / sp.area)
+    rays = np.asarray(region.rays, dtype=float).reshape(-1, 2)
+    n = region.edges if friction == "polyhedral" else None
+    return Analysis(body, friction, n, region, sp, status, rays, inside, lo, (lo, hi), area, float(sp.area),
+                    ratio, seconds)
 
 
-__all__ = ["Analysis", "analyse", "parse_friction"]
+__all__ = ["FRICTIONS", "Analysis", "analyse", "com_verdict", "is_whole_plane", "parse_friction",
+           "region_margin_bounds", "spans_plane"]

@@ -45,6 +45,15 @@ class RobotEntry:
     note: str = ""
     stand: tuple[tuple[str, float], ...] = ()
 
+    @property
+    def configuration(self) -> str:
+        """The configuration label a body of this robot gets from ``robots.lump`` without ``q``
+        (``Body.configuration``): the SRDF reference's name, ``"stand"`` (the ``stand`` joint angles
+        applied to the neutral configuration) or ``"neutral"``; the body is then placed."""
+        if self.reference is not None:
+            return self.reference
+        return "stand" if self.stand else "neutral"
+
 
 def _quadruped(name: str, prefix: tuple[str, ...], suffix: str, reference: str | None = "standing",
                note: str = "") -> RobotEntry:

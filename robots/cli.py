@@ -1,13 +1,21 @@
 """The ``stancelab`` command: ``stancelab analyse ROBOT ...`` and ``stancelab robots``.
 
-Bad input (an unknown robot, a terrain string or configuration file that cannot be used) ends
-with a one-line error on stderr and exit status 2, never a traceback.
+One function builds each subcommand's arguments (``add_analyse``, ``add_robots``) and one runs it
+(``cmd_analyse``, ``cmd_robots``); output files go through :func:`output_folder` (checked before
+any work) and :func:`claim_outputs` (never overwrites without ``--force``), so a new subcommand or
+flag reuses them.
+
+Exit status: 0 done; 1 ``--check`` failed (the CoM is not certainly balanced, or the region is
+empty); 2 bad input (an unknown robot, a terrain string, configuration file or output folder that
+cannot be used, an output file that exists), with a one-line error on stderr, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -16,19 +24,26 @@ import numpy as np
 
 from stance2d.errors import StanceError
 
+EXIT_OK = 0
+EXIT_CHECK_FAILED = 1
 EXIT_BAD_INPUT = 2
+EXIT_CODES = ("exit status: 0 done; 1 --check failed (the CoM is not certainly balanced, or the region "
+              "is empty); 2 bad input (one line on stderr)")
+
+JSON_SUFFIX = ".json"
+PICTURE_SUFFIXES = ("-top.png", "-scene.glb")  # Analysis.save_pictures' names
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, not usage + message
-        cmd = self.prog.split()[-1]
-        self.exit(EXIT_BAD_INPUT, f"stancelab: error: {message} (see stancelab {cmd} --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"stancelab: error: {message} (see {self.prog} --help)\n")
 
 
 class InputError(StanceError):
     """A command-line argument that cannot be used."""
 
 
+# ---------------------------------------------------------------------------------- inputs
 def read_configuration(path: str) -> np.ndarray:
     """A configuration vector from ``.npy``, ``.json`` (a list, or an object with ``"q"``) or
     text (numbers separated by spaces, commas or newlines)."""
@@ -50,23 +65,109 @@ def read_configuration(path: str) -> np.ndarray:
     return q
 
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_") or "terrain"
+# ---------------------------------------------------------------------------------- outputs
+def slug(text: str) -> str:
+    """``text`` as a file-name piece: runs of characters other than letters, digits, ``.``, ``_``
+    and ``-`` become ``_`` (so ``random:0:0.07`` is ``random_0_0.07``)."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", str(text)).strip("_") or "x"
+
+
+def output_folder(out: str | None) -> Path | None:
+    """The folder ``--out`` names, created if missing and checked writable before any work is
+    done (a one-line :class:`InputError` otherwise); ``None`` without ``--out``: no files."""
+    if out is None:
+        return None
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot create the folder ({exc.strerror or exc})") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out}: the folder is not writable")
+    return p
+
+
+def claim_outputs(folder: Path, stem: str, suffixes: tuple[str, ...], force: bool) -> list[Path]:
+    """The paths ``folder/(stem + suffix)``; an :class:`InputError` if one exists and not ``force``
+    (a result is never silently overwritten). ``stem`` may hold dots: suffixes are appended."""
+    paths = [folder / (stem + s) for s in suffixes]
+    taken = [p for p in paths if p.exists()]
+    if taken and not force:
+        more = f" (and {len(taken) - 1} more)" if len(taken) > 1 else ""
+        raise InputError(f"{taken[0]} exists{more}; pass --force to overwrite it, or choose another --out")
+    return paths
+
+
+def run_stem(args, body, friction: str, edges: int | None) -> str:
+    """One name for one run: robot, terrain spec with its parameters, mu, friction model (and the
+    configuration file, placement and tolerance when given), e.g.
+    ``hyq-random_0_0.07-mu0.6-polyhedral8``. The JSON, PNG and GLB of a run share it."""
+    parts = [body.name, slug(body.terrain.spec), f"mu{args.mu:g}", friction + (str(edges) if edges else "")]
+    if args.q:
+        parts.append("q_" + slug(Path(args.q).stem) + ("_placed" if args.place else ""))
+    if args.tol is not None:
+        parts.append(f"tol{args.tol:g}")
+    return "-".join(parts)
+
+
+def _say_written(paths: list[Path], to_stderr: bool) -> None:
+    for path in paths:
+        print(f"wrote {path}", file=sys.stderr if to_stderr else sys.stdout)
+
+
+# ---------------------------------------------------------------------------------- robots
+def add_robots(sub) -> None:
+    r = sub.add_parser("robots", help="list the catalog", description="The catalog's robots, their contact "
+                       "frames and the configuration `stancelab analyse` stands them in.")
+    r.add_argument("--json", action="store_true", help="print the catalog as JSON")
+    r.set_defaults(run=cmd_robots)
 
 
 def cmd_robots(args) -> int:
     from .catalog import CATALOG
 
-    rows = [(e.name, e.kind, " ".join(e.feet), e.reference or "neutral (placed)", e.note) for e in CATALOG]
+    rows = [(e.name, e.kind, " ".join(e.feet), e.configuration, e.note) for e in CATALOG]
     if args.json:
         print(json.dumps([dict(zip(("name", "kind", "feet", "configuration", "note"), r, strict=True))
-                          for r in rows], indent=2))
-        return 0
+                          for r in rows], indent=2, ensure_ascii=False))
+        return EXIT_OK
     head = ("robot", "kind", "contact frames", "configuration", "note")
     w = [max(len(r[i]) for r in [*rows, head]) for i in range(4)]
     for r in [head, *rows]:
         print("  ".join(c.ljust(w[i]) for i, c in enumerate(r[:4])) + "  " + r[4])
-    return 0
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------------------- analyse
+def add_analyse(sub) -> None:
+    a = sub.add_parser("analyse", help="a catalog robot standing on a terrain: region, support polygon, "
+                       "margin", description="A catalog robot standing on a terrain: its equilibrium region, "
+                       "support polygon and the CoM's margin, as a table (or --json). Files are written "
+                       "only with --out.", epilog=EXIT_CODES)
+    a.add_argument("robot", help="a catalog robot (see `stancelab robots`)")
+    a.add_argument("--terrain", default=None, help="flat[:H] | slope:ANGLE[:AZIMUTH] | "
+                   "stairs[:RISE:RUN[:AZ]] | trough[:ANGLE[:AZ]] | random[:SEED[:AMPLITUDE]] | mesh:PATH "
+                   "(degrees, metres; default flat)")
+    a.add_argument("--mu", type=float, default=0.6, help="friction coefficient (default 0.6)")
+    a.add_argument("--friction", default="exact", help="exact | polyhedral[:EDGES] (default exact; "
+                   "polyhedral alone has 8 edges)")
+    a.add_argument("--tol", type=float, default=None, help="exact cones: certified tolerance in m "
+                   "(default 1e-6)")
+    a.add_argument("--q", default=None, metavar="FILE", help="configuration (.npy, .json or text), "
+                   "nq numbers; used as given unless --place")
+    a.add_argument("--place", action="store_true", help="move the base so that the feet rest on the terrain")
+    a.add_argument("--out", default=None, metavar="DIR", help="write the JSON, the top view (PNG) and the 3D "
+                   "scene (GLB) of the run into DIR, named after the run (robot, terrain, mu, friction); "
+                   "without --out nothing is written")
+    a.add_argument("--force", action="store_true", help="overwrite files of the same run in --out")
+    a.add_argument("--no-pictures", action="store_true", help="with --out: write only the JSON")
+    a.add_argument("--json", action="store_true", help="print the analysis as JSON (the files written "
+                   "are then listed on stderr)")
+    a.add_argument("--check", action="store_true", help="exit with status 1 unless the CoM is certainly "
+                   "balanced (inside a non-empty region)")
+    a.set_defaults(run=cmd_analyse)
 
 
 def cmd_analyse(args) -> int:
@@ -74,60 +175,59 @@ def cmd_analyse(args) -> int:
     from .analyse import parse_friction
 
     friction, edges = parse_friction(args.friction)
+    if args.tol is not None and friction != "exact":
+        raise InputError("--tol applies to exact cones only (--friction exact)")
+    folder = output_folder(args.out)  # before any work: a bad folder costs nothing
     q = read_configuration(args.q) if args.q else None
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
-    report = analyse(body, friction=args.friction, tol=args.tol)
-    written = []
-    if not args.no_pictures or args.out:
-        out = Path(args.out or "stancelab-out")
-        out.mkdir(parents=True, exist_ok=True)
-        stem = out / f"{body.name}-{_slug(body.terrain.spec)}-{friction}{edges or ''}"
-        written.append(stem.with_suffix(".json"))
-        written[-1].write_text(report.to_json())
+    paths = []
+    if folder is not None:
+        suffixes = (JSON_SUFFIX,) if args.no_pictures else (JSON_SUFFIX, *PICTURE_SUFFIXES)
+        paths = claim_outputs(folder, run_stem(args, body, friction, edges), suffixes, args.force)
+    options = {"edges": edges} if friction == "polyhedral" else {"tol": args.tol}
+    # the first region in a process includes numba's compilation: time a second, warm one too
+    first = analyse(body, friction=friction, **options)
+    report = dataclasses.replace(analyse(body, friction=friction, **options), first_seconds=first.seconds)
+    if paths:
+        paths[0].write_text(report.to_json(), encoding="utf-8")
         if not args.no_pictures:
-            written += report.save_pictures(stem)
+            report.save_pictures(str(paths[0])[: -len(JSON_SUFFIX)])
     if args.json:
         print(report.to_json())
+        _say_written(paths, to_stderr=True)
     else:
         print(report.table())
-        for path in written:
-            print(f"wrote {path}")
-    return 0
+        _say_written(paths, to_stderr=False)
+    if args.check and not report.balanced:
+        print(f"stancelab: check failed: {report.summary}", file=sys.stderr)
+        return EXIT_CHECK_FAILED
+    return EXIT_OK
 
 
+# ---------------------------------------------------------------------------------- main
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="stancelab", description="Where may a robot's centre of mass be, so that its "
-                     "frictional contacts hold it against gravity? (Or & Rimon)")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
-    a = sub.add_parser("analyse", help="a catalog robot standing on a terrain: region, support polygon, "
-                       "margin")
-    a.add_argument("robot", help="a catalog robot (see `stancelab robots`)")
-    a.add_argument("--terrain", default=None, help="flat[:H] | slope:ANGLE[:AZIMUTH] | "
-                   "stairs[:RISE:RUN[:AZ]] | trough[:ANGLE[:AZ]] | random[:SEED[:AMPLITUDE]] | mesh:PATH "
-                   "(degrees, metres; default flat)")
-    a.add_argument("--mu", type=float, default=0.6, help="friction coefficient (default 0.6)")
-    a.add_argument("--friction", default="exact", help="exact | polyhedral[:EDGES] (default exact)")
-    a.add_argument("--tol", type=float, default=1e-6, help="exact cones: certified tolerance in m (1e-6)")
-    a.add_argument("--q", default=None, metavar="FILE", help="configuration (.npy, .json or text), "
-                   "nq numbers; used as given unless --place")
-    a.add_argument("--place", action="store_true", help="move the base so that the feet rest on the terrain")
-    a.add_argument("--out", default=None, metavar="DIR", help="where to write the pictures and the JSON "
-                   "(default ./stancelab-out)")
-    a.add_argument("--no-pictures", action="store_true", help="do not draw the top view and 3D scene")
-    a.add_argument("--json", action="store_true", help="print the analysis as JSON")
-    a.set_defaults(run=cmd_analyse)
-    r = sub.add_parser("robots", help="list the catalog")
-    r.add_argument("--json", action="store_true")
-    r.set_defaults(run=cmd_robots)
+                     "frictional contacts hold it against gravity? (Or & Rimon)", epilog=EXIT_CODES)
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True, metavar="COMMAND")
+    add_analyse(sub)
+    add_robots(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if not argv:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    args = parser.parse_args(argv)
     try:
         return args.run(args)
     except StanceError as exc:
         print(f"stancelab: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a file that cannot be written after all (disk full, removed folder)
+        print(f"stancelab: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 

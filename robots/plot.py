@@ -1,8 +1,9 @@
 """Top views of a 3D stance and its equilibrium region (matplotlib, world ``(x, y)`` in metres).
 
-A *region* is the set of horizontal CoM positions at which the contacts can hold the body: a
-:class:`stance2d.ConvexPolygon` (e.g. a :class:`stance3d.CrossSection`) or an
-:class:`stance3d.ExactSection`, whose ``inner`` and ``outer`` polygons bracket the true set.
+A *region* is the set of horizontal CoM positions at which the contacts can hold the body, used
+through the interface every stance3d region has (``status``, ``inner``, ``outer``, ``contains``,
+``area``, ``is_empty``, ``rays``): a polyhedral :class:`stance3d.CrossSection` is its own ``inner``
+and ``outer``; an :class:`stance3d.ExactSection`'s ``inner`` and ``outer`` bracket the true set.
 Under gravity the section frame is the world's ``(x, y)``, so region coordinates are world
 coordinates. The helpers that classify a region and a CoM are shared with :mod:`robots.scene`.
 """
@@ -17,9 +18,12 @@ from matplotlib.figure import Figure
 
 from stance2d import ConvexPolygon
 from stance2d.plot import draw_polygon
-from stance3d import ExactSection, Stance, tangent_frame
+from stance3d import Stance, tangent_frame
 
-Region = ConvexPolygon | ExactSection
+from .analyse import com_verdict
+
+# any stance3d region: status, inner, outer, contains, area, is_empty, rays (see robots.analyse)
+Region = object
 
 COM_COLOURS = {1: "tab:green", 0: "tab:orange", -1: "tab:red"}
 COM_WORDS = {1: "inside", 0: "undecided", -1: "outside"}
@@ -36,32 +40,16 @@ def com_xy(com: object) -> np.ndarray:
     return c[:2]
 
 
-def com_verdict(region: Region, com: object) -> int:
-    """``1`` if the CoM ``(2,)``/``(3,)`` is in the region, ``-1`` if not, ``0`` undecided (an
-    ExactSection's band between ``inner`` and ``outer``)."""
-    p = com_xy(com)
-    if isinstance(region, ExactSection):
-        return int(region.contains(p))
-    return 1 if region.contains(p) else -1
-
-
 def region_is_unbounded(region: Region) -> bool:
-    """Whether the region is unbounded (an ExactSection's polygons are then clipped to its square
-    ``window``, so they are bounded but not the region's true extent)."""
-    if isinstance(region, ExactSection):
-        return region.status == "unbounded"
-    return not region.is_bounded
+    """Whether the region is unbounded (its ``inner`` and ``outer`` may then be bounded sets
+    clipped to a window, not the region's true extent)."""
+    return region.status == "unbounded"
 
 
-def region_status(region: Region) -> str:
-    """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` or ``"unbounded"``."""
-    if isinstance(region, ExactSection):
-        return region.status
-    if region.is_empty:
-        return "empty"
-    if not region.is_bounded:
-        return "unbounded"
-    return ("point", "segment", "polygon")[region.dimension]
+def has_band(region: Region) -> bool:
+    """Whether the region brackets an uncertain set between distinct ``inner`` and ``outer``
+    bounds (exact cones); a polyhedral section is its own ``inner`` and ``outer``."""
+    return region.inner is not region.outer
 
 
 def as_window(window: object) -> tuple[float, float, float, float]:
@@ -91,6 +79,33 @@ def cone_footprints(stance: Stance, cone_height: float, samples: int = 64) -> np
     return np.concatenate([rim, rim[:, :1]], axis=1)
 
 
+def cone_polygons(stance: Stance, cone_height: float, edges: int) -> list[np.ndarray]:
+    """Horizontal projections (m, closed, one ``(m_i + 1, 2)`` array per contact) of the polyhedral
+    cones' rims ``p + h g`` over their ``edges`` generators ``g = n + mu (cos t t1 + sin t t2)``
+    (:meth:`stance3d.Stance.generators`; a contact's explicit generators, scaled to unit height along
+    its normal, win)."""
+    g, owner = stance.generators(edges)
+    out = []
+    for i in range(len(stance)):
+        gi = g[owner == i]
+        gi = gi / (gi @ stance.normals[i])[:, None]  # unit height along the normal, as the rims
+        rim = stance.positions[i, :2] + cone_height * gi[:, :2]
+        out.append(np.vstack([rim, rim[:1]]))
+    return out
+
+
+def uphill_direction(stance: Stance) -> tuple[np.ndarray, float] | None:
+    """The horizontal unit direction ``(2,)`` in which the ground rises under the contacts (minus the
+    horizontal part of their mean normal) and that mean normal's tilt in degrees; ``None`` when
+    the mean normal is vertical to within 0.01 degree (flat ground, or a trough's walls cancelling)."""
+    n = stance.normals.mean(axis=0)
+    horizontal = float(np.linalg.norm(n[:2]))
+    tilt = float(np.degrees(np.arctan2(horizontal, n[2])))
+    if tilt < 0.01:
+        return None
+    return -n[:2] / horizontal, tilt
+
+
 def cone_axes(stance: Stance, cone_height: float) -> np.ndarray:
     """Horizontal projections ``(k, 2, 2)`` (m) of the segments from each contact to
     ``p + h n``: a tilted normal shows as a line, a vertical one as a dot."""
@@ -99,11 +114,10 @@ def cone_axes(stance: Stance, cone_height: float) -> np.ndarray:
 
 
 def _region_outline(region: Region) -> np.ndarray:
-    """The region's finite vertices ``(n, 2)`` (the outer bound for an ExactSection)."""
+    """The region's finite vertices ``(n, 2)`` (of its outer bound)."""
     if region.is_empty:
         return np.zeros((0, 2))
-    poly = region.outer if isinstance(region, ExactSection) else region
-    return np.asarray(poly.vertices, dtype=float).reshape(-1, 2)
+    return np.asarray(region.outer.vertices, dtype=float).reshape(-1, 2)
 
 
 def default_window(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None,
@@ -113,7 +127,7 @@ def default_window(stance: Stance, com: object, region: Region, support_polygon:
     its larger side (at least 3 cm).
 
     An unbounded region contributes only the finite vertices near the rest (within one box size,
-    at least 1 m): an ExactSection is clipped to a 100 m square and a wedge's apex may be far
+    at least 1 m): an exact section is clipped to a 100 m square and a wedge's apex may be far
     away, and neither should shrink the stance to a dot.
     """
     base = [stance.positions[:, :2], com_xy(com)[None], cone_footprints(stance, cone_height).reshape(-1, 2)]
@@ -156,13 +170,13 @@ def _draw_set(ax: Axes, poly: ConvexPolygon, *, alpha: float, label: str, gid: s
 
 
 def draw_region(ax: Axes, region: Region) -> list:
-    """The region on ``ax`` (limits already set); an ExactSection as a light ``outer`` fill under
-    a stronger ``inner`` one, so the uncertified band shows. Returns the artists drawn."""
-    status = region_status(region)
+    """The region on ``ax`` (limits already set); one with an uncertified band (exact cones) as a
+    light ``outer`` fill under a stronger ``inner`` one, so the band shows. Returns the artists."""
+    status = region.status
     if status == "empty":
         # an empty line keeps the verdict in the legend
         return [ax.plot([], [], ls="none", label="region empty", gid="region empty")[0]]
-    if isinstance(region, ExactSection):
+    if has_band(region):
         band = f"inner, certified (band {region.hausdorff_bound:.1e} m)"
         arts = [_draw_set(ax, region.outer, alpha=0.15, label=f"outer bound ({status})", gid="region outer"),
                 _draw_set(ax, region.inner, alpha=0.45, label=band, gid="region inner")]
@@ -181,14 +195,20 @@ def draw_support_polygon(ax: Axes, poly: ConvexPolygon | None):
                    label="support polygon", gid="support polygon")[0]
 
 
-def draw_contacts(ax: Axes, stance: Stance, cone_height: float, labels: list[str] | None) -> list:
+def draw_contacts(ax: Axes, stance: Stance, cone_height: float, labels: list[str] | None,
+                  edges: int | None = None) -> list:
     """Contacts as dots, optional text labels, and the cone footprints and axes (one legend
-    entry for all cones)."""
-    rims, axes = cone_footprints(stance, cone_height), cone_axes(stance, cone_height)
+    entry for all cones): ellipses for exact cones (``edges`` ``None``), ``edges``-gons for
+    polyhedral ones."""
+    if edges is None:
+        rims, kind = list(cone_footprints(stance, cone_height)), "friction cones"
+    else:
+        rims, kind = cone_polygons(stance, cone_height, edges), f"friction cones, {edges} edges"
+    axes = cone_axes(stance, cone_height)
     arts = []
     for i, (rim, axis) in enumerate(zip(rims, axes, strict=True)):
         arts.append(ax.plot(rim[:, 0], rim[:, 1], "-", color=CONE_COLOUR, lw=0.8, gid=f"cone {i}",
-                            label=f"friction cones (h = {cone_height:g} m)" if i == 0 else "_nolegend_")[0])
+                            label=f"{kind} (h = {cone_height:g} m)" if i == 0 else "_nolegend_")[0])
         arts.append(ax.plot(axis[:, 0], axis[:, 1], "-", color=CONE_COLOUR, lw=0.8, gid=f"cone axis {i}",
                             label="_nolegend_")[0])
     p = stance.positions
@@ -208,17 +228,51 @@ def draw_com(ax: Axes, region: Region, com: object):
                    label=f"CoM ({COM_WORDS[verdict]})", gid="com")[0]
 
 
+def draw_margin(ax: Axes, com: object, margin: float):
+    """A dotted circle of radius ``|margin|`` (m) about the CoM: inside the region, the disc the CoM
+    can move in and stay balanced; outside, the distance to the region. ``None`` when the margin
+    is 0 or infinite (an empty region, or the whole plane)."""
+    if not (np.isfinite(margin) and margin != 0):
+        return None
+    c, r = com_xy(com), abs(float(margin))
+    t = np.linspace(0.0, 2.0 * np.pi, 129)
+    word = "margin" if margin > 0 else "distance to the region"
+    return ax.plot(c[0] + r * np.cos(t), c[1] + r * np.sin(t), ":", color="k", lw=1.0,
+                   label=f"CoM {word} {r:.3g} m", gid="margin")[0]
+
+
+def draw_uphill(ax: Axes, stance: Stance):
+    """An arrow in the view's lower left corner pointing uphill (see :func:`uphill_direction`),
+    labelled with the mean normal's tilt; ``None`` on level ground."""
+    up = uphill_direction(stance)
+    if up is None:
+        return None
+    d, tilt = up
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    size = 0.12 * min(x1 - x0, y1 - y0)
+    tail = np.array([x0, y0]) + 0.1 * np.array([x1 - x0, y1 - y0]) + size * (1 - d) / 2
+    return ax.annotate(f"uphill ({tilt:.1f}°)", xy=tuple(tail + size * d), xytext=tuple(tail), fontsize=7,
+                       ha="center", va="center", gid="uphill",
+                       arrowprops=dict(arrowstyle="->", color="k", lw=1.2))
+
+
 def top_view(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None, *,
              ax: Axes | None = None, title: str = "", cone_height: float = 0.1,
              labels: list[str] | None = None,
-             window: tuple[float, float, float, float] | None = None) -> Axes:
+             window: tuple[float, float, float, float] | None = None, edges: int | None = None,
+             margin: float | None = None, uphill: bool = False) -> Axes:
     """Draw the top view (x right, y up, equal aspect, metres) of a stance, its CoM ``(2,)`` or
     ``(3,)`` (m), its region and support polygon on ``ax`` (a new figure when ``None``).
 
     ``labels``: ``k`` strings, one per contact (e.g. foot frame names). ``window``:
-    ``(xmin, xmax, ymin, ymax)`` (m), by default :func:`default_window`. Artists carry gids
-    (``"region"``, ``"region outer"``, ``"region inner"``, ``"region empty"``, ``"support polygon"``,
-    ``"contacts"``, ``"cone i"``, ``"cone axis i"``, ``"com"``) so they can be found again.
+    ``(xmin, xmax, ymin, ymax)`` (m), by default :func:`default_window`. ``edges``: the cones are
+    polyhedral with that many edges (drawn as polygons; ``None``: exact, ellipses). ``margin``
+    (m): draw the CoM's margin circle (:func:`draw_margin`). ``uphill``: draw an arrow up the
+    ground's mean slope (:func:`draw_uphill`). The legend is outside the axes, so it hides nothing.
+    Artists carry gids (``"region"``, ``"region outer"``, ``"region inner"``, ``"region empty"``,
+    ``"support polygon"``, ``"contacts"``, ``"cone i"``, ``"cone axis i"``, ``"com"``, ``"margin"``,
+    ``"uphill"``) so they can be found again.
     """
     if labels is not None and len(labels) != len(stance):
         raise ValueError(f"labels: {len(labels)} given for {len(stance)} contacts")
@@ -238,22 +292,28 @@ def top_view(stance: Stance, com: object, region: Region, support_polygon: Conve
     ax.grid(alpha=0.2)
     draw_region(ax, region)
     draw_support_polygon(ax, support_polygon)
-    draw_contacts(ax, stance, cone_height, labels)
+    draw_contacts(ax, stance, cone_height, labels, edges)
     draw_com(ax, region, com)
+    if margin is not None:
+        draw_margin(ax, com, margin)
+    if uphill:
+        draw_uphill(ax, stance)
     if region.is_empty:
         title = f"{title} (region empty)" if title else "region empty"
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="best", fontsize=7, framealpha=0.85)
+    # beside the axes, not over them: a legend placed "best" inside still covered the CoM
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=7, framealpha=0.85)
     return ax
 
 
 def save_top_view(path: str | pathlib.Path, stance: Stance, com: object, region: Region,
                   support_polygon: ConvexPolygon | None, *, dpi: float = 150,
                   figsize: tuple[float, float] = (6.4, 6.4), **kw) -> pathlib.Path:
-    """:func:`top_view` saved as a PNG at ``dpi``; ``kw`` go to :func:`top_view`. Returns the path."""
+    """:func:`top_view` saved as a PNG at ``dpi``; ``kw`` go to :func:`top_view`. Returns the path.
+    The PNG carries no matplotlib version, so the same picture gives the same bytes."""
     path = pathlib.Path(path)
     # a bare Figure is never registered with pyplot, so nothing is left open after saving
     fig = Figure(figsize=figsize)
     top_view(stance, com, region, support_polygon, ax=fig.add_subplot(), **kw)
-    fig.savefig(path, dpi=dpi, format="png", bbox_inches="tight")
+    fig.savefig(path, dpi=dpi, format="png", bbox_inches="tight", metadata={"Software": None})
     return path

@@ -2,7 +2,7 @@
 
 The scene holds the terrain, each contact as a sphere with its Coulomb cone (apex at the contact,
 opening along the normal with half-angle ``atan(mu)``), the CoM as a sphere coloured by whether it
-lies in the region (see :func:`robots.plot.com_verdict`), and the equilibrium prism: the region of
+lies in the region (see :func:`robots.analyse.com_verdict`), and the equilibrium prism: the region of
 horizontal CoM positions extruded vertically. Geometry is stored in world coordinates (every node
 transform is the identity), so a mesh's vertices are where it is drawn.
 """
@@ -17,9 +17,10 @@ from trimesh.visual import TextureVisuals
 from trimesh.visual.material import PBRMaterial
 
 from stance2d import ConvexPolygon
-from stance3d import ExactSection, Stance, tangent_frame
+from stance3d import Stance, tangent_frame
 
-from .plot import Region, as_window, box_polygon, com_verdict, region_is_unbounded
+from .analyse import com_verdict
+from .plot import Region, as_window, box_polygon, region_is_unbounded
 
 # RGBA, 0-255; translucent ones are blended by glTF viewers (alphaMode BLEND)
 TERRAIN_RGBA = (165, 165, 165, 255)
@@ -83,11 +84,12 @@ def convex_prism(vertices: np.ndarray, z_low: float, z_high: float) -> trimesh.T
 
 
 def prism_polygon(region: Region, window: tuple[float, float, float, float]) -> ConvexPolygon | None:
-    """The set to extrude: the region (``inner`` for an ExactSection: certainly balanced), clipped
-    to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when empty."""
+    """The set to extrude: the region's ``inner`` set (certainly balanced; a polyhedral section is
+    its own), clipped to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when
+    empty."""
     if region.is_empty:
         return None
-    poly = region.inner if isinstance(region, ExactSection) else region
+    poly = region.inner
     if region_is_unbounded(region) or not poly.is_bounded:
         poly = poly.intersection(box_polygon(window))
     return None if poly.is_empty or not len(poly.vertices) else poly
