@@ -201,6 +201,7 @@ def test_points_of_the_five_strips_balance_as_lemma_3_2_says(case, seed):
     rng = np.random.default_rng(seed)
     n = g.strip.normal
     lo, hi = g.parts["Pi"]
+    checked = 0
     for name, inside_pi in (("S++", True), ("S--", True), ("S+-", False), ("S-+", False)):
         z = sample_polygon(g.polygons[name], rng)
         if len(z) == 0:
@@ -212,9 +213,15 @@ def test_points_of_the_five_strips_balance_as_lemma_3_2_says(case, seed):
         # away from the apexes, where the force directions are undefined
         keep &= np.min(np.linalg.norm(z[:, None] - stance.positions[None], axis=2), axis=1) > 1e-6
         keep &= np.abs(x).max(axis=1) < 1e4
-        if np.any(keep):
-            assert np.all(g.strip.contains(x[keep], tol=1e-9)), name
-            assert np.all(s2.is_feasible(stance, x[keep], w)), name
+        assert np.all(g.strip.contains(x[keep], tol=1e-9)), name
+        assert np.all(s2.is_feasible(stance, x[keep], w)), name
+        checked += int(np.count_nonzero(keep))
+    # Lemma 3.2: a non-empty strip is the union of these parts, so one of them had points to check
+    # (unless the strip is no wider than the margins the points keep from its edges)
+    if not g.strip.is_empty and not g.at_infinity and g.strip.hi - g.strip.lo > 1e-4:
+        assert checked > 0, "no point of the five strips was checked"
+    elif g.strip.is_empty:
+        assert checked == 0  # an empty strip has no parts
 
 
 # ------------------------------------------------------------------ Prop. 2.1

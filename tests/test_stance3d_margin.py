@@ -3,7 +3,7 @@ distance to the boundary segments and against the regions' inclusions."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from strategies3d import stances3d
 
@@ -49,17 +49,27 @@ def test_degenerate_and_trivial_regions():
     np.testing.assert_allclose(s3.polygon_margin(half, [[5, -2], [5, 3]]), [3.0, -2.0])
 
 
+# three feet on a 50 degree slope with mu = 0.5 (friction angle 26.6 degrees): an empty section,
+# which the drawn stances (all non-empty) never give
+_STEEP = s3.Stance.from_arrays(np.array([[0.0, 0, 0], [0.4, 0, 0], [0.2, 0.3, 0]]),
+                               np.tile([np.sin(np.radians(50)), 0.0, np.cos(np.radians(50))], (3, 1)), 0.5)
+
+
 @settings(max_examples=20, deadline=None)
 @given(stances3d(min_k=3, max_k=5, tilt_max=40.0))
+@example(_STEEP)
 def test_exact_margin_brackets(stance):
     exact = s3.cross_section(stance, friction="exact", tol=1e-6)
-    if exact.is_empty or not exact.converged:
-        return
     ins = s3.cross_section(stance, edges=16)
     circ = s3.cross_section(stance, edges=16, cone="circumscribed")
     rng = np.random.default_rng(0)
     c = np.asarray(stance.positions[:, :2].mean(axis=0)) + rng.normal(scale=0.3, size=(16, 2))
     lo, hi = s3.margin_bounds(exact, c)
+    if exact.is_empty:  # checked too, not skipped: no margin anywhere, and the inscribed cones' section
+        assert np.all(lo == -np.inf) and np.all(hi == -np.inf)  # (a subset) is empty as well
+        assert ins.is_empty
+        return
+    # the brackets below hold whether or not the refinement reached tol (hausdorff_bound is measured)
     assert np.all(lo <= hi + TOL)
     # inner ⊆ exact ⊆ outer, at most hausdorff_bound apart; inscribed ⊆ exact ⊆ circumscribed
     assert np.all(hi - lo <= exact.hausdorff_bound + 1e-9)
