@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance2d import ConvexPolygon
 from stance3d import cross_section, polygon_margin, support_polygon
 
 from .catalog import RobotError
@@ -56,28 +57,36 @@ def is_whole_plane(region) -> bool:
     return region.status == "unbounded" and spans_plane(region.rays)
 
 
+def unclipped(poly: ConvexPolygon) -> ConvexPolygon:
+    """A superset of the set ``poly`` was clipped from by an axis-aligned window: ``poly``'s
+    half-planes without the axis-aligned ones at its bounding box (where a window's edges lie; a
+    true edge dropped with them only enlarges the set)."""
+    V = np.asarray(poly.vertices, dtype=float).reshape(-1, 2)
+    N, h = np.asarray(poly.normals, dtype=float), np.asarray(poly.offsets, dtype=float)
+    axis = np.isclose(np.abs(N), 1.0, rtol=0, atol=1e-12).any(axis=1)
+    extreme = np.isclose(h, np.max(V @ N.T, axis=0), rtol=0, atol=1e-9 * max(1.0, float(np.abs(V).max())))
+    keep = ~(axis & extreme)
+    return ConvexPolygon.from_halfplanes(N[keep], h[keep]) if keep.any() else ConvexPolygon.plane()
+
+
 def region_margin_bounds(region, com: object) -> tuple[float, float]:
     """``(lower, upper)`` bounds (m) of the CoM's signed margin in the region, computed on its
     ``inner`` and ``outer`` sets (equal for polyhedral cones; signed distance is monotone under
     inclusion, so ``inner ⊆ region ⊆ outer`` brackets it).
 
-    Unbounded regions are not measured against a clipping window: the whole plane has margin
-    ``inf``. An unbounded region given as a bounded, clipped ``outer`` (exact cones clip to a
-    100 m square) keeps the upper bound only when it is nearer than the clipped set's bounding box
-    (then no clipping edge defines it); otherwise the upper bound is ``inf``. The lower bound from
-    the clipped ``inner`` is always valid (a subset of the region)."""
+    Unbounded regions are never measured against a clipping window: the whole plane has margin
+    ``inf``, and an unbounded region given by a bounded, clipped ``outer`` (exact cones clip to a
+    100 m square) takes its upper bound from :func:`unclipped` ``outer``. The lower bound from
+    the clipped ``inner`` is valid as it is (a subset of the region)."""
     c = np.asarray(com, dtype=float).reshape(-1)[:2]
     if region.is_empty:
         return -math.inf, -math.inf
     if is_whole_plane(region):
         return math.inf, math.inf
-    lo, hi = float(polygon_margin(region.inner, c)), float(polygon_margin(region.outer, c))
-    if region.status == "unbounded" and region.outer.is_bounded:
-        V = np.asarray(region.outer.vertices, dtype=float).reshape(-1, 2)
-        to_box = float(min(np.min(c - V.min(axis=0)), np.min(V.max(axis=0) - c)))
-        if abs(hi) >= to_box:
-            hi = math.inf
-    return lo, hi
+    outer = region.outer
+    if region.status == "unbounded" and outer.is_bounded:
+        outer = unclipped(outer)
+    return float(polygon_margin(region.inner, c)), float(polygon_margin(outer, c))
 
 
 def _json_number(x, path: str, infinite: dict):
@@ -179,7 +188,8 @@ class Analysis:
         b, region, inf = self.body, self.region, {}
         out = {
             "robot": b.name, "terrain": b.terrain.spec, "mass": b.mass, "com": b.com.tolist(),
-            "configuration": b.configuration, "friction": self.friction, "edges": self.edges,
+            "configuration": b.configuration, "placed": b.placed, "q": b.q.tolist(),
+            "friction": self.friction, "edges": self.edges,
             "contacts": [{"name": n, "frame": f, "position": p.tolist(), "normal": nn.tolist(),
                           "mu": float(m), "gap": float(g)}
                          for n, f, p, nn, m, g in zip(b.contact_names, b.contact_frames, b.stance.positions,
@@ -221,8 +231,7 @@ class Analysis:
             return "  margin          inf (the region is the whole plane)"
         text = f"  margin          {self.margin:.6g} m"
         if hi != lo:
-            text += f"  (bounds {lo:.6g} .. {hi:.6g})" if math.isfinite(hi) else \
-                f"  (a lower bound; the region is unbounded and {lo:.6g} m reaches its clipping window)"
+            text += f"  (bounds {lo:.6g} .. {hi:.6g})" if math.isfinite(hi) else "  (a lower bound)"
         return text
 
     def _time_line(self) -> str:
