@@ -21,6 +21,7 @@ from matplotlib.colors import to_rgba
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon as PolygonPatch
 
+import stance3d
 from robots.plot import (
     COM_COLOURS,
     cone_footprints,
@@ -390,3 +391,59 @@ def test_glb_round_trips(stance, tmp_path):
         assert len(back.faces) == len(mesh.faces)
         np.testing.assert_allclose(back.bounds, mesh.bounds, atol=1e-6)  # glTF stores float32
     assert loaded.geometry["cone 0"].visual.material.alphaMode == "BLEND"
+
+
+# ---------------------------------------------------------------------------------- top view extras
+def test_polyhedral_cones_are_drawn_as_their_edge_polygons():
+    h, edges = 0.1, 6
+    ax = top_view(TRIANGLE, COM_IN, cross_section(TRIANGLE, edges=edges), None, cone_height=h, edges=edges)
+    g, owner = TRIANGLE.generators(edges)
+    for i, (p, n) in enumerate(zip(TRIANGLE.positions, TRIANGLE.normals, strict=True)):
+        (rim,) = _by_gid(ax, f"cone {i}")
+        xy = np.column_stack(rim.get_data())
+        assert len(xy) == edges + 1  # an N-gon, closed; not a 64-point circle
+        gi = g[owner == i] / (g[owner == i] @ n)[:, None]
+        np.testing.assert_allclose(xy[:-1], p[:2] + h * gi[:, :2], atol=1e-15)
+    assert any(t.startswith(f"friction cones, {edges} edges") for t in _legend_texts(ax))
+
+
+def test_legend_is_beside_the_axes_so_it_covers_nothing():
+    ax = top_view(TRIANGLE, COM_IN, cross_section(TRIANGLE), support_polygon(TRIANGLE))
+    ax.figure.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    assert legend.x0 >= ax.get_window_extent().x1  # so never over the CoM star (it used to be)
+
+
+def test_margin_circle_and_uphill_arrow():
+    region = cross_section(TRIANGLE)
+    m = float(stance3d.polygon_margin(region, COM_IN[:2]))
+    ax = top_view(TRIANGLE, COM_IN, region, None, margin=m, uphill=True)
+    (circle,) = _by_gid(ax, "margin")
+    xy = np.column_stack(circle.get_data())
+    np.testing.assert_allclose(np.linalg.norm(xy - COM_IN[:2], axis=1), m, rtol=1e-12)
+    assert f"CoM margin {m:.3g} m" in _legend_texts(ax)
+    (arrow,) = _by_gid(ax, "uphill")
+    # the mean normal tilts towards +x (one contact's normal (0.3, 0, 1)): the ground rises to -x
+    d = np.subtract(arrow.xy, arrow.xyann)
+    np.testing.assert_allclose(d / np.linalg.norm(d), [-1.0, 0.0], atol=1e-12)
+    assert "uphill" in arrow.get_text()
+    # flat ground (SEGMENT) has no uphill, and an empty region no margin circle
+    ax = top_view(SEGMENT, [0.2, 0.05], cross_section(SEGMENT), None, margin=-np.inf, uphill=True)
+    assert not _by_gid(ax, "uphill") and not _by_gid(ax, "margin")
+
+
+def test_the_same_picture_gives_the_same_bytes(tmp_path):
+    region = cross_section(TRIANGLE)
+    a = save_top_view(tmp_path / "a.png", TRIANGLE, COM_IN, region, None, margin=0.05, uphill=True)
+    b = save_top_view(tmp_path / "b.png", TRIANGLE, COM_IN, region, None, margin=0.05, uphill=True)
+    assert a.read_bytes() == b.read_bytes()
+    assert b"Matplotlib" not in a.read_bytes()  # no version stamp that changes with an upgrade
+
+
+def test_analysis_pictures_use_the_interface_for_both_frictions(tmp_path, exact):
+    # the drawing never asks a region's class: a polyhedral section is its own inner and outer
+    poly = cross_section(TRIANGLE)
+    assert poly.inner is poly and poly.outer is poly
+    for region, n in ((poly, 1), (exact["triangle"], 2)):
+        ax = top_view(TRIANGLE, COM_IN, region, None)
+        assert len([a for a in ax.patches if str(a.get_gid()).startswith("region")]) == n
