@@ -250,11 +250,14 @@ def draw_uphill(ax: Axes, stance: Stance):
     d, tilt = up
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
-    size = 0.12 * min(x1 - x0, y1 - y0)
-    tail = np.array([x0, y0]) + 0.1 * np.array([x1 - x0, y1 - y0]) + size * (1 - d) / 2
-    return ax.annotate(f"uphill ({tilt:.1f}°)", xy=tuple(tail + size * d), xytext=tuple(tail), fontsize=7,
-                       ha="center", va="center", gid="uphill",
-                       arrowprops=dict(arrowstyle="->", color="k", lw=1.2))
+    size = 0.15 * min(x1 - x0, y1 - y0)
+    # the arrow in a box of side `size` near the lower left corner, its label on the tail's far side
+    tail = np.array([x0, y0]) + 0.12 * np.array([x1 - x0, y1 - y0]) + size * (1 - d) / 2
+    ha = "right" if d[0] > 0.3 else "left" if d[0] < -0.3 else "center"
+    va = "top" if d[1] > 0.3 else "bottom" if d[1] < -0.3 else "center"
+    return ax.annotate(f"uphill\n{tilt:.1f}°", xy=tuple(tail + size * d), xytext=tuple(tail), fontsize=7,
+                       ha=ha, va=va, gid="uphill", arrowprops=dict(arrowstyle="-|>", color="k", lw=1.2,
+                                                                   shrinkA=1, shrinkB=0))
 
 
 def top_view(stance: Stance, com: object, region: Region, support_polygon: ConvexPolygon | None, *,
