@@ -14,9 +14,9 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # the main job: a quadruped on a 20 degree slope (its region, support polygon and CoM margin;
-# a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/)
+# a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/, replaced on a rerun)
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out
+	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out --force
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest

@@ -4,13 +4,15 @@ Every robot of ``robots.NAMES`` (example-robot-data), in its standing configurat
 flat ground, a 20 degree slope, stairs, a V trough and a random height field (``robots.lump``:
 base tilted onto the terrain, legs settled onto it), and analysed with exact Coulomb cones
 (certified to ``TOL``) and 8-edge inscribed polyhedral cones (``robots.analyse``). Writes
-``results/catalog.md`` (one row per robot and terrain) and ``results/overview.png`` (top views of
-four robots on four terrains) next to this file (or into ``--out DIR``), and prints the table.
+``results/catalog.md`` (one row per robot and terrain), ``results/overview.png`` (top views of
+four robots on four terrains) and the untracked ``results/timings.md`` next to this file (or into
+``--out DIR``), and prints the table.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -20,6 +22,11 @@ from tqdm import tqdm
 
 import robots
 from robots.plot import top_view
+
+# reruns of unchanged code write the same bytes: no matplotlib version or date in the figures,
+# a fixed SVG id salt, and no timings in the tracked results (those go to the untracked timings.md)
+plt.rcParams["svg.hashsalt"] = "stancelab"
+SAVE = {"metadata": {"Software": None}}
 
 HERE = Path(__file__).resolve().parent
 MU = 0.6
@@ -32,7 +39,7 @@ FIGURE_TERRAINS = ("flat", "slope:20", "stairs:0.05:0.3", "trough:15")
 
 def study(names, terrains):
     rows, reports = [], {}
-    for name in tqdm(names, desc="robots"):
+    for name in tqdm(names, desc="robots", disable=not sys.stderr.isatty()):
         for spec in terrains:
             t0 = time.perf_counter()
             body = robots.lump(name, terrain=spec, mu=MU)
@@ -61,13 +68,23 @@ def fmt(x, spec=".4f"):
 
 def table(rows) -> str:
     head = ("robot", "terrain", "k", "max gap (m)", "region", "CoM inside", "margin (m)", "region / support "
-            "polygon (exact)", f"({EDGES}-edge)", "bound (m)", "lump (s)", "exact (ms)")
+            "polygon (exact)", f"({EDGES}-edge)", "bound (m)")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         lines.append("| " + " | ".join([
             r["robot"], r["terrain"], str(r["contacts"]), f"{r['max_gap']:.1e}", r["status"],
             fmt(r["inside"]), fmt(r["margin"]), fmt(r["ratio"]), fmt(r["poly_ratio"]),
-            f"{r['bound']:.1e}", f"{r['lump_s']:.2f}", f"{r['exact_s'] * 1e3:.1f}"]) + " |")
+            f"{r['bound']:.1e}"]) + " |")
+    return "\n".join(lines)
+
+
+def timing_table(rows) -> str:
+    """The run's timings (a first exact call in the process includes numba's compilation): kept out
+    of the tracked catalog.md so that a rerun leaves it byte for byte unchanged."""
+    lines = ["| robot | terrain | lump (s) | exact (ms) | polyhedral (ms) |", "|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['robot']} | {r['terrain']} | {r['lump_s']:.2f} | {r['exact_s'] * 1e3:.1f} | "
+                     f"{r['poly_s'] * 1e3:.1f} |")
     return "\n".join(lines)
 
 
@@ -81,11 +98,13 @@ def figure(reports, path: Path) -> None:
             ax = axes[i, j]
             top_view(b.stance, b.com, rep.region, rep.support_polygon, ax=ax, cone_height=0.08,
                      title=f"{name} on {spec}: region/support {fmt(rep.area_ratio, '.3f')}")
-            if ax.get_legend() is not None and (i, j) != (0, 0):
-                ax.get_legend().remove()
+            if ax.get_legend() is not None:  # one legend for the grid, below it (top_view puts
+                ax.get_legend().remove()      # its own beside the axes, over the next column here)
             ax.title.set_fontsize(9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.savefig(path, dpi=110, **SAVE)
     plt.close(fig)
 
 
@@ -101,10 +120,13 @@ def main(argv=None) -> int:
     md = table(rows)
     (args.out / "catalog.md").write_text(
         f"# Catalog robots on five terrains (mu = {MU}, exact cones to {TOL:g} m, {EDGES}-edge inscribed)\n\n"
-        "Written by `papers/robots/run.py`.\n\n" + md + "\n")
+        "Written by `papers/robots/run.py`. Timings are in the untracked `timings.md` beside it (they "
+        "change from run to run; see `benchmarks/` for measured ones).\n\n" + md + "\n")
+    (args.out / "timings.md").write_text("# Timings of the last run of papers/robots/run.py\n\n"
+                                         + timing_table(rows) + "\n")
     figure(reports, args.out / "overview.png")
     print(md)
-    print(f"wrote {args.out / 'catalog.md'} and {args.out / 'overview.png'}")
+    print(f"wrote {args.out / 'catalog.md'}, {args.out / 'overview.png'} and {args.out / 'timings.md'}")
     return 0
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import sys
 import time
 from collections import Counter
 from pathlib import Path
@@ -29,6 +30,11 @@ from tqdm import tqdm
 import stance3d as s3
 from stance2d import plot as sp2
 from stance3d import silhouette as sil
+
+# reruns of unchanged code write the same bytes: no matplotlib version or date in the figures,
+# a fixed SVG id salt, and no timings in the tracked results (those go to the untracked timings.md)
+plt.rcParams["svg.hashsalt"] = "stancelab"
+SAVE = {"metadata": {"Software": None}}
 
 HERE = Path(__file__).resolve().parent
 TOL = 1e-8  # m: the exact section drawn
@@ -127,7 +133,7 @@ def figure(stance: s3.Stance, path: Path) -> Counter:
                  "(dotted: the lines eliminated from the broken-contact silhouettes)", fontsize=9)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=130, **SAVE)
     plt.close(fig)
     return Counter(labels)
 
@@ -214,30 +220,30 @@ def boundary_figure(rows: list[dict], path: Path) -> None:
         ax.legend(fontsize=6, loc="best")
     fig.suptitle("stance3d.exact_boundary: the exact section's boundary, piece by piece", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=130, **SAVE)
     plt.close(fig)
 
 
 def boundary_markdown(rows: list[dict]) -> str:
     out = ["| stance | section | pieces | curved (3 / 2 sliding) | edges | ruled (longest, m) | "
            "max residual | closure (m) | traced − SOCP inner (min, m) | SOCP outer − traced (min, m) | "
-           "SOCP bound (m) | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "SOCP bound (m) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "arcs" not in r:
-            out.append(f"| {r['name']} | {r['status']} | — | | | | | | | | | {r['seconds']:.1f} |")
+            out.append(f"| {r['name']} | {r['status']} | — | | | | | | | | |")
             continue
         k = r["kinds"]
         out.append(f"| {r['name']} | {r['status']} | {r['arcs']} | {k['curved, 3 sliding']} / "
                    f"{k['curved, 2 sliding']} | {k['contact-line edge']} | {k['ruled piece']} "
                    f"({r['ruled']:.3g}) | {r['residual']:.1e} | {r['gap']:.1e} | {r['above_inner']:.1e} | "
-                   f"{r['below_outer']:.1e} | {r['hausdorff']:.1e} | {r['seconds']:.1f} |")
+                   f"{r['below_outer']:.1e} | {r['hausdorff']:.1e} |")
     return "\n".join(out)
 
 
 def markdown(tables) -> str:
     out = []
-    for k, rows, t_derive in tables:
-        out.append(f"## {k} contacts (derive: {t_derive:.2f} s)\n")
+    for k, rows, _ in tables:
+        out.append(f"## {k} contacts\n")
         out.append("| sliding, sticking, broken | equation degrees | constraint Bezout | silhouette Bezout "
                    "| eliminated (x, y) polynomial | meaning |")
         out.append("|---|---|---|---|---|---|")
@@ -272,7 +278,8 @@ def main(argv=None) -> int:
     b1 = bowl(1)
     frictionless = s3.Stance.from_arrays(b1.positions, b1.normals, [0.5, 0.0, 0.5])
     named.append(("bowl 1, contact 1 frictionless", frictionless))
-    rows = [trace(name, st) for name, st in tqdm(named, desc="exact boundaries")]
+    bar = tqdm(named, desc="exact boundaries", disable=not sys.stderr.isatty())
+    rows = [trace(name, st) for name, st in bar]
     by_name = {r["name"]: r for r in rows}
     boundary_figure([by_name[n] for n in ("bowl 1", "bowl 3", "bowl 24", "bowl 1, contact 1 frictionless")
                      if n in by_name and "arcs" in by_name[n]], args.out / "boundaries.png")
@@ -293,9 +300,15 @@ def main(argv=None) -> int:
             + f"Traced: {len(traced)} of {len(rows)} sections (the others are empty, a point, a segment or "
             "unbounded). Pieces: " + ", ".join(f"{k} {n}" for k, n in total.most_common()) + ".\n")
     (args.out / "boundaries.md").write_text(text)
+    # timings change from run to run: kept out of the tracked files, in the untracked timings.md
+    times = ["# Timings of the last run of papers/silhouettes/run.py\n",
+             *(f"- derive, {k} contacts: {t:.2f} s" for k, _, t in tables),
+             "", "| stance | seconds |", "|---|---|",
+             *(f"| {r['name']} | {r['seconds']:.1f} |" for r in rows)]
+    (args.out / "timings.md").write_text("\n".join(times) + "\n")
     print(text)
-    print(f"wrote {args.out / 'degrees.md'}, {args.out / 'modes.png'}, {args.out / 'boundaries.md'} and "
-          f"{args.out / 'boundaries.png'}")
+    print(f"wrote {args.out / 'degrees.md'}, {args.out / 'modes.png'}, {args.out / 'boundaries.md'}, "
+          f"{args.out / 'boundaries.png'} and {args.out / 'timings.md'}")
     return 0
 
 
