@@ -336,7 +336,8 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
     ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres, default 1e-6) or
-    ``"polyhedral"`` (``edges`` inscribed edges, default 8, by ``method``, default ``"shadow"``).
+    ``"polyhedral"`` (``edges`` inscribed edges, default 8, by ``method``, default ``"shadow"``;
+    ``tol`` is then the projection method's tolerance).
     The edge count is given once, as ``edges`` (``"polyhedral:N"`` is the command line's form and
     is refused here); an argument of the other friction model is refused
     (:func:`stance3d.cross_section`). A body none of whose contacts touches the terrain is refused:

@@ -289,3 +289,19 @@ def test_the_catalog_listing_names_the_configuration_analyse_uses(name, capsys):
     assert listed[name] == entry(name).configuration == robots.lump(name).configuration
     assert main(["robots"]) == EXIT_OK
     assert "neutral (placed)" not in capsys.readouterr().out
+
+
+def test_analyse_takes_each_option_once_and_only_where_it_applies():
+    body = robots.lump("solo12")
+    with pytest.raises(robots.RobotError, match="edges=N"):
+        robots.analyse(body, friction="polyhedral:16")  # the string used to win over edges= silently
+    with pytest.raises(robots.RobotError, match="edges=N"):
+        robots.analyse(body, friction="polyhedral:16", edges=8)
+    with pytest.raises(ValueError, match="edges"):
+        robots.analyse(body, friction="exact", edges=8)
+    with pytest.raises(ValueError, match="method"):
+        robots.analyse(body, friction="exact", method="shadow")
+    with pytest.raises(robots.RobotError, match="friction"):
+        robots.analyse(body, friction="coulomb")
+    assert robots.analyse(body, friction="polyhedral", edges=16).edges == 16
+    assert robots.analyse(body, friction="polyhedral").edges == 8

@@ -30,6 +30,7 @@ from robots.plot import (
     top_view,
 )
 from robots.scene import COM_RGBA, default_scene_window, export_glb, scene
+from stance2d import ConvexPolygon
 from stance3d import Stance, cross_section, support_polygon
 
 
@@ -447,3 +448,33 @@ def test_analysis_pictures_use_the_interface_for_both_frictions(tmp_path, exact)
     for region, n in ((poly, 1), (exact["triangle"], 2)):
         ax = top_view(TRIANGLE, COM_IN, region, None)
         assert len([a for a in ax.patches if str(a.get_gid()).startswith("region")]) == n
+
+
+class _Region:
+    """Only the shared region interface (no stance3d class): what the drawing and the analysis
+    may use."""
+
+    def __init__(self, inner, outer, status, rays=()):
+        self.inner, self.outer, self.status = inner, outer, status
+        self.rays = np.asarray(rays, dtype=float).reshape(-1, 2)
+        self.is_empty, self.area = status == "empty", outer.area
+
+    def contains(self, p):
+        return 1 if self.inner.contains(p) else (-1 if not self.outer.contains(p) else 0)
+
+
+def test_any_region_with_the_interface_is_drawn_and_measured():
+    from robots.analyse import com_verdict, region_margin_bounds
+
+    inner = cross_section(TRIANGLE)
+    outer = inner.intersection(inner)  # a distinct object: a band of width 0
+    region = _Region(inner, outer, "polygon")
+    region.hausdorff_bound = 0.0
+    ax = top_view(TRIANGLE, COM_IN, region, None)
+    assert _by_gid(ax, "region outer") and _by_gid(ax, "region inner")
+    assert com_verdict(region, COM_IN) == 1 and com_verdict(region, COM_OUT) == -1
+    lo, hi = region_margin_bounds(region, COM_IN)
+    assert lo == pytest.approx(stance3d.polygon_margin(inner, COM_IN[:2]), abs=1e-12) and hi >= lo - 1e-12
+    plane = _Region(ConvexPolygon.plane(), ConvexPolygon.plane(), "unbounded",
+                    np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]))
+    assert region_margin_bounds(plane, COM_IN) == (np.inf, np.inf)
