@@ -24,6 +24,10 @@ from .lump import GAP_TOL, Body
 
 FRICTIONS = ("exact", "polyhedral")
 DEFAULT_EDGES = 8  # polyhedral cones when no edge count is given (stance3d's default)
+# m: a body none of whose contacts is this close to the terrain has its feet in the air, and is
+# refused; between GAP_TOL and this, contacts are analysed at the terrain points under them (the
+# table flags each, and the summary says when none touches)
+REACH_TOL = 10 * GAP_TOL
 
 
 # ---------------------------------------------------------------------------------- regions
@@ -154,7 +158,15 @@ class Analysis:
 
     @property
     def summary(self) -> str:
-        """One plain sentence: balanced or not, and why."""
+        """One plain sentence: balanced or not, and why (and a warning first when no contact is
+        within ``GAP_TOL`` of the terrain)."""
+        if not np.any(self.body.touching):
+            return (f"Warning: no contact is within {GAP_TOL * 1e3:g} mm of the terrain; the region is that "
+                    f"of the terrain points under the feet. {self._verdict}")
+        return self._verdict
+
+    @property
+    def _verdict(self) -> str:
         b = self.body
         where = f"{b.name} on {b.terrain.spec}"
         if self.is_empty:
@@ -340,8 +352,8 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     ``tol`` is then the projection method's tolerance).
     The edge count is given once, as ``edges`` (``"polyhedral:N"`` is the command line's form and
     is refused here); an argument of the other friction model is refused
-    (:func:`stance3d.cross_section`). A body none of whose contacts touches the terrain is refused:
-    its region would describe feet in the air."""
+    (:func:`stance3d.cross_section`). A body none of whose contacts is within ``REACH_TOL`` (5 cm)
+    of the terrain is refused: its region would describe feet in the air."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
     if isinstance(friction, str) and friction.strip().lower().startswith("polyhedral:"):
@@ -349,12 +361,12 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
                          "friction='polyhedral' (the 'polyhedral:N' form is the command line's)")
     if friction not in FRICTIONS:
         raise RobotError(f"analyse: friction must be 'exact' or 'polyhedral', got {friction!r}")
-    if not np.any(body.touching):
+    if np.all(np.abs(body.gaps) > REACH_TOL):
         worst = float(np.min(np.abs(body.gaps)))
         hint = ("the terrain is out of the legs' reach even with the robot placed on it" if body.placed
                 else "place the robot on the terrain (place=True, --place) or choose one its feet reach")
         raise RobotError(f"{body.name} on {body.terrain.spec}: no contact touches the terrain (the nearest "
-                         f"is {worst:.3g} m from it, more than {GAP_TOL:g} m), so there is no stance to "
+                         f"is {worst:.3g} m from it, more than {REACH_TOL:g} m), so there is no stance to "
                          f"analyse; {hint}")
     t0 = time.perf_counter()
     region = cross_section(body.stance, friction=friction, edges=edges, method=method, tol=tol)
