@@ -309,9 +309,10 @@ def lump(robot, q=None, terrain=None, mu=0.6, contact_frames=None, place: bool |
     data = model.createData()
     if terrain is None and not place:
         pts, _, _ = _contacts(model, data, shapes, q0, terrains.flat())
-        # to the nanometre: forward kinematics' rounding (6.9e-17 for a foot at 0) is no height,
-        # and the spec "flat:H" names the terrain in tables and file names
-        ground = terrains.flat(round(float(pts[:, 2].min()), 9) + 0.0)
+        # forward kinematics' rounding (6.9e-17 for a foot at 0) is no height: the spec "flat:H"
+        # names the terrain in tables and file names
+        h = float(pts[:, 2].min())
+        ground = terrains.flat(0.0 if abs(h) < 1e-12 else h)
     else:
         ground = terrains.parse(terrain)
     tilt = (e is None or e.kind != "humanoid") if tilt is None else bool(tilt)
