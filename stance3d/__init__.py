@@ -16,6 +16,7 @@ from stance2d.errors import NotUpwardError, SolverError, StanceError
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
+from .limits import ForceLimits
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
@@ -28,6 +29,7 @@ __all__ = [
     "CrossSection",
     "ExactBoundary",
     "ExactSection",
+    "ForceLimits",
     "FrictionComparison",
     "NotUpwardError",
     "Projection",

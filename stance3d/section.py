@@ -16,13 +16,16 @@ from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
 
 from .contact import Stance
+from .exact.limited import limited_exact_section
 from .exact.section import ExactSection, exact_section
+from .limits import ForceLimits, as_limits
 from .polyhedral.section import CrossSection, polyhedral_section, polyhedral_sections
 from .problem import Projection, Wrench3, as_stance, as_wrench3
 
 FRICTIONS = ("polyhedral", "exact")
 # the arguments each friction model takes (beyond stance and wrench)
-_APPLIES = {"polyhedral": ("edges", "cone", "method", "tol"), "exact": ("tol", "solver")}
+_APPLIES = {"polyhedral": ("edges", "cone", "method", "tol", "force_limits"),
+            "exact": ("tol", "solver", "force_limits")}
 
 
 def _options(where: str, friction: object, given: dict) -> dict:
@@ -40,7 +43,8 @@ def _options(where: str, friction: object, given: dict) -> dict:
 
 def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | None = None,
                   cone: str | None = None, method: str | None = None, wrench: Wrench3 | None = None,
-                  tol: float | None = None, solver: str | None = None) -> CrossSection | ExactSection:
+                  tol: float | None = None, solver: str | None = None,
+                  force_limits: ForceLimits | None = None) -> CrossSection | ExactSection:
     """The set of CoM positions (across the external force) at which the contacts balance
     ``wrench`` (``None``: gravity).
 
@@ -49,25 +53,36 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | Non
     whose certified Hausdorff tolerance is ``tol``, default 1e-9 m): a :class:`CrossSection`.
     ``friction="exact"``: quadratic Coulomb cones, an :class:`ExactSection` bracketed by certified
     inner and outer polygons ``tol`` (default 1e-6 m) apart, support solves by ``solver``
-    (``"native"``, ``"cvxpy"`` or ``"clarabel"``). An argument that does not apply to the chosen
-    friction model raises :class:`StanceError`. Empty, point, segment, polygon and unbounded
-    regions are all results.
+    (``"native"``, ``"cvxpy"`` or ``"clarabel"``). ``force_limits`` (a :class:`ForceLimits`,
+    both models) bounds the stacked contact forces, ``G f <= h`` in the wrench's units; with exact
+    cones the section is then certified by the polyhedral sections of inscribed and circumscribed
+    cones with the same limits (:mod:`stance3d.exact.limited`). An argument that does not apply
+    to the chosen friction model raises :class:`StanceError`. Empty, point, segment, polygon and
+    unbounded regions are all results.
     """
     opts = _options("cross_section", friction,
-                    dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver))
+                    dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver,
+                         force_limits=force_limits))
     stance = as_stance(stance)
     if friction == "exact":
+        if "force_limits" in opts:
+            lim = as_limits(opts.pop("force_limits"), stance)
+            return limited_exact_section(stance, wrench, lim, **opts)
         return exact_section(stance, wrench, **opts)
     return polyhedral_section(stance, wrench=wrench, **opts)
 
 
 def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edges: int | None = None,
                    cone: str | None = None, wrench: Wrench3 | None = None, tol: float | None = None,
-                   solver: str | None = None) -> list[CrossSection] | list[ExactSection]:
+                   solver: str | None = None,
+                   force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
+                   ) -> list[CrossSection] | list[ExactSection]:
     """:func:`cross_section` for many stances in one call (polyhedral: the shadow method, stances
     of equal size solved as one batch; exact: one by one, ``tol`` and ``solver`` as for
-    :func:`cross_section`)."""
-    opts = _options("cross_sections", friction, dict(edges=edges, cone=cone, tol=tol, solver=solver))
+    :func:`cross_section`). ``force_limits``: one :class:`ForceLimits` for all stances, or one
+    (or ``None``) per stance."""
+    opts = _options("cross_sections", friction, dict(edges=edges, cone=cone, tol=tol, solver=solver,
+                                                      force_limits=force_limits))
     if friction == "polyhedral" and "tol" in opts:
         raise StanceError("cross_sections: tol does not apply to the shadow method (it is exact)")
     try:
@@ -81,8 +96,25 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
                 raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got "
                                   f"{type(s).__name__}")
         w = as_wrench3(wrench)
-        return [exact_section(s, w, **opts) for s in stances]
+        per = _per_stance(opts.pop("force_limits", None), len(stances))
+        return [exact_section(s, w, **opts) if lim is None
+                else limited_exact_section(s, w, as_limits(lim, s, "cross_sections"), **opts)
+                for s, lim in zip(stances, per, strict=True)]
     return polyhedral_sections(stances, wrench=wrench, **opts)
+
+
+def _per_stance(limits: object, n: int) -> list:
+    """``force_limits`` of :func:`cross_sections` as one entry (or ``None``) per stance."""
+    if limits is None or isinstance(limits, ForceLimits):
+        return [limits] * n
+    try:
+        per = list(limits)  # type: ignore[call-overload]
+    except TypeError as exc:
+        raise StanceError("cross_sections: force_limits must be a ForceLimits, a sequence of them, "
+                          "or None") from exc
+    if len(per) != n:
+        raise StanceError(f"cross_sections: force_limits has {len(per)} entries for {n} stances")
+    return per
 
 
 def support_polygon(stance: Stance) -> ConvexPolygon:

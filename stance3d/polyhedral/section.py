@@ -26,6 +26,7 @@ from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
 
 from ..contact import Stance
+from ..limits import ForceLimits, as_limits, lifted
 from ..problem import (
     Projection,
     Wrench3,
@@ -36,6 +37,7 @@ from ..problem import (
     projection,
     section_frame,
 )
+from .limited import blocking, vertex_enumeration_limited
 from .projection import bretl_projection
 from .shadow import Shadow, shadow
 from .vertex import vertex_enumeration
@@ -246,17 +248,24 @@ def _check(method, edges, cone):
 
 
 def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", method: str = "shadow",
-                       wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
+                       wrench: Wrench3 | None = None, tol: float = 1e-9,
+                       force_limits: ForceLimits | None = None) -> CrossSection:
     """The set of CoM positions (across the external force) at which the contacts, with
     polyhedral cones of ``edges`` edges (``cone``: ``"inscribed"`` or ``"circumscribed"``),
     balance ``wrench`` (``None``: gravity), in metres in the section frame.
 
     ``method`` is ``"shadow"`` (exact), ``"vertex-enumeration"`` (exact) or ``"projection"``,
-    whose certified Hausdorff tolerance is ``tol`` (m). Empty, point, segment, polygon and
-    unbounded regions are all results."""
+    whose certified Hausdorff tolerance is ``tol`` (m). ``force_limits`` (a
+    :class:`stance3d.ForceLimits`) also bounds the stacked contact forces, ``G f <= h`` in the
+    wrench's units: all three methods handle it exactly (:mod:`stance3d.limits`), and an empty
+    region then names the limit that empties it in ``stats["empty_reason"]``. Empty, point,
+    segment, polygon and unbounded regions are all results."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
     P = projection(stance, w, edges, cone)
+    limits = as_limits(force_limits, stance)
+    if limits is not None:
+        return _limited_section(stance, w, P, limits, edges, cone, method, tol)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
         if res.status == "failed":
@@ -268,6 +277,39 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
         return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
     poly, gap, stats = bretl_projection(P, tol)
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
+
+
+def _limited_section(stance: Stance, w: Wrench3, P: Projection, limits: ForceLimits, edges: int, cone: str,
+                     method: str, tol: float) -> CrossSection:
+    """:func:`polyhedral_section` with force limits: the shadow simplex and the iterative
+    projection on the lifted problem, vertex enumeration in force space."""
+    fnorm = float(np.linalg.norm(w.force))
+    lift = lifted(P, limits, fnorm)
+    Q = lift.problem
+    base = {"force_limits": len(lift.rows)}
+    if lift.blocked >= 0:
+        poly, cert, stats = ConvexPolygon.empty(), 0.0, {}
+    elif method == "shadow":
+        res = shadow(Q.A[None], Q.b[None], Q.L[None])[0]
+        if res.status == "failed":
+            poly, cert, stats = bretl_projection(Q, 1e-10)
+            stats = dict(stats, requested="shadow", fallback_reason=res.reason)
+            method = "projection"
+        else:
+            poly, cert, stats = _polygon_from_shadow(res, Q.offset), res.certificate, {"pivots": res.pivots}
+    elif method == "vertex-enumeration":
+        poly, stats = vertex_enumeration_limited(stance, w, P.generators, P.owner, limits, lift)
+        cert = 0.0
+    else:
+        poly, cert, stats = bretl_projection(Q, tol)
+    stats = dict(base, **stats)
+    if poly.is_empty:
+        name, excess = blocking(lift, limits, fnorm)
+        stats["empty_limit"] = name
+        stats["empty_reason"] = (
+            "no balancing forces even without the limits (friction)" if name == "friction"
+            else f"{name} must exceed its bound by at least {excess:.4g} for any balancing forces to exist")
+    return _wrap(poly, P.frame, method, edges, cone, cert, stats)
 
 
 def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection:
@@ -295,15 +337,28 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
 
 
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
-                        wrench: Wrench3 | None = None) -> list[CrossSection]:
+                        wrench: Wrench3 | None = None,
+                        force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
+                        ) -> list[CrossSection]:
     """:func:`polyhedral_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one compiled batch."""
+    size are built and solved as one compiled batch. ``force_limits``: one
+    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per stance;
+    stances with limits are solved one by one."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
     _check("shadow", edges, cone)
+    if force_limits is not None:
+        per = (list(force_limits) if not isinstance(force_limits, ForceLimits)
+               else [force_limits] * len(stances))
+        if len(per) != len(stances):
+            raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
+                              f"{len(stances)} stances")
+        return [polyhedral_section(s, edges, cone, "shadow", w,
+                                   force_limits=as_limits(lim, s, "cross_sections"))
+                for s, lim in zip(stances, per, strict=True)]
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):

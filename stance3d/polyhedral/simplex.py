@@ -73,7 +73,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
     cap = bases.shape[0]
-    for q in range(4):
+    for q in range(basis.shape[0]):  # one entry per row (4, plus one per force limit)
         bases[0, q] = basis[q]
     angles[0] = 0.0
     count = 1
@@ -135,7 +135,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
         c0, c1 = np.cos(at), np.sin(at)
         if count >= cap:
             return count, np.nan, 0.0, 0.0, pivots, False
-        for q in range(4):
+        for q in range(basis.shape[0]):
             bases[count, q] = basis[q]
         angles[count] = at
         count += 1

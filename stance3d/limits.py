@@ -1,0 +1,162 @@
+"""Linear limits ``G f <= h`` on the stacked contact forces, and the section problem they lift.
+
+``f = (f1x, f1y, f1z, f2x, ...)`` stacks the contact forces in world axes, in the units of the
+wrench given to stance3d (a unit weight when none is given; newtons where :mod:`robots` passes
+the body's weight). Joint-torque bounds (:func:`robots.torque_limits`), normal-force bounds
+(:meth:`ForceLimits.normal`) and any other polyhedral force constraint take this form.
+
+In the section problem of :mod:`stance3d.problem` the force of contact ``i`` is ``|F| sum_{j in
+i} lambda_j g_j`` (``|F|`` the external force's norm, since the projection divides by it), so
+``G f <= h`` reads ``G_lambda lambda <= h / |F|`` with ``G_lambda[:, j] = G[:, 3i:3i+3] g_j``.
+With a slack column per row, ``G_lambda lambda + s = h / |F|``, ``s >= 0``, the polytope keeps
+the standard form ``{x >= 0 : A x = b}`` the three polyhedral methods take (:func:`lifted`):
+the shadow simplex and the iterative projection then handle the limits exactly, with no change
+to either; the section is no longer the slice of a cone, so vertex enumeration takes another
+route (:mod:`stance3d.polyhedral.limited`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from stance2d.errors import StanceError
+
+from .contact import Stance
+from .problem import Projection, as_stance
+
+ZERO_ROW = 1e-12  # a row of G_lambda this small (relative to the row of G) bounds nothing
+
+
+@dataclass(frozen=True)
+class ForceLimits:
+    """``G f <= h`` on the stacked contact forces ``f`` ``(3k,)`` (module docstring).
+
+    ``G`` ``(r, 3k)`` finite, ``h`` ``(r,)`` (``+inf``: a row that bounds nothing; NaN and
+    ``-inf`` are errors), ``names`` ``(r,)`` a label per row (e.g. the joint whose torque it
+    bounds), used to say which limit binds or makes a region empty."""
+
+    G: np.ndarray
+    h: np.ndarray
+    names: tuple[str, ...]
+
+    def __init__(self, G: object, h: object, names: object = None):
+        try:
+            Ga = np.array(G, dtype=float)
+            ha = np.array(h, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise StanceError(f"force_limits: G and h must be numbers ({exc})") from exc
+        if Ga.ndim == 1 and Ga.size and Ga.size % 3 == 0:
+            Ga = Ga[None]
+        if Ga.ndim != 2 or Ga.shape[1] == 0 or Ga.shape[1] % 3:
+            raise StanceError(f"force_limits: G must have shape (r, 3k) for k contacts, got {Ga.shape}")
+        ha = np.atleast_1d(ha)
+        if ha.shape != (len(Ga),):
+            raise StanceError(f"force_limits: h must have shape ({len(Ga)},) (one bound per row of G), "
+                              f"got {ha.shape}")
+        if not np.all(np.isfinite(Ga)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(Ga), axis=1))[0])
+            raise StanceError(f"force_limits: G must be finite (row {bad} is not)")
+        if np.any(np.isnan(ha)) or np.any(ha == -np.inf):
+            bad = int(np.flatnonzero(np.isnan(ha) | (ha == -np.inf))[0])
+            raise StanceError(f"force_limits: h[{bad}] must be a number or +inf, got {ha[bad]}")
+        labels = tuple(f"row {i}" for i in range(len(Ga))) if names is None else tuple(str(n) for n in names)
+        if len(labels) != len(Ga):
+            raise StanceError(f"force_limits: names must have {len(Ga)} entries (one per row), "
+                              f"got {len(labels)}")
+        for arr in (Ga, ha):
+            arr.setflags(write=False)
+        object.__setattr__(self, "G", Ga)
+        object.__setattr__(self, "h", ha)
+        object.__setattr__(self, "names", labels)
+
+    @property
+    def contacts(self) -> int:
+        """The number of contacts ``k`` the rows are written for."""
+        return self.G.shape[1] // 3
+
+    @classmethod
+    def normal(cls, stance: Stance, fmax: object) -> ForceLimits:
+        """``n_i . f_i <= fmax_i``: each contact's normal force at most ``fmax`` (a scalar or
+        ``(k,)``, in the wrench's units; ``inf`` for no bound)."""
+        stance = as_stance(stance)
+        k = len(stance)
+        try:
+            fm = np.broadcast_to(np.asarray(fmax, dtype=float), (k,)).copy()
+        except (TypeError, ValueError) as exc:
+            raise StanceError(f"force_limits: fmax must be a number or {k} numbers, got {fmax!r}") from exc
+        if np.any(np.isnan(fm)) or np.any(fm < 0):
+            bad = int(np.flatnonzero(np.isnan(fm) | (fm < 0))[0])
+            raise StanceError(f"force_limits: fmax of contact {bad} must be >= 0, got {fm[bad]}")
+        G = np.zeros((k, 3 * k))
+        for i in range(k):
+            G[i, 3 * i:3 * i + 3] = stance.normals[i]
+        return cls(G, fm, [f"contact {i} normal force" for i in range(k)])
+
+    def stacked(self, forces: object) -> np.ndarray:
+        """``G f - h`` ``(r,)`` for forces ``(k, 3)`` (positive: the row is violated)."""
+        f = np.asarray(forces, dtype=float).reshape(-1)
+        return self.G @ f - self.h
+
+    def check(self, stance: Stance, where: str = "cross_section") -> None:
+        if self.contacts != len(stance):
+            raise StanceError(f"{where}: force_limits are written for {self.contacts} contacts "
+                              f"(G has {self.G.shape[1]} columns), the stance has {len(stance)}")
+
+
+def as_limits(limits: object, stance: Stance, where: str = "cross_section") -> ForceLimits | None:
+    """``limits`` checked against ``stance`` (``None`` passes through)."""
+    if limits is None:
+        return None
+    if not isinstance(limits, ForceLimits):
+        raise StanceError(f"{where}: force_limits must be a stance3d.ForceLimits or None, got "
+                          f"{type(limits).__name__}")
+    limits.check(stance, where)
+    return limits
+
+
+@dataclass(frozen=True)
+class Lifted:
+    """The section problem with limits: ``problem`` the lifted :class:`Projection` (its last
+    ``len(rows)`` columns are slacks; their ``generators`` rows are zero and ``owner`` -1),
+    ``rows`` the indices of the limits kept (finite ``h`` and a non-zero row), ``G`` ``(r, m)``
+    and ``h`` ``(r,)`` those rows in weights (scaled to unit max entry), and ``blocked`` the
+    index of a limit with a zero row and a negative bound (it alone makes the region empty),
+    or -1; ``size`` ``(r,)`` the factor each kept row was divided by (so a slack ``s_i`` is
+    ``s_i size_i |F|`` in the units of ``h``)."""
+
+    problem: Projection
+    rows: np.ndarray
+    G: np.ndarray
+    h: np.ndarray
+    blocked: int
+    size: np.ndarray
+
+
+def lifted(P: Projection, limits: ForceLimits, fnorm: float) -> Lifted:
+    """``P`` with the rows ``G_lambda lambda + s = h / |F|`` appended (module docstring);
+    ``fnorm`` is ``|F|``, the norm of the external force the projection divided by."""
+    g, owner = np.asarray(P.generators), np.asarray(P.owner)
+    blocks = limits.G.reshape(len(limits.G), -1, 3)[:, owner, :]  # (r, m, 3)
+    Gl = np.einsum("rmx,mx->rm", blocks, g)
+    hl = limits.h / fnorm
+    size = np.abs(Gl).max(axis=1, initial=0.0)
+    ref = np.abs(limits.G).max(axis=1, initial=0.0)
+    zero = size <= ZERO_ROW * np.maximum(ref, 1e-300)
+    blocked = np.flatnonzero(zero & (hl < 0))
+    keep = np.flatnonzero(~zero & np.isfinite(hl))
+    r = len(keep)
+    Gk, hk = Gl[keep] / size[keep, None], hl[keep] / size[keep]
+    A = np.block([[np.asarray(P.A), np.zeros((len(P.b), r))], [Gk, np.eye(r)]])
+    b = np.concatenate([P.b, hk])
+    L = np.hstack([P.L, np.zeros((2, r))])
+    gens = np.vstack([g, np.zeros((r, 3))])
+    own = np.concatenate([owner, np.full(r, -1)])
+    for arr in (A, b, L, gens, own, Gk, hk):
+        arr.setflags(write=False)
+    Q = Projection(A, b, L, P.offset, P.frame, gens, own)
+    return Lifted(Q, keep, Gk, hk, int(blocked[0]) if len(blocked) else -1, size[keep])
+
+
+__all__ = ["ForceLimits", "Lifted", "as_limits", "lifted"]

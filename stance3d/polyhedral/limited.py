@@ -1,0 +1,176 @@
+"""Sections with force limits: vertex enumeration in force space, and which limit binds.
+
+With limits ``G f <= h`` (:mod:`stance3d.limits`) the balancing forces no longer form a cone, so
+the cone-facet route of :mod:`stance3d.polyhedral.vertex` does not apply. Instead the set of
+balancing forces itself is enumerated: in force space ``f`` ``(3k,)`` it is the polyhedron
+
+    F = {f : f_i in C_i (each cone's facets, by cdd from its generators),
+             A_f f = b (the 4 equilibrium rows), G f <= h / |F|},
+
+whose vertices and rays cdd lists (H -> V, a different conversion from the cone route's V -> H);
+the section is the hull of their images ``L_f f + offset`` (plus the rays' images). ``A_f``,
+``L_f`` are the rows of :mod:`stance3d.problem` with the three world axes as each contact's
+"generators". The result is checked by the LPs of :mod:`stance3d.polyhedral.vertex` on the
+lifted problem (every vertex balanced within the limits, the section's support in every edge
+normal within the edge), so it is exact to 1e-9 m or the call raises.
+
+Cost: ``F`` has dimension ``3k - 4``, so this suits point-foot robots (a quadruped: 8 dimensions);
+many-corner soles make the vertex count explode (use ``method="shadow"``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+
+from stance2d import ConvexPolygon
+from stance2d.errors import SolverError
+
+from ..contact import Stance
+from ..limits import ForceLimits, Lifted
+from ..problem import Projection, Wrench3, _rows, section_frame
+from .vertex import _import_cdd, _verify
+
+BIND_TOL = 1e-9  # a limit row's dual (unit row, per unit weight) below this does not bind
+
+
+def _cone_rows(g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Facet rows ``a . f >= 0`` and equality rows ``e . f = 0`` of ``cone(g)`` ``(E, 3)`` in R^3, by cdd."""
+    cdd = _import_cdd()
+    rows = np.vstack([[1.0, 0.0, 0.0, 0.0], np.hstack([np.zeros((len(g), 1)), g])])
+    mat = cdd.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)
+    H = cdd.copy_inequalities(cdd.polyhedron_from_matrix(mat))
+    arr = np.array(H.array, dtype=float).reshape(-1, 4)
+    lin = np.zeros(len(arr), bool)
+    lin[list(H.lin_set)] = True
+    a = arr[:, 1:]
+    nz = np.linalg.norm(a, axis=1) > 1e-12
+    return a[nz & ~lin], a[nz & lin]
+
+
+def force_rows(stance: Stance, wrench: Wrench3) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``A_f`` ``(4, 3k)``, ``b`` ``(4,)``, ``L_f`` ``(2, 3k)``, ``offset`` ``(2,)``: the section
+    problem in stacked world forces per unit ``|F|`` (module docstring)."""
+    k = len(stance)
+    pts = np.ascontiguousarray(np.repeat(stance.positions, 3, axis=0))
+    g = np.ascontiguousarray(np.tile(np.eye(3), (k, 1)))
+    frame = section_frame(wrench.force)
+    return _rows(pts, g, frame, wrench.torque / float(np.linalg.norm(wrench.force)))
+
+
+def vertex_enumeration_limited(stance: Stance, wrench: Wrench3, generators: np.ndarray, owner: np.ndarray,
+                               limits: ForceLimits, lift: Lifted) -> tuple[ConvexPolygon, dict]:
+    """The section with limits by H -> V enumeration of the balancing forces (module docstring);
+    ``generators`` ``(m, 3)`` and ``owner`` ``(m,)`` the cones of the section problem, ``lift`` its
+    lifted form (for the check). Returns the polygon and stats."""
+    cdd = _import_cdd()
+    k = len(stance)
+    A, b, L, off = force_rows(stance, wrench)
+    fnorm = float(np.linalg.norm(wrench.force))
+    ineq, eq = [], []
+    for i in range(k):
+        a, e = _cone_rows(np.asarray(generators)[np.asarray(owner) == i])
+        for rows, out in ((a, ineq), (e, eq)):
+            blk = np.zeros((len(rows), 1 + 3 * k))
+            blk[:, 1 + 3 * i:4 + 3 * i] = rows
+            out.append(blk)
+    keep = lift.rows
+    G, h = limits.G[keep], limits.h[keep] / fnorm
+    scale = np.abs(G).max(axis=1, initial=1.0)
+    ineq.append(np.column_stack([h / scale, -G / scale[:, None]]))  # h - G f >= 0
+    eq.append(np.column_stack([b, -A]))
+    Hin, Heq = np.vstack(ineq), np.vstack(eq)
+    mat = cdd.matrix_from_array(np.vstack([Heq, Hin]), rep_type=cdd.RepType.INEQUALITY)
+    mat.lin_set = frozenset(range(len(Heq)))
+    try:
+        V = cdd.copy_generators(cdd.polyhedron_from_matrix(mat))
+    except (RuntimeError, MemoryError) as exc:
+        raise SolverError(f"vertex enumeration (limits): cdd failed: {exc}", "error", "cdd") from exc
+    arr = np.array(V.array, dtype=float).reshape(-1, 1 + 3 * k)
+    if len(V.lin_set):
+        raise SolverError("vertex enumeration (limits): the balancing forces contain a line (a cone "
+                          "that is not pointed); use method='shadow'", "lineality", "cdd")
+    is_vertex = arr[:, 0] > 0.5
+    verts = arr[is_vertex, 1:] @ L.T + off
+    rays = arr[~is_vertex, 1:] @ L.T
+    poly = _hull(verts, rays)
+    P = lift.problem
+    bad = _verify(P, poly)
+    if bad is not None:
+        raise SolverError(f"vertex enumeration (limits): cdd's polygon disagrees with the LP check: {bad}; "
+                          "use method='shadow' or 'projection'", "mismatch", "cdd")
+    stats = {"algorithm": "cdd H->V of the balancing forces", "force_vertices": int(is_vertex.sum()),
+             "force_rays": int((~is_vertex).sum()), "force_limits": len(keep)}
+    return poly, stats
+
+
+def _hull(verts: np.ndarray, rays: np.ndarray) -> ConvexPolygon:
+    """``conv(verts) + cone(rays)`` in the plane."""
+    if len(verts) == 0:
+        return ConvexPolygon.empty()
+    rays = rays[np.linalg.norm(rays, axis=1) > 1e-12] if len(rays) else rays
+    if len(rays) == 0:
+        return ConvexPolygon.from_points(verts)
+    cdd = _import_cdd()
+    rows = np.vstack([np.column_stack([np.ones(len(verts)), verts]),
+                      np.column_stack([np.zeros(len(rays)), rays / np.linalg.norm(rays, axis=1)[:, None]])])
+    H = cdd.copy_inequalities(cdd.polyhedron_from_matrix(
+        cdd.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)))
+    arr = np.array(H.array, dtype=float).reshape(-1, 3)
+    lin = sorted(H.lin_set)
+    N, c = -arr[:, 1:], arr[:, 0]  # c + a . y >= 0  <=>  -a . y <= c
+    N, c = np.vstack([N, -N[lin]]), np.concatenate([c, -c[lin]])
+    nz = np.linalg.norm(N, axis=1) > 1e-12
+    if not nz.any():
+        return ConvexPolygon.plane()
+    return ConvexPolygon.from_halfplanes(N[nz], c[nz])
+
+
+def _lp(P: Projection, cost: np.ndarray):
+    return linprog(cost, A_eq=np.asarray(P.A), b_eq=np.asarray(P.b), bounds=(0, None), method="highs",
+                   options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+
+
+def binding(lift: Lifted, limits: ForceLimits, directions: np.ndarray) -> list[str]:
+    """Per direction ``(n, 2)`` (e.g. a section's outward edge normals) the name of the limit
+    that binds where the section's support in it is attained -- the limit row whose LP dual is
+    largest (rows are unit-scaled) -- or ``"friction"`` when no limit row has a dual above
+    ``BIND_TOL``: the edge is then where a cone, not a limit, stops the forces."""
+    P = lift.problem
+    rows = len(P.b) - len(lift.rows)
+    out = []
+    for d in np.atleast_2d(directions):
+        res = _lp(P, -(d @ np.asarray(P.L)))
+        if res.status != 0:
+            out.append("unbounded" if res.status == 3 else "friction")
+            continue
+        dual = np.abs(res.eqlin.marginals[rows:])
+        j = int(np.argmax(dual)) if len(dual) else -1
+        out.append(limits.names[lift.rows[j]] if j >= 0 and dual[j] > BIND_TOL else "friction")
+    return out
+
+
+def blocking(lift: Lifted, limits: ForceLimits, fnorm: float) -> tuple[str, float]:
+    """Why the section is empty with the limits: the name of the limit that must be exceeded most
+    (and by how much, in the units of ``h``) when the total excess over all limits is as small as
+    it can be (an elastic LP: ``G_lambda lambda - v + s = h``, ``v >= 0``, minimise ``sum v``).
+    ``("friction", 0)`` when the region is empty without any limit too."""
+    if lift.blocked >= 0:
+        i = lift.blocked
+        return limits.names[i], float(-limits.h[i])
+    P = lift.problem
+    r = len(lift.rows)
+    rows, cols = P.A.shape
+    E = np.hstack([np.asarray(P.A), np.vstack([np.zeros((rows - r, r)), -np.eye(r)])])
+    cost = np.concatenate([np.zeros(cols), np.ones(r)])
+    res = linprog(cost, A_eq=E, b_eq=np.asarray(P.b), bounds=(0, None), method="highs")
+    if res.status != 0 or r == 0:
+        return "friction", 0.0
+    excess = res.x[cols:] * lift.size * fnorm  # back to the units of h
+    j = int(np.argmax(excess))
+    if excess[j] <= 1e-9 * max(1.0, float(np.abs(limits.h[lift.rows]).max())):
+        return "friction", 0.0
+    return limits.names[lift.rows[j]], float(excess[j])
+
+
+__all__ = ["binding", "blocking", "force_rows", "vertex_enumeration_limited"]
