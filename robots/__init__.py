@@ -7,10 +7,12 @@ mass; :func:`analyse` gives its equilibrium region, support polygon and the CoM'
 """
 
 from . import catalog, terrain
+from .actuation import torque_limits
 from .analyse import Analysis, analyse, parse_friction
 from .catalog import CATALOG, NAMES, RobotEntry, RobotError
 from .lump import Body, lump
 from .terrain import Terrain, TerrainError
 
 __all__ = ["CATALOG", "NAMES", "Analysis", "Body", "RobotEntry", "RobotError", "Terrain", "TerrainError",
-           "analyse", "catalog", "lump", "parse_friction", "terrain"]
+           "analyse", "catalog", "lump", "parse_friction", "terrain",
+           "torque_limits"]

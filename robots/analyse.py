@@ -11,7 +11,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance3d import ExactSection, cross_section, margin_bounds, support_polygon
+from stance3d import (
+    ExactSection,
+    ForceLimits,
+    Wrench3,
+    binding_limits,
+    cross_section,
+    margin_bounds,
+    support_polygon,
+)
 
 from .catalog import RobotError
 from .lump import GAP_TOL, Body
@@ -28,7 +36,14 @@ class Analysis:
     CoM's signed distance to the region's boundary (m, positive inside; for exact cones the
     certified lower bound, ``margin_bounds`` both bounds); ``area`` and ``support_area`` m²,
     ``area_ratio`` their ratio (``inf`` unbounded, ``None`` when the support polygon has no
-    area); ``seconds`` the time the region took."""
+    area); ``seconds`` the time the region took.
+
+    With ``torque_limits`` (:func:`analyse`): ``region`` is the region with actuation (friction
+    and joint torques, :mod:`robots.actuation`), ``friction_region`` the friction-only one,
+    ``force_limits`` the :class:`stance3d.ForceLimits` used, and ``binding`` per boundary edge of
+    the region (edge ``i`` from vertex ``i`` to vertex ``i + 1``; of ``region.inner`` for exact
+    cones, labelled by the LPs of 32-edge inscribed cones in those edges' normals) the name of
+    the joint whose torque limit binds there, or ``"friction"``."""
 
     body: Body
     friction: str
@@ -43,6 +58,9 @@ class Analysis:
     support_area: float
     area_ratio: float | None
     seconds: float
+    friction_region: ConvexPolygon | ExactSection | None = None
+    binding: tuple[str, ...] | None = None
+    force_limits: ForceLimits | None = None
 
     @property
     def is_empty(self) -> bool:
@@ -60,6 +78,9 @@ class Analysis:
             if np.all(tilt > angle):
                 why = (f" (every contact's normal is tilted {tilt.min():.1f}° or more, steeper than its "
                        f"friction angle atan(mu) = {angle.max():.1f}°)")
+            reason = _empty_reason(self.region)
+            if reason:
+                why = f" ({reason})"
             return f"The region is empty: no CoM position lets the contacts hold {where}{why}."
         if self.inside is None:
             return (f"{where}: the CoM is within {abs(self.margin):.2g} m of the region's boundary, "
@@ -94,6 +115,13 @@ class Analysis:
             "support_polygon_vertices": self.support_polygon.vertices.tolist(),
             "seconds": self.seconds, "summary": self.summary,
         }
+        if self.force_limits is not None:
+            fr = self.friction_region
+            fpoly = fr.inner if isinstance(fr, ExactSection) else fr
+            out["torque_limited"] = True
+            out["friction_region_vertices"] = fpoly.vertices.tolist()
+            out["binding"] = list(self.binding or ())
+            out["empty_reason"] = _empty_reason(region)
         if isinstance(region, ExactSection):
             out["outer_vertices"] = region.outer.vertices.tolist()
             out["hausdorff_bound"] = num(region.hausdorff_bound)
@@ -131,7 +159,13 @@ class Analysis:
                   f"  inside          {inside}",
                   f"  margin          {self.margin:.6g} m"
                   + (f"  (bounds {lo:.6g} .. {hi:.6g})" if hi != lo else ""),
-                  f"  time            {self.seconds * 1e3:.1f} ms", "", self.summary]
+                  f"  time            {self.seconds * 1e3:.1f} ms"]
+        if self.force_limits is not None:
+            fr = self.friction_region
+            lines += [f"  friction only   {fr.area:.6g} m² (joint torques cut it to "
+                      f"{self.area / fr.area if fr.area > 0 else 0.0:.1%})",
+                      f"  binding         {', '.join(_runs(self.binding or ())) or 'none'}"]
+        lines += ["", self.summary]
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -191,24 +225,80 @@ def parse_friction(spec: str) -> tuple[str, int | None]:
     raise RobotError(f"friction {spec!r}: expected 'exact', 'polyhedral' or 'polyhedral:N'")
 
 
+BINDING_EDGES = 32  # polyhedral cones whose LPs label the binding joints of an exact region
+
+
+def _empty_reason(region) -> str:
+    stats = getattr(region, "stats", None) or {}
+    return str(stats.get("empty_reason", ""))
+
+
+def _runs(labels) -> list[str]:
+    """Consecutive equal labels merged: ``["a", "a", "b"]`` -> ``["a (2 edges)", "b"]``."""
+    out: list[list] = []
+    for lab in labels:
+        if out and out[-1][0] == lab:
+            out[-1][1] += 1
+        else:
+            out.append([lab, 1])
+    return [f"{lab} ({n} edges)" if n > 1 else lab for lab, n in out]
+
+
+def _edge_normals(poly: ConvexPolygon) -> np.ndarray:
+    """Outward unit normals of the edges ``V[i] -> V[i+1]`` of a counter-clockwise polygon."""
+    V = np.asarray(poly.vertices, dtype=float)
+    if len(V) < 2:
+        return np.zeros((0, 2))
+    e = np.roll(V, -1, axis=0) - V
+    n = np.column_stack([e[:, 1], -e[:, 0]])
+    return n / np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+
+
 def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e-6,
-            method: str = "shadow") -> Analysis:
+            method: str = "shadow", torque_limits: object = None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
     ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres) or ``"polyhedral"``
-    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``."""
+    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``.
+    ``torque_limits``: ``True`` (the model's ``effortLimit``), a scalar or per-joint array (N m),
+    or ``None`` (friction only): the region then also keeps every actuated joint's static torque
+    within its limit at ``body.q`` (:func:`robots.actuation.torque_limits`, which says what is
+    held fixed), ``friction_region`` is the friction-only one and ``binding`` names the joint
+    (or ``"friction"``) along each boundary edge."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
     kind, n = parse_friction(friction)
     if kind == "polyhedral" and ":" not in str(friction):
         n = edges
+    limits = None
+    if torque_limits is not None and torque_limits is not False:
+        from .actuation import torque_limits as _torque_limits
+
+        limits = _torque_limits(body, None if torque_limits is True else torque_limits)
     t0 = time.perf_counter()
     if kind == "exact":
         region = cross_section(body.stance, friction="exact", tol=tol)
-        status = region.status
     else:
         region = cross_section(body.stance, friction="polyhedral", edges=n, method=method)
-        status = region.status
+    friction_region, binding = None, None
+    if limits is not None:
+        from .actuation import weight
+
+        friction_region = region
+        wrench = Wrench3(force=weight(body))
+        if kind == "exact":
+            region = cross_section(body.stance, friction="exact", tol=tol, wrench=wrench, force_limits=limits)
+            # labels from the LPs of 32-edge inscribed cones in the inner bound's edge normals: an LP
+            # with the bracket's 512+ edges per contact costs ~0.1 s, and the inner bound has
+            # hundreds of edges
+            poly, ne, cone = region.inner, BINDING_EDGES, "inscribed"
+        else:
+            region = cross_section(body.stance, friction="polyhedral", edges=n, method=method, wrench=wrench,
+                                   force_limits=limits)
+            poly, ne, cone = region, n, "inscribed"
+        binding = tuple(binding_limits(body.stance, limits, _edge_normals(poly), wrench=wrench, edges=ne,
+                                       cone=cone)) if not poly.is_empty and poly.is_bounded else ()
+    status = region.status
     seconds = time.perf_counter() - t0
     sp = support_polygon(body.stance)
     c = body.com[:2]
@@ -223,7 +313,7 @@ def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e
     inside = False if status == "empty" else inside
     ratio = None if sp.area <= 0 else (math.inf if not math.isfinite(area) else area / sp.area)
     return Analysis(body, kind, n, region, sp, status, inside, float(lo), (float(lo), float(hi)),
-                    float(area), float(sp.area), ratio, seconds)
+                    float(area), float(sp.area), ratio, seconds, friction_region, binding, limits)
 
 
 __all__ = ["Analysis", "analyse", "parse_friction"]

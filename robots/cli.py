@@ -76,7 +76,7 @@ def cmd_analyse(args) -> int:
     friction, edges = parse_friction(args.friction)
     q = read_configuration(args.q) if args.q else None
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
-    report = analyse(body, friction=args.friction, tol=args.tol)
+    report = analyse(body, friction=args.friction, tol=args.tol, torque_limits=_torque_option(args))
     written = []
     if not args.no_pictures or args.out:
         out = Path(args.out or "stancelab-out")
@@ -93,6 +93,25 @@ def cmd_analyse(args) -> int:
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _torque_option(args) -> object:
+    """``--torque-limits`` (the model's effortLimit) or ``--torque-limit N`` (N m, every joint)."""
+    if getattr(args, "torque_limit", None) is not None:
+        if args.torque_limits:
+            raise InputError("--torque-limits and --torque-limit: give one of them")
+        if not np.isfinite(args.torque_limit) or args.torque_limit < 0:
+            raise InputError(f"--torque-limit must be a non-negative number of N m, got {args.torque_limit}")
+        return float(args.torque_limit)
+    return True if getattr(args, "torque_limits", False) else None
+
+
+def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
+    """The actuation flags of ``stancelab analyse``."""
+    parser.add_argument("--torque-limits", action="store_true", help="also bound every actuated joint's "
+                        "static torque by the model's effortLimit (the region with actuation)")
+    parser.add_argument("--torque-limit", type=float, default=None, metavar="NM",
+                        help="as --torque-limits, with this bound (N m) on every joint")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -115,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default ./stancelab-out)")
     a.add_argument("--no-pictures", action="store_true", help="do not draw the top view and 3D scene")
     a.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    add_torque_arguments(a)
     a.set_defaults(run=cmd_analyse)
     r = sub.add_parser("robots", help="list the catalog")
     r.add_argument("--json", action="store_true")

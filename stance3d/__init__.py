@@ -19,6 +19,7 @@ from .friction import FrictionComparison, compare_friction
 from .limits import ForceLimits
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
+from .polyhedral.limited import binding_limits
 from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
@@ -38,6 +39,7 @@ __all__ = [
     "StanceError",
     "Wrench3",
     "balancing_forces",
+    "binding_limits",
     "compare_friction",
     "cone_edges",
     "cross_section",

@@ -24,10 +24,10 @@ import numpy as np
 from scipy.optimize import linprog
 
 from stance2d import ConvexPolygon
-from stance2d.errors import SolverError
+from stance2d.errors import SolverError, StanceError
 
 from ..contact import Stance
-from ..limits import ForceLimits, Lifted
+from ..limits import ForceLimits, Lifted, lifted
 from ..problem import Projection, Wrench3, _rows, section_frame
 from .vertex import _import_cdd, _verify
 
@@ -150,6 +150,23 @@ def binding(lift: Lifted, limits: ForceLimits, directions: np.ndarray) -> list[s
     return out
 
 
+def binding_limits(stance: Stance, force_limits: ForceLimits, directions: object,
+                   wrench: Wrench3 | None = None, edges: int = 8, cone: str = "inscribed") -> list[str]:
+    """Which limit binds where the polyhedral section with ``force_limits`` reaches farthest in
+    each of ``directions`` ``(n, 2)`` (section frame; e.g. the outward normals of its edges): the
+    limit's name, or ``"friction"`` (see :func:`binding`)."""
+    from ..limits import as_limits
+    from ..problem import as_stance, as_wrench3, projection
+
+    stance, w = as_stance(stance), as_wrench3(wrench)
+    limits = as_limits(force_limits, stance, "binding_limits")
+    D = np.atleast_2d(np.asarray(directions, dtype=float))
+    if D.ndim != 2 or D.shape[1] != 2 or not np.all(np.isfinite(D)):
+        raise StanceError(f"binding_limits: directions must be finite and have shape (n, 2), got {D.shape}")
+    lift = lifted(projection(stance, w, edges, cone), limits, float(np.linalg.norm(w.force)))
+    return binding(lift, limits, D)
+
+
 def blocking(lift: Lifted, limits: ForceLimits, fnorm: float) -> tuple[str, float]:
     """Why the section is empty with the limits: the name of the limit that must be exceeded most
     (and by how much, in the units of ``h``) when the total excess over all limits is as small as
@@ -173,4 +190,4 @@ def blocking(lift: Lifted, limits: ForceLimits, fnorm: float) -> tuple[str, floa
     return limits.names[lift.rows[j]], float(excess[j])
 
 
-__all__ = ["binding", "blocking", "force_rows", "vertex_enumeration_limited"]
+__all__ = ["binding", "binding_limits", "blocking", "force_rows", "vertex_enumeration_limited"]

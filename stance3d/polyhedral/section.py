@@ -316,8 +316,6 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
     """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
     e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
     say so in ``method`` and ``stats``."""
-    from .polyhedral.projection import bretl_projection
-
     poly, gap, stats = bretl_projection(P, 1e-10)
     stats = dict(stats, requested="shadow", fallback_reason=res.reason)
     return _wrap(poly, P.frame, "projection", edges, cone, gap, stats)
