@@ -29,6 +29,7 @@ from stance2d.errors import SolverError, StanceError
 from ..contact import Stance
 from ..limits import ForceLimits, Lifted, lifted
 from ..problem import Projection, Wrench3, _rows, section_frame
+from . import dd as _dd
 from .vertex import _import_cdd, _verify
 
 BIND_TOL = 1e-9  # a limit row's dual (unit row, per unit weight) below this does not bind
@@ -63,7 +64,6 @@ def vertex_enumeration_limited(stance: Stance, wrench: Wrench3, generators: np.n
     """The section with limits by H -> V enumeration of the balancing forces (module docstring);
     ``generators`` ``(m, 3)`` and ``owner`` ``(m,)`` the cones of the section problem, ``lift`` its
     lifted form (for the check). Returns the polygon and stats."""
-    cdd = _import_cdd()
     k = len(stance)
     A, b, L, off = force_rows(stance, wrench)
     fnorm = float(np.linalg.norm(wrench.force))
@@ -76,32 +76,86 @@ def vertex_enumeration_limited(stance: Stance, wrench: Wrench3, generators: np.n
             out.append(blk)
     keep = lift.rows
     G, h = limits.G[keep], limits.h[keep] / fnorm
-    scale = np.abs(G).max(axis=1, initial=1.0)
-    ineq.append(np.column_stack([h / scale, -G / scale[:, None]]))  # h - G f >= 0
-    eq.append(np.column_stack([b, -A]))
-    Hin, Heq = np.vstack(ineq), np.vstack(eq)
-    mat = cdd.matrix_from_array(np.vstack([Heq, Hin]), rep_type=cdd.RepType.INEQUALITY)
-    mat.lin_set = frozenset(range(len(Heq)))
-    try:
-        V = cdd.copy_generators(cdd.polyhedron_from_matrix(mat))
-    except (RuntimeError, MemoryError) as exc:
-        raise SolverError(f"vertex enumeration (limits): cdd failed: {exc}", "error", "cdd") from exc
-    arr = np.array(V.array, dtype=float).reshape(-1, 1 + 3 * k)
-    if len(V.lin_set):
-        raise SolverError("vertex enumeration (limits): the balancing forces contain a line (a cone "
-                          "that is not pointed); use method='shadow'", "lineality", "cdd")
-    is_vertex = arr[:, 0] > 0.5
-    verts = arr[is_vertex, 1:] @ L.T + off
-    rays = arr[~is_vertex, 1:] @ L.T
-    poly = _hull(verts, rays)
-    P = lift.problem
-    bad = _verify(P, poly)
-    if bad is not None:
-        raise SolverError(f"vertex enumeration (limits): cdd's polygon disagrees with the LP check: {bad}; "
-                          "use method='shadow' or 'projection'", "mismatch", "cdd")
-    stats = {"algorithm": "cdd H->V of the balancing forces", "force_vertices": int(is_vertex.sum()),
-             "force_rays": int((~is_vertex).sum()), "force_limits": len(keep)}
+    Hin = np.vstack([*ineq, np.column_stack([h, -G])])  # rows (c, -a): c - a . f >= 0
+    Heq = np.vstack([*eq, np.column_stack([b, -A])])
+    # the equalities eliminated: f = f0 + N z with N an orthonormal basis of their null space,
+    # so cdd sees a full-dimensional polyhedron in z (it reports numerical inconsistency on the
+    # lin-set form of a quadruped's force polytope)
+    Ae, be = -Heq[:, 1:], Heq[:, 0]
+    f0, *_ = np.linalg.lstsq(Ae, be, rcond=None)
+    if np.abs(Ae @ f0 - be).max(initial=0.0) > 1e-9 * max(1.0, float(np.abs(be).max())):
+        poly, algorithm, nv, nr = ConvexPolygon.empty(), "equilibrium rows inconsistent", 0, 0
+    else:
+        _, sv, Vt = np.linalg.svd(Ae)
+        rank = int(np.sum(sv > 1e-12 * sv.max()))
+        N = Vt[rank:].T  # (3k, d)
+        c = Hin[:, 0] - (-Hin[:, 1:]) @ f0
+        a = -Hin[:, 1:] @ N  # a . z <= c
+        unit = np.linalg.norm(a, axis=1)
+        live = unit > 1e-12
+        if np.any(c[~live] < -1e-12):
+            poly, algorithm, nv, nr = ConvexPolygon.empty(), "a limit no force meets", 0, 0
+        else:
+            a, c = a[live] / unit[live, None], c[live] / unit[live]
+            problems = []
+            for pts, dirs, algorithm in _attempts(a, c):
+                nv, nr = len(pts), len(dirs)
+                verts = (f0 + pts @ N.T) @ L.T + off if nv else np.zeros((0, 2))
+                rays = dirs @ N.T @ L.T if nr else np.zeros((0, 2))
+                poly = _hull(verts, rays)
+                bad = _verify(lift.problem, poly)
+                if bad is None:
+                    break
+                problems.append(f"{algorithm}: {bad}")
+            else:
+                raise SolverError("vertex enumeration (limits): no enumeration passed the LP check ("
+                                  + "; ".join(problems) + "); use method='shadow' or 'projection'",
+                                  "mismatch", "cdd")
+    if algorithm in ("equilibrium rows inconsistent", "a limit no force meets"):
+        bad = _verify(lift.problem, poly)
+        if bad is not None:
+            raise SolverError(f"vertex enumeration (limits): {bad}", "mismatch", "cdd")
+    stats = {"algorithm": algorithm, "force_vertices": nv, "force_rays": nr, "force_limits": len(keep)}
     return poly, stats
+
+
+def _attempts(a: np.ndarray, c: np.ndarray):
+    """Candidate vertex lists of ``{z : a z <= c}`` (pointed), each ``(vertices (p, d), rays
+    (q, d), algorithm)``: floating-point cdd on the polyhedron as given, then in rotated bases
+    with other row orders (cdd's pivoting trips on some orders, with "numerical inconsistency"
+    or -- worse -- a wrong answer, which the caller's LP check catches), and last the exact
+    integer double description of :mod:`stance3d.polyhedral.dd` on the homogenised cone ``{(t, z) :
+    c t - a z >= 0, t >= 0}``, whose extreme rays with ``t > 0`` are the vertices and with
+    ``t = 0`` the rays."""
+    cdd = _import_cdd()
+    d = a.shape[1]
+    orders = (None, cdd.RowOrderType.LEX_MIN, cdd.RowOrderType.MAX_CUTOFF, cdd.RowOrderType.RANDOM_ROW)
+    for variant, order in enumerate(orders):
+        Q = np.eye(d)
+        if variant:
+            Q, _ = np.linalg.qr(np.random.default_rng(variant).standard_normal((d, d)))
+        try:
+            mat = cdd.matrix_from_array(np.column_stack([c, -(a @ Q)]), rep_type=cdd.RepType.INEQUALITY)
+            V = cdd.copy_generators(cdd.polyhedron_from_matrix(mat, order))
+        except RuntimeError:
+            continue
+        if len(V.lin_set):
+            raise SolverError("vertex enumeration (limits): the balancing forces contain a line (a cone "
+                              "that is not pointed); use method='shadow'", "lineality", "cdd")
+        arr = np.array(V.array, dtype=float).reshape(-1, 1 + d)
+        arr[:, 1:] = arr[:, 1:] @ Q.T  # back from the rotated basis z' = Q^T z
+        name = "cdd H->V of the balancing forces" + (f" (variant {variant})" if variant else "")
+        yield (*_split(arr), name)
+    R = _dd.facets(np.vstack([np.column_stack([c, -a]), np.eye(1, 1 + d)]))  # rays of {x : W x >= 0}
+    if R is not None:
+        yield (*_split(R), "exact double description of the balancing forces")
+
+
+def _split(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Homogeneous rows ``(t, z)``: vertices ``z / t`` (t > 0) and rays (t = 0)."""
+    top = np.abs(arr[:, 1:]).max(axis=1, initial=0.0)
+    is_vertex = arr[:, 0] > 1e-12 * np.maximum(1.0, top)
+    return arr[is_vertex, 1:] / arr[is_vertex, :1], arr[~is_vertex, 1:]
 
 
 def _hull(verts: np.ndarray, rays: np.ndarray) -> ConvexPolygon:
