@@ -38,6 +38,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_3d_exact.py
 	$(BIN)/python benchmarks/bench_robots.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
+	$(BIN)/python benchmarks/bench_actuation.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
