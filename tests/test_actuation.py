@@ -9,7 +9,10 @@ import cvxpy as cp
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import event, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
+from strategies3d import stances3d
 
 import stance3d
 from robots import RobotError, analyse, lump, torque_limits
@@ -286,3 +289,39 @@ def test_cli_torque_flags(tmp_path, capsys):
     assert _torque_option(parse(["analyse", "anymal", "--torque-limit", "40"])) == 40.0
     with pytest.raises(StanceError, match="--torque-limit"):
         _torque_option(parse(["analyse", "anymal", "--torque-limit", "-3"]))
+
+
+@settings(max_examples=15, deadline=None)
+@given(stances3d(min_k=3, max_k=5), st.floats(0.2, 1.0))
+def test_random_stances_with_normal_limits_agree_across_methods_and_with_an_lp(stance, fmax):
+    lim = stance3d.ForceLimits.normal(stance, fmax)
+    shadow = stance3d.cross_section(stance, force_limits=lim)
+    free = stance3d.cross_section(stance)
+    assert _inside(shadow, free) if free.is_bounded else True
+    if shadow.is_empty or not shadow.is_bounded:
+        assert shadow.is_empty or not free.is_bounded
+        event("limited region empty or unbounded")
+        return
+    event("limited region bounded")
+    for method in ("vertex-enumeration", "projection"):
+        other = stance3d.cross_section(stance, method=method, force_limits=lim)
+        assert other.hausdorff(shadow) <= LP_TOL * max(1.0, float(np.abs(shadow.vertices).max()))
+    # a direct LP at points just inside and outside each edge (world forces, unit weight)
+    g, owner = stance.generators(8, "inscribed")
+    g = g / np.linalg.norm(g, axis=1, keepdims=True)
+    V = shadow.vertices
+    for i in range(len(V)):
+        a, b = V[i], V[(i + 1) % len(V)]
+        e = b - a
+        if np.linalg.norm(e) < 1e-4:
+            continue
+        n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+        for sign in (-1.0, 1.0):
+            c = np.append(0.5 * (a + b) + sign * 1e-5 * n, 0.0)
+            M = np.cross(stance.positions[owner] - c, g).T
+            Nrow = np.zeros((len(stance), len(g)))
+            Nrow[owner, np.arange(len(g))] = np.einsum("jx,jx->j", stance.normals[owner], g)
+            res = linprog(np.zeros(len(g)), A_ub=Nrow, b_ub=np.full(len(stance), fmax),
+                          A_eq=np.vstack([g.T, M]), b_eq=np.array([0, 0, 1.0, 0, 0, 0]), bounds=(0, None),
+                          method="highs", options={"primal_feasibility_tolerance": 1e-10})
+            assert (res.status == 0) == (sign < 0), (i, sign)
