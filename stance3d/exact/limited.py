@@ -9,7 +9,10 @@ cones are, so with ``C_in ⊆ C ⊆ C_out`` (the inscribed and circumscribed pol
 the polyhedral sections with the same limits, each exact to rounding (the shadow simplex,
 certified basis by basis), are a certified inner and outer bound. ``N`` doubles from 16 until
 the Hausdorff distance of the two (the largest distance of an outer vertex from the inner set)
-is at most ``tol``, or until ``MAX_EDGES``; the gap shrinks as ``O(1 / N^2)``.
+is at most ``tol``, or until ``MAX_EDGES`` (then ``converged`` is False and ``hausdorff_bound`` the
+gap reached); the gap shrinks as ``O(1 / N^2)``. An unbounded outer section stops the refinement
+at once (``hausdorff_bound`` inf, status "unbounded"). ``forces`` and ``modes`` are not computed
+(NaN and "").
 
 Why not the native barrier: its dual has four variables and one cone constraint per contact; a
 limit row adds a sign-constrained dual variable per row that the compiled solver does not
@@ -58,8 +61,8 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
         inner = polyhedral_section(plain, edges, "inscribed", wrench=w, force_limits=limits)
         outer = polyhedral_section(plain, edges, "circumscribed", wrench=w, force_limits=limits)
         bound = _gap(inner, outer)
-        if bound <= tol or edges >= MAX_EDGES:
-            break
+        if bound <= tol or edges >= MAX_EDGES or not outer.is_bounded:
+            break  # an unbounded bracket is reported as such (more edges would not bound it)
         edges *= 2
     status = outer.status
     dirs = np.asarray(outer.normals, float).reshape(-1, 2)
