@@ -29,7 +29,7 @@ from .problem import Projection, as_stance
 ZERO_ROW = 1e-12  # a row of G_lambda this small (relative to the row of G) bounds nothing
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays inside: identity, not elementwise ==
 class ForceLimits:
     """``G f <= h`` on the stacked contact forces ``f`` ``(3k,)`` (module docstring).
 
@@ -116,7 +116,7 @@ def as_limits(limits: object, stance: Stance, where: str = "cross_section") -> F
     return limits
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Lifted:
     """The section problem with limits: ``problem`` the lifted :class:`Projection` (its last
     ``len(rows)`` columns are slacks; their ``generators`` rows are zero and ``owner`` -1),
