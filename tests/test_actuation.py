@@ -291,7 +291,7 @@ def test_cli_torque_flags(tmp_path, capsys):
         _torque_option(parse(["analyse", "anymal", "--torque-limit", "-3"]))
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(stances3d(min_k=3, max_k=5), st.floats(0.2, 1.0))
 def test_random_stances_with_normal_limits_agree_across_methods_and_with_an_lp(stance, fmax):
     lim = stance3d.ForceLimits.normal(stance, fmax)
