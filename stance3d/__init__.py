@@ -16,8 +16,10 @@ from stance2d.errors import NotUpwardError, SolverError, StanceError
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
+from .limits import ForceLimits
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
+from .polyhedral.limited import binding_limits
 from .problem import Projection, Wrench3, projection, section_frame
 from .section import CrossSection, cross_section, cross_sections, support_polygon
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
@@ -28,6 +30,7 @@ __all__ = [
     "CrossSection",
     "ExactBoundary",
     "ExactSection",
+    "ForceLimits",
     "FrictionComparison",
     "NotUpwardError",
     "Projection",
@@ -36,6 +39,7 @@ __all__ = [
     "StanceError",
     "Wrench3",
     "balancing_forces",
+    "binding_limits",
     "compare_friction",
     "cone_edges",
     "cross_section",
