@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance3d import cross_section, polygon_margin, support_polygon
+from stance3d import ForceLimits, Wrench3, binding_limits, cross_section, polygon_margin, support_polygon
 
 from .catalog import RobotError
 from .lump import GAP_TOL, Body
@@ -124,7 +124,14 @@ class Analysis:
     ``support_area`` m² (``area`` ``inf`` when unbounded, never a clipping window's), ``area_ratio``
     their ratio (``inf`` unbounded, ``None`` when the support polygon has no area); ``seconds`` the
     time the region took, ``first_seconds`` the first call's time in the process when it was
-    timed separately (it includes numba's compilation of the kernels)."""
+    timed separately (it includes numba's compilation of the kernels).
+
+    With ``torque_limits`` (:func:`analyse`): ``region`` is the region with actuation (friction
+    and joint torques, :mod:`robots.actuation`), ``friction_region`` the friction-only one,
+    ``force_limits`` the :class:`stance3d.ForceLimits` used, and ``binding`` per boundary edge of
+    the region (edge ``i`` from vertex ``i`` to vertex ``i + 1``; of ``region.inner`` for exact
+    cones, labelled by the LPs of 32-edge inscribed cones in those edges' normals) the name of
+    the joint whose torque limit binds there, or ``"friction"``."""
 
     body: Body
     friction: str
@@ -141,6 +148,9 @@ class Analysis:
     area_ratio: float | None
     seconds: float
     first_seconds: float | None = None
+    friction_region: object = None
+    binding: tuple[str, ...] | None = None
+    force_limits: ForceLimits | None = None
 
     @property
     def is_empty(self) -> bool:
@@ -176,6 +186,9 @@ class Analysis:
             if np.all(tilt > angle):
                 why = (f" (every contact's normal is tilted {tilt.min():.1f}° or more, steeper than its "
                        f"friction angle atan(mu) = {angle.max():.1f}°)")
+            reason = _empty_reason(self.region)
+            if reason:
+                why = f" ({reason})"
             return f"The region is empty: no CoM position lets the contacts hold {where}{why}."
         if self.is_whole_plane:
             return (f"{where}: balanced; the region is the whole plane (unbounded in every direction), "
@@ -223,6 +236,12 @@ class Analysis:
         }
         if self.friction == "exact":
             out["converged"] = bool(region.converged)
+        if self.force_limits is not None:
+            fr = self.friction_region
+            out["torque_limited"] = True
+            out["friction_region_vertices"] = [] if fr.is_empty else fr.inner.vertices.tolist()
+            out["binding"] = list(self.binding or ())
+            out["empty_reason"] = _empty_reason(region)
         out["infinite"] = inf
         return out
 
@@ -278,7 +297,13 @@ class Analysis:
         lines += ["", f"region ({fr}): {self.status}", *self._region_lines(),
                   f"  support polygon {self.support_area:.6g} m²", f"  area ratio      {ratio}",
                   f"com               ({b.com[0]:.4f}, {b.com[1]:.4f}, {b.com[2]:.4f}) m",
-                  f"  inside          {inside}", self._margin_line(), self._time_line(), "", self.summary]
+                  f"  inside          {inside}", self._margin_line(), self._time_line()]
+        if self.force_limits is not None:
+            fr = self.friction_region
+            lines += [f"  friction only   {fr.area:.6g} m² (joint torques cut it to "
+                      f"{self.area / fr.area if fr.area > 0 else 0.0:.1%})",
+                      f"  binding         {', '.join(_runs(self.binding or ())) or 'none'}"]
+        lines += ["", self.summary]
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -309,22 +334,65 @@ class Analysis:
         b = self.body
         return scene(b.terrain.mesh, b.stance, b.com, self.region, **style)
 
-    def save_pictures(self, stem) -> list:
-        """Write ``STEM-top.png`` and ``STEM-scene.glb`` (the name's dots kept); returns their paths."""
+    def save_pictures(self, stem, robot=True) -> list:
+        """Write ``STEM-top.png`` and ``STEM-scene.glb`` (the name's dots kept); returns their paths.
+        ``robot``: put the robot's meshes in the ``.glb`` (``True``: the catalog's geometry, see
+        :func:`robots.visual.body_drawing`; a :class:`robots.visual.RobotDrawing`; ``False``: none)."""
         from pathlib import Path
 
         from .plot import save_top_view
         from .scene import export_glb
 
         b, stem = self.body, Path(stem)
+        if robot is True:
+            from .visual import body_drawing
+
+            robot = body_drawing(b)
         png = save_top_view(stem.with_name(stem.name + "-top.png"), **self._drawing())
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
-                         self.region)
+                         self.region, robot=robot or None)
         return [Path(png), Path(glb)]
+
+    def view(self, **options):
+        """The 3D view (:func:`robots.view.view`): a :class:`robots.view.View` of the robot on its
+        terrain with contacts, cones, CoM and region; ``.html()`` / ``.save(path)`` a
+        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook."""
+        from .view import view
+
+        return view(self, **options)
 
     def __repr__(self) -> str:
         return (f"Analysis({self.body.name!r}, {self.friction}, {self.status}, inside={self.inside}, "
                 f"margin={self.margin:.4g} m)")
+
+
+BINDING_EDGES = 32  # polyhedral cones whose LPs label the binding joints of an exact region
+
+
+def _empty_reason(region) -> str:
+    stats = getattr(region, "stats", None) or {}
+    return str(stats.get("empty_reason", ""))
+
+
+def _runs(labels) -> list[str]:
+    """Consecutive equal labels merged: ``["a", "a", "b"]`` -> ``["a (2 edges)", "b"]``."""
+    out: list[list] = []
+    for lab in labels:
+        if out and out[-1][0] == lab:
+            out[-1][1] += 1
+        else:
+            out.append([lab, 1])
+    return [f"{lab} ({n} edges)" if n > 1 else lab for lab, n in out]
+
+
+def _edge_normals(poly: ConvexPolygon) -> np.ndarray:
+    """Outward unit normals of the edges ``V[i] -> V[i+1]`` of a counter-clockwise polygon."""
+    V = np.asarray(poly.vertices, dtype=float)
+    if len(V) < 2:
+        return np.zeros((0, 2))
+    e = np.roll(V, -1, axis=0) - V
+    n = np.column_stack([e[:, 1], -e[:, 0]])
+    return n / np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
 
 
 def parse_friction(spec: str) -> tuple[str, int | None]:
@@ -344,7 +412,7 @@ def parse_friction(spec: str) -> tuple[str, int | None]:
 
 
 def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: float | None = None,
-            method: str | None = None) -> Analysis:
+            method: str | None = None, torque_limits: object = None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
     ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres, default 1e-6) or
@@ -353,7 +421,12 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     The edge count is given once, as ``edges`` (``"polyhedral:N"`` is the command line's form and
     is refused here); an argument of the other friction model is refused
     (:func:`stance3d.cross_section`). A body none of whose contacts is within ``REACH_TOL`` (5 cm)
-    of the terrain is refused: its region would describe feet in the air."""
+    of the terrain is refused: its region would describe feet in the air.
+    ``torque_limits``: ``True`` (the model's ``effortLimit``), a scalar or per-joint array (N m),
+    or ``None`` (friction only): the region then also keeps every actuated joint's static torque
+    within its limit at ``body.q`` (:func:`robots.actuation.torque_limits`, which says what is
+    held fixed), ``friction_region`` is the friction-only one and ``binding`` names the joint
+    (or ``"friction"``) along each boundary edge."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
     if isinstance(friction, str) and friction.strip().lower().startswith("polyhedral:"):
@@ -368,9 +441,29 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
         raise RobotError(f"{body.name} on {body.terrain.spec}: no contact touches the terrain (the nearest "
                          f"is {worst:.3g} m from it, more than {REACH_TOL:g} m), so there is no stance to "
                          f"analyse; {hint}")
+    limits = None
+    if torque_limits is not None and torque_limits is not False:
+        from .actuation import torque_limits as _torque_limits
+
+        limits = _torque_limits(body, None if torque_limits is True else torque_limits)
+    options = dict(friction=friction, edges=edges, method=method, tol=tol)
     t0 = time.perf_counter()
-    region = cross_section(body.stance, friction=friction, edges=edges, method=method, tol=tol)
+    region = cross_section(body.stance, **options)
     seconds = time.perf_counter() - t0
+    friction_region, binding = None, None
+    if limits is not None:
+        from .actuation import weight
+
+        friction_region = region
+        wrench = Wrench3(force=weight(body))
+        region = cross_section(body.stance, wrench=wrench, force_limits=limits, **options)
+        # exact cones: labels from the LPs of 32-edge inscribed cones in the inner bound's edge
+        # normals (an LP with the bracket's 512+ edges per contact costs ~0.1 s, and the inner
+        # bound has hundreds of edges)
+        poly = region.inner
+        ne = BINDING_EDGES if friction == "exact" else region.edges
+        binding = tuple(binding_limits(body.stance, limits, _edge_normals(poly), wrench=wrench, edges=ne,
+                                       cone="inscribed")) if not poly.is_empty and poly.is_bounded else ()
     sp = support_polygon(body.stance)
     lo, hi = region_margin_bounds(region, body.com)
     status = region.status
@@ -380,7 +473,7 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     rays = np.asarray(region.rays, dtype=float).reshape(-1, 2)
     n = region.edges if friction == "polyhedral" else None
     return Analysis(body, friction, n, region, sp, status, rays, inside, lo, (lo, hi), area, float(sp.area),
-                    ratio, seconds)
+                    ratio, seconds, friction_region=friction_region, binding=binding, force_limits=limits)
 
 
 __all__ = ["FRICTIONS", "Analysis", "analyse", "com_verdict", "is_whole_plane", "parse_friction",

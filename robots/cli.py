@@ -112,6 +112,18 @@ def run_stem(args, body, friction: str, edges: int | None) -> str:
     return "-".join(parts)
 
 
+def html_folder(path: str) -> Path:
+    """The folder of ``--html PATH``, created if needed and checked writable."""
+    folder = Path(path).parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--html {path}: cannot write it ({exc.strerror or exc})") from None
+    if Path(path).is_dir() or not os.access(folder, os.W_OK):
+        raise InputError(f"--html {path}: cannot write it (not a writable file path)")
+    return folder
+
+
 def _say_written(paths: list[Path], to_stderr: bool) -> None:
     for path in paths:
         print(f"wrote {path}", file=sys.stderr if to_stderr else sys.stdout)
@@ -167,7 +179,30 @@ def add_analyse(sub) -> None:
                    "are then listed on stderr)")
     a.add_argument("--check", action="store_true", help="exit with status 1 unless the CoM is certainly "
                    "balanced (inside a non-empty region)")
+    a.add_argument("--html", default=None, metavar="FILE", help="write the 3D view (robot, terrain, "
+                   "contacts, cones, CoM, region; layers switchable) as one self-contained HTML page "
+                   "(refused if it exists, unless --force)")
+    add_torque_arguments(a)
     a.set_defaults(run=cmd_analyse)
+
+
+def _torque_option(args) -> object:
+    """``--torque-limits`` (the model's effortLimit) or ``--torque-limit N`` (N m, every joint)."""
+    if getattr(args, "torque_limit", None) is not None:
+        if args.torque_limits:
+            raise InputError("--torque-limits and --torque-limit: give one of them")
+        if not np.isfinite(args.torque_limit) or args.torque_limit < 0:
+            raise InputError(f"--torque-limit must be a non-negative number of N m, got {args.torque_limit}")
+        return float(args.torque_limit)
+    return True if getattr(args, "torque_limits", False) else None
+
+
+def add_torque_arguments(parser: argparse.ArgumentParser) -> None:
+    """The actuation flags of ``stancelab analyse``."""
+    parser.add_argument("--torque-limits", action="store_true", help="also bound every actuated joint's "
+                        "static torque by the model's effortLimit (the region with actuation)")
+    parser.add_argument("--torque-limit", type=float, default=None, metavar="NM",
+                        help="as --torque-limits, with this bound (N m) on every joint")
 
 
 def cmd_analyse(args) -> int:
@@ -177,7 +212,11 @@ def cmd_analyse(args) -> int:
     friction, edges = parse_friction(args.friction)
     if args.tol is not None and friction != "exact":
         raise InputError("--tol applies to exact cones only (--friction exact)")
-    folder = output_folder(args.out)  # before any work: a bad folder costs nothing
+    torque = _torque_option(args)
+    folder = output_folder(args.out)  # before any work: a bad folder or page costs nothing
+    if args.html:
+        html_folder(args.html)
+        claim_outputs(Path(args.html).parent, Path(args.html).name, ("",), args.force)
     q = read_configuration(args.q) if args.q else None
     body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
     paths = []
@@ -185,19 +224,31 @@ def cmd_analyse(args) -> int:
         suffixes = (JSON_SUFFIX,) if args.no_pictures else (JSON_SUFFIX, *PICTURE_SUFFIXES)
         paths = claim_outputs(folder, run_stem(args, body, friction, edges), suffixes, args.force)
     options = {"edges": edges} if friction == "polyhedral" else {"tol": args.tol}
-    # the first region in a process includes numba's compilation: time a second, warm one too
+    # the first region in a process includes numba's compilation: a friction-only warm-up first,
+    # so the table's time is a warm one and the first call's is shown beside it
     first = analyse(body, friction=friction, **options)
-    report = dataclasses.replace(analyse(body, friction=friction, **options), first_seconds=first.seconds)
+    report = analyse(body, friction=friction, torque_limits=torque, **options)
+    report = dataclasses.replace(report, first_seconds=first.seconds)
+    written = []
+    robot = True  # the .glb's robot: loaded by save_pictures, or the HTML view's, loaded once
+    if args.html:
+        view = report.view()
+        try:
+            written.append(Path(view.save(args.html)))
+        except OSError as exc:
+            raise InputError(f"--html {args.html}: cannot write it ({exc.strerror or exc})") from None
+        robot = view.robot
     if paths:
         paths[0].write_text(report.to_json(), encoding="utf-8")
+        written.append(paths[0])
         if not args.no_pictures:
-            report.save_pictures(str(paths[0])[: -len(JSON_SUFFIX)])
+            written += report.save_pictures(str(paths[0])[: -len(JSON_SUFFIX)], robot=robot)
     if args.json:
         print(report.to_json())
-        _say_written(paths, to_stderr=True)
+        _say_written(written, to_stderr=True)
     else:
         print(report.table())
-        _say_written(paths, to_stderr=False)
+        _say_written(written, to_stderr=False)
     if args.check and not report.balanced:
         print(f"stancelab: check failed: {report.summary}", file=sys.stderr)
         return EXIT_CHECK_FAILED
