@@ -9,6 +9,7 @@ The ``stancelab`` command (:mod:`robots.cli`) does both from a shell.
 """
 
 from . import catalog, limbs, terrain
+from .actuation import torque_limits
 from .analyse import Analysis, analyse, parse_friction
 from .catalog import CATALOG, NAMES, RobotEntry, RobotError
 from .limbs import limb_disturbance
@@ -18,4 +19,4 @@ from .terrain import Terrain, TerrainError
 
 __all__ = ["CATALOG", "NAMES", "Analysis", "Body", "MotionCheck", "RobotEntry", "RobotError", "Terrain",
            "TerrainError", "analyse", "catalog", "check_motion", "limb_disturbance", "limbs", "lump",
-           "parse_friction", "terrain"]
+           "parse_friction", "terrain", "torque_limits"]

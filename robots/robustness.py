@@ -60,13 +60,14 @@ def signed_distance(P: ConvexPolyhedron, x: np.ndarray) -> float:
     return -max(float(np.linalg.norm(x - y)), float(-slack.min()))
 
 
-def robust_analysis(body, W: WrenchSet, friction: str, edges: int | None, tol: float) -> RobustResult:
+def robust_analysis(body, W: WrenchSet, friction: str, edges: int | None,
+                    tol: float | None = None) -> RobustResult:
     """The robust fields of :class:`robots.Analysis` for ``body`` against ``W`` (newtons)."""
     if not isinstance(W, WrenchSet):
         raise RobotError(f"disturbance must be a stance3d.WrenchSet (e.g. robots.limb_disturbance), "
                          f"got {type(W).__name__}")
     t0 = time.perf_counter()
-    opts = {"edges": edges} if friction == "polyhedral" else {"tol": tol}
+    opts = {"edges": edges} if friction == "polyhedral" else ({} if tol is None else {"tol": tol})
     region = robust_region(body.stance, W, friction=friction, **opts)
     c = np.asarray(body.com, dtype=float)
     if region.inner is region.outer:

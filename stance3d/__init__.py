@@ -19,8 +19,10 @@ from stance2d.errors import NotUpwardError, SolverError, StanceError
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
+from .limits import ForceLimits
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
+from .polyhedral.limited import binding_limits
 from .problem import Projection, Wrench3, projection, section_frame
 from .robust.margins import Margin, disturbance_scale, force_margin
 from .robust.polyhedron import ConvexPolyhedron
@@ -36,6 +38,7 @@ __all__ = [
     "CrossSection",
     "ExactBoundary",
     "ExactSection",
+    "ForceLimits",
     "FrictionComparison",
     "Margin",
     "NotUpwardError",
@@ -47,6 +50,7 @@ __all__ = [
     "Wrench3",
     "WrenchSet",
     "balancing_forces",
+    "binding_limits",
     "compare_friction",
     "cone_edges",
     "cross_section",

@@ -21,6 +21,7 @@ from matplotlib.colors import to_rgba
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon as PolygonPatch
 
+import stance3d
 from robots.plot import (
     COM_COLOURS,
     cone_footprints,
@@ -29,6 +30,7 @@ from robots.plot import (
     top_view,
 )
 from robots.scene import COM_RGBA, default_scene_window, export_glb, scene
+from stance2d import ConvexPolygon
 from stance3d import Stance, cross_section, support_polygon
 
 
@@ -390,3 +392,89 @@ def test_glb_round_trips(stance, tmp_path):
         assert len(back.faces) == len(mesh.faces)
         np.testing.assert_allclose(back.bounds, mesh.bounds, atol=1e-6)  # glTF stores float32
     assert loaded.geometry["cone 0"].visual.material.alphaMode == "BLEND"
+
+
+# ---------------------------------------------------------------------------------- top view extras
+def test_polyhedral_cones_are_drawn_as_their_edge_polygons():
+    h, edges = 0.1, 6
+    ax = top_view(TRIANGLE, COM_IN, cross_section(TRIANGLE, edges=edges), None, cone_height=h, edges=edges)
+    g, owner = TRIANGLE.generators(edges)
+    for i, (p, n) in enumerate(zip(TRIANGLE.positions, TRIANGLE.normals, strict=True)):
+        (rim,) = _by_gid(ax, f"cone {i}")
+        xy = np.column_stack(rim.get_data())
+        assert len(xy) == edges + 1  # an N-gon, closed; not a 64-point circle
+        gi = g[owner == i] / (g[owner == i] @ n)[:, None]
+        np.testing.assert_allclose(xy[:-1], p[:2] + h * gi[:, :2], atol=1e-15)
+    assert any(t.startswith(f"friction cones, {edges} edges") for t in _legend_texts(ax))
+
+
+def test_legend_is_beside_the_axes_so_it_covers_nothing():
+    ax = top_view(TRIANGLE, COM_IN, cross_section(TRIANGLE), support_polygon(TRIANGLE))
+    ax.figure.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    assert legend.x0 >= ax.get_window_extent().x1  # so never over the CoM star (it used to be)
+
+
+def test_margin_circle_and_uphill_arrow():
+    region = cross_section(TRIANGLE)
+    m = float(stance3d.polygon_margin(region, COM_IN[:2]))
+    ax = top_view(TRIANGLE, COM_IN, region, None, margin=m, uphill=True)
+    (circle,) = _by_gid(ax, "margin")
+    xy = np.column_stack(circle.get_data())
+    np.testing.assert_allclose(np.linalg.norm(xy - COM_IN[:2], axis=1), m, rtol=1e-12)
+    assert f"CoM margin {m:.3g} m" in _legend_texts(ax)
+    (arrow,) = _by_gid(ax, "uphill")
+    # the mean normal tilts towards +x (one contact's normal (0.3, 0, 1)): the ground rises to -x
+    d = np.subtract(arrow.xy, arrow.xyann)
+    np.testing.assert_allclose(d / np.linalg.norm(d), [-1.0, 0.0], atol=1e-12)
+    assert "uphill" in arrow.get_text()
+    # flat ground (SEGMENT) has no uphill, and an empty region no margin circle
+    ax = top_view(SEGMENT, [0.2, 0.05], cross_section(SEGMENT), None, margin=-np.inf, uphill=True)
+    assert not _by_gid(ax, "uphill") and not _by_gid(ax, "margin")
+
+
+def test_the_same_picture_gives_the_same_bytes(tmp_path):
+    region = cross_section(TRIANGLE)
+    a = save_top_view(tmp_path / "a.png", TRIANGLE, COM_IN, region, None, margin=0.05, uphill=True)
+    b = save_top_view(tmp_path / "b.png", TRIANGLE, COM_IN, region, None, margin=0.05, uphill=True)
+    assert a.read_bytes() == b.read_bytes()
+    assert b"Matplotlib" not in a.read_bytes()  # no version stamp that changes with an upgrade
+
+
+def test_analysis_pictures_use_the_interface_for_both_frictions(tmp_path, exact):
+    # the drawing never asks a region's class: a polyhedral section is its own inner and outer
+    poly = cross_section(TRIANGLE)
+    assert poly.inner is poly and poly.outer is poly
+    for region, n in ((poly, 1), (exact["triangle"], 2)):
+        ax = top_view(TRIANGLE, COM_IN, region, None)
+        assert len([a for a in ax.patches if str(a.get_gid()).startswith("region")]) == n
+
+
+class _Region:
+    """Only the shared region interface (no stance3d class): what the drawing and the analysis
+    may use."""
+
+    def __init__(self, inner, outer, status, rays=()):
+        self.inner, self.outer, self.status = inner, outer, status
+        self.rays = np.asarray(rays, dtype=float).reshape(-1, 2)
+        self.is_empty, self.area = status == "empty", outer.area
+
+    def contains(self, p):
+        return 1 if self.inner.contains(p) else (-1 if not self.outer.contains(p) else 0)
+
+
+def test_any_region_with_the_interface_is_drawn_and_measured():
+    from robots.analyse import com_verdict, region_margin_bounds
+
+    inner = cross_section(TRIANGLE)
+    outer = inner.intersection(inner)  # a distinct object: a band of width 0
+    region = _Region(inner, outer, "polygon")
+    region.hausdorff_bound = 0.0
+    ax = top_view(TRIANGLE, COM_IN, region, None)
+    assert _by_gid(ax, "region outer") and _by_gid(ax, "region inner")
+    assert com_verdict(region, COM_IN) == 1 and com_verdict(region, COM_OUT) == -1
+    lo, hi = region_margin_bounds(region, COM_IN)
+    assert lo == pytest.approx(stance3d.polygon_margin(inner, COM_IN[:2]), abs=1e-12) and hi >= lo - 1e-12
+    plane = _Region(ConvexPolygon.plane(), ConvexPolygon.plane(), "unbounded",
+                    np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]))
+    assert region_margin_bounds(plane, COM_IN) == (np.inf, np.inf)
