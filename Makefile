@@ -39,6 +39,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_3d_exact.py
 	$(BIN)/python benchmarks/bench_robots.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
+	$(BIN)/python benchmarks/bench_robust3d.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

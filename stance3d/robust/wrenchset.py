@@ -59,7 +59,8 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class WrenchSet:
-    """The convex hull of wrenches (module docstring). ``vertices`` ``(n, 6)`` (for a zonotope
+    """The convex hull of wrenches (module docstring). ``vertices`` ``(n, 6)`` (as given, repeats
+    removed; for a zonotope
     the ``2^m`` sign patterns, duplicates removed, enumerated on first use), ``nominal`` ``(6,)``,
     ``center`` ``(6,)`` and ``generators`` ``(m, 6)`` for a zonotope (``None`` otherwise)."""
 
@@ -82,7 +83,8 @@ class WrenchSet:
             if zero.any():
                 raise StanceError(f"wrench set: wrenches row {int(np.flatnonzero(zero)[0])} has a zero force "
                                   "(the feasible CoM set is a prism along the force)")
-            V = np.unique(V, axis=0) if len(V) > 1 else V
+            if len(V) > 1:  # repeated rows removed, the given order kept
+                V = V[np.sort(np.unique(V, axis=0, return_index=True)[1])]
             object.__setattr__(self, "_vertices", _frozen(V))
             object.__setattr__(self, "center", None)
             object.__setattr__(self, "generators", None)
