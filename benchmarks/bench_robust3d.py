@@ -129,6 +129,26 @@ def iterative_projection(lp: StabilipyLP, gap: float = GAP) -> tuple[np.ndarray,
         pts.extend(new)
 
 
+def timed(fn, repeats: int = 60):
+    """Median and best wall time (s) of ``fn()`` over ``repeats`` calls (garbage collector off)
+    and its last result. On a shared machine the median includes the calls the scheduler
+    preempted; the best is the call's own cost."""
+    import gc
+
+    fn()
+    gc.collect()
+    gc.disable()
+    try:
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = fn()
+            times.append(time.perf_counter() - t0)
+    finally:
+        gc.enable()
+    return statistics.median(times), min(times), result
+
+
 def support_gap(P: s3.ConvexPolyhedron, Q: np.ndarray, rng) -> float:
     D = rng.normal(size=(200, 3))
     D /= np.linalg.norm(D, axis=1, keepdims=True)
@@ -152,6 +172,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=20261217)
     args = ap.parse_args(argv)
     ks, Ns, per = ((3, 4, 6, 8), (4, 8, 16), 2) if args.full else ((3, 4), (4, 8), 1)
+    machine = machine_info(HERE.parent, {"numpy": np.__version__}, ("scipy", "highspy"))
     rng = np.random.default_rng(args.seed)
     warm = make_case(4, "box32", rng)
     s3.robust_region(*warm)  # compile
@@ -160,9 +181,10 @@ def main(argv=None):
         for kind in ("box32", "rand8"):
             cases = [make_case(k, kind, rng) for _ in range(per)]
             for N in Ns:
-                ours, ref, solves, gaps = [], [], [], []
+                ours, best, ref, solves, gaps = [], [], [], [], []
                 for st, W in cases:
-                    t, _, R = time_call(lambda st=st, W=W, N=N: s3.robust_region(st, W, edges=N), 3, 200, 0.3)
+                    t, tmin, R = timed(lambda st=st, W=W, N=N: s3.robust_region(st, W, edges=N))
+                    best.append(tmin)
                     t0 = time.perf_counter()
                     Q, n_lp = iterative_projection(StabilipyLP(st, W, N))
                     tr = time.perf_counter() - t0
@@ -174,11 +196,12 @@ def main(argv=None):
                     gaps.append(g)
                 ratio = statistics.median([r / o for r, o in zip(ref, ours, strict=True)])
                 row = dict(k=k, W=kind, N=N, vertices=len(cases[0][1].vertices),
-                           stancelab_ms=1e3 * statistics.median(ours),
+                           stancelab_ms=1e3 * statistics.median(ours), stancelab_best_ms=1e3 * min(best),
                            reference_ms=1e3 * statistics.median(ref),
                            reference_lps=int(statistics.median(solves)), ratio=ratio, agreement_m=max(gaps))
                 rows.append(row)
-                print(f"k={k} {kind} N={N}: {row['stancelab_ms']:.2f} ms vs {row['reference_ms']:.0f} ms "
+                print(f"k={k} {kind} N={N}: {row['stancelab_ms']:.2f} ms "
+                      f"(best {row['stancelab_best_ms']:.2f}) vs {row['reference_ms']:.0f} ms "
                       f"({row['reference_lps']} LPs), x{row['ratio']:.0f}, "
                       f"agreement {row['agreement_m']:.1e} m",
                       flush=True)
@@ -198,15 +221,17 @@ def main(argv=None):
     verdict = None
     if target:
         r = target[0]
-        verdict = dict(ratio=r["ratio"], ms=r["stancelab_ms"], ratio_met=r["ratio"] >= 30,
-                       ms_met=r["stancelab_ms"] <= 3.0)
-    report = dict(machine=machine_info(HERE.parent, {"numpy": np.__version__}, ("scipy", "highspy")),
-                  rows=rows, exact=exact, target=verdict, full=args.full)
+        verdict = dict(ratio=r["ratio"], ms=r["stancelab_ms"], best_ms=r["stancelab_best_ms"],
+                       ratio_met=r["ratio"] >= 30, ms_met=r["stancelab_ms"] <= 3.0,
+                       best_ms_met=r["stancelab_best_ms"] <= 3.0)
+    report = dict(machine=machine, rows=rows, exact=exact, target=verdict, full=args.full)
     report["machine"]["loadavg_end"] = list(__import__("os").getloadavg())
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_robust3d.json").write_text(json.dumps(report, indent=1))
-    header = ["k", "W", "N", "stancelab ms", "reference ms", "reference LPs", "ratio", "agreement m"]
-    body = [[str(r["k"]), r["W"], str(r["N"]), f"{r['stancelab_ms']:.2f}", f"{r['reference_ms']:.0f}",
+    header = ["k", "W", "N", "stancelab ms (median)", "stancelab ms (best)", "reference ms", "reference LPs",
+              "ratio", "agreement m"]
+    body = [[str(r["k"]), r["W"], str(r["N"]), f"{r['stancelab_ms']:.2f}", f"{r['stancelab_best_ms']:.2f}",
+             f"{r['reference_ms']:.0f}",
              str(r["reference_lps"]), f"{r['ratio']:.0f}", f"{r['agreement_m']:.1e}"] for r in rows]
     eh = ["k", "W", "tol", "ms", "hausdorff_bound", "inner / outer vertices", "support solves"]
     eb = [[str(e["k"]), e["W"], f"{e['tol']:g}", f"{e['ms']:.0f}", f"{e['hausdorff_bound']:.2e}",
@@ -220,8 +245,10 @@ def main(argv=None):
           markdown_table(eh, eb), ""]
     if verdict:
         md += [f"Target at k = 4, N = 8, box: ratio {verdict['ratio']:.0f}x (>= 30x: "
-               f"{'met' if verdict['ratio_met'] else 'not met'}), {verdict['ms']:.2f} ms (<= 3 ms: "
-               f"{'met' if verdict['ms_met'] else 'not met'}).", ""]
+               f"{'met' if verdict['ratio_met'] else 'not met'}); median {verdict['ms']:.2f} ms (<= 3 ms: "
+               f"{'met' if verdict['ms_met'] else 'not met'}), best {verdict['best_ms']:.2f} ms (<= 3 ms: "
+               f"{'met' if verdict['best_ms_met'] else 'not met'}). The median counts the calls the "
+               "scheduler preempted on a shared machine (see the load average above).", ""]
     (args.out / "bench_robust3d.md").write_text("\n".join(md))
     return 1 if bad else 0
 

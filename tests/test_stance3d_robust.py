@@ -524,3 +524,46 @@ def test_exact_region_bounds_and_oracles():
         held = all(is_feasible_exact(stance, x, s3.Wrench3(v[:3], v[3:])) for v in W.vertices)
         assert held == (r == 1)
     assert R.max_height()[1] <= R.outer.max_height()[1] <= R.max_height()[1] + R.hausdorff_bound
+
+
+@settings(max_examples=10, deadline=None)
+@given(stances3d(min_k=3, max_k=5, tilt_max=25.0), st.floats(0.02, 0.2),
+       st.tuples(st.floats(-5, 5), st.floats(-5, 5), st.floats(-2, 2)), st.floats(-math.pi, math.pi))
+def test_properties_on_random_stances(stance, p, t, angle):
+    """Monotone in W, inside the nominal prism, invariant under translation and under rotation
+    about the vertical with W rotated too."""
+    W, Wbig = box_set(p, p / 3), box_set(1.5 * p, p / 2)
+    R, Rbig = s3.robust_region(stance, W, edges=4), s3.robust_region(stance, Wbig, edges=4)
+    if not Rbig.is_empty:
+        assert not R.is_empty
+        big = max(1.0, float(np.abs(Rbig.outer.vertices).max()))
+        assert float(slack(R.outer, Rbig.outer.vertices).max()) <= TOL * big
+    if not R.is_empty:
+        nominal = s3.robust_region(stance, None, edges=4)
+        small = max(1.0, float(np.abs(R.outer.vertices).max()))
+        assert float(slack(nominal.outer, R.outer.vertices).max()) <= 1e-8 * small
+    Rt = s3.robust_region(stance.transformed(None, t), W, edges=4)
+    Q = s3.rotation_z(angle)
+    Wr = s3.WrenchSet(np.hstack([W.vertices[:, :3] @ Q.T, W.vertices[:, 3:] @ Q.T]), nominal=W.nominal)
+    Rr = s3.robust_region(stance.with_generators(edges=4).transformed(Q), Wr, edges=4)
+    assert Rt.status == R.status == Rr.status
+    if R.is_empty:
+        return
+    rng = np.random.default_rng(0)
+    size = max(1.0, float(np.abs(R.outer.vertices).max()) + 5.0)
+    for d in random_directions(rng, 4):
+        a, b, c = R.outer.support(d), Rt.outer.support(d), Rr.outer.support(Q @ d)
+        if math.isinf(a):
+            assert b == c == a
+        else:
+            assert b == pytest.approx(a + d @ np.asarray(t), abs=1e-8 * size)
+            assert c == pytest.approx(a, abs=1e-8 * size)
+
+
+def test_force_margin_exact_brackets():
+    stance = flat_stance()
+    com = np.array([0.45, 0.55, 0.8])
+    ex = s3.force_margin(stance, com, friction="exact", tol=1e-3)
+    poly = s3.force_margin(stance, com).value
+    assert poly - 1e-9 <= ex.lower <= ex.upper  # inscribed 8 edges are inside inscribed 16, 32
+    assert ex.upper - ex.lower <= 0.05 * ex.lower  # 32 edges: a bracket of a few per cent
