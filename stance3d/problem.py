@@ -243,6 +243,16 @@ def _rows_wrenches(points, g, forces, torques):
     return A, b, L, off, frames
 
 
+def unit_generators(stance: Stance, edges: int, cone: str) -> tuple[np.ndarray, np.ndarray]:
+    """Unit cone generators ``(m, 3)`` and their contacts ``(m,)``: compiled for polyhedral cones
+    (the arithmetic every section shares), :func:`generator_set` when some are explicit."""
+    if all(g is None for g in stance.explicit):
+        scale, phase = _cone_kind(edges, cone)
+        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
+        return g, np.repeat(np.arange(len(stance)), edges)
+    return generator_set(stance, edges, cone)
+
+
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
                cone: str = "inscribed") -> Projection:
     """The polytope and map whose image is the cross-section (module docstring).
@@ -250,12 +260,7 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
     Moments are taken about the centroid of the generators' points (the contacts' centroid
     when every contact has the same number of generators)."""
     stance, w = as_stance(stance), as_wrench3(wrench)
-    if all(g is None for g in stance.explicit):
-        scale, phase = _cone_kind(edges, cone)
-        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
-        owner = np.repeat(np.arange(len(stance)), edges)
-    else:
-        g, owner = generator_set(stance, edges, cone)
+    g, owner = unit_generators(stance, edges, cone)
     frame = section_frame(w.force)
     tau = w.torque / math.hypot(*w.force)
     points = np.ascontiguousarray(stance.positions[owner])

@@ -30,14 +30,13 @@ from ..problem import (
     Projection,
     Wrench3,
     _cone_kind,
-    _polyhedral,
     _rows_batch,
     _rows_wrenches,
     as_stance,
     as_wrench3,
-    generator_set,
     projection,
     section_frame,
+    unit_generators,
 )
 from .projection import bretl_projection
 from .shadow import Shadow, shadow
@@ -334,12 +333,7 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
     _check("shadow", edges, cone)
     F = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
     T = np.ascontiguousarray(torques, dtype=float).reshape(-1, 3)
-    if all(g is None for g in stance.explicit):
-        scale, phase = _cone_kind(edges, cone)
-        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
-        owner = np.repeat(np.arange(len(stance)), edges)
-    else:
-        g, owner = generator_set(stance, edges, cone)
+    g, owner = unit_generators(stance, edges, cone)
     points = np.ascontiguousarray(stance.positions[owner])
     A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
     out = []

@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..problem import _frame_of
+
 OK, EMPTY, OVERFLOW = 0, 1, 2
 
 
@@ -96,17 +98,10 @@ def _cut(V, nV, F, deg, nF, a, beta, eps, V2, F2, deg2, d, new, ei, ej, ek, cyc,
     if nc > 0:
         if nf2 >= F2.shape[0] or nc > capD:
             return 0, 0, OVERFLOW
-        # a basis of the plane
-        ax, ay, az = a[0], a[1], a[2]
-        if abs(ax) < 0.9:
-            rx, ry, rz = 1.0, 0.0, 0.0
-        else:
-            rx, ry, rz = 0.0, 1.0, 0.0
-        dt = rx * ax + ry * ay + rz * az
-        e1x, e1y, e1z = rx - dt * ax, ry - dt * ay, rz - dt * az
-        nn = np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
-        e1x, e1y, e1z = e1x / nn, e1y / nn, e1z / nn
-        e2x, e2y, e2z = ay * e1z - az * e1y, az * e1x - ax * e1z, ax * e1y - ay * e1x
+        # a basis of the plane: the section frame across the force -a
+        basis = _frame_of(-a)
+        e1x, e1y, e1z = basis[0, 0], basis[0, 1], basis[0, 2]
+        e2x, e2y, e2z = basis[1, 0], basis[1, 1], basis[1, 2]
         cx, cy, cz = 0.0, 0.0, 0.0
         for q in range(nc):
             cx += V2[cap[q], 0] / nc
