@@ -40,6 +40,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_robots.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
 	$(BIN)/python benchmarks/bench_robust3d.py
+	$(BIN)/python benchmarks/bench_actuation.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
