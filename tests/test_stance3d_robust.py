@@ -567,3 +567,37 @@ def test_force_margin_exact_brackets():
     poly = s3.force_margin(stance, com).value
     assert poly - 1e-9 <= ex.lower <= ex.upper  # inscribed 8 edges are inside inscribed 16, 32
     assert ex.upper - ex.lower <= 0.05 * ex.lower  # 32 edges: a bracket of a few per cent
+
+
+def test_force_limits_shrink_the_region():
+    """Limits on the contact forces (here: every normal force at most 0.45 of the weight) give a
+    region inside the unlimited one; limits that never bind give the same region; membership of
+    the limited region against one LP per vertex wrench with the limits."""
+    stance, W = flat_stance(), box_set(0.05, 0.02)
+    k = len(stance)
+    G = np.zeros((k, 3 * k))
+    for i in range(k):
+        G[i, 3 * i + 2] = 1.0  # f_z of contact i (flat ground: the normal force)
+    tight, loose = s3.ForceLimits(G, np.full(k, 0.45)), s3.ForceLimits(G, np.full(k, 100.0))
+    R = s3.robust_region(stance, W)
+    Rt = s3.robust_region(stance, W, force_limits=tight)
+    Rl = s3.robust_region(stance, W, force_limits=loose)
+    assert Rt.status == "polytope" and Rt.volume < R.volume
+    assert np.all(R.contains(Rt.outer.vertices))
+    for d in random_directions(np.random.default_rng(8), 8):
+        assert Rl.outer.support(d) == pytest.approx(R.outer.support(d), abs=1e-9)
+    # oracle with the limits: generator weights lambda >= 0 per vertex, f_z,i <= 0.45
+    g, owner = stance.generators(8, "inscribed")
+    g = g / np.linalg.norm(g, axis=1, keepdims=True)
+    V = Rt.outer.vertices
+    c = V.mean(axis=0)
+    for x in np.vstack([c + (V[:3] - c) * 0.97, c + (V[:3] - c) * 1.03]):
+        held = True
+        for w in W.vertices:
+            A = np.vstack([g.T, np.cross(stance.positions[owner] - x, g).T])
+            Aub = np.zeros((k, len(g)))
+            Aub[owner, np.arange(len(g))] = g[:, 2]
+            res = linprog(np.zeros(len(g)), A_eq=A, b_eq=-w, A_ub=Aub, b_ub=np.full(k, 0.45),
+                          bounds=(0, None), method="highs")
+            held &= res.status == 0
+        assert held == bool(Rt.contains(x))

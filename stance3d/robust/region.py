@@ -170,15 +170,19 @@ def _check(friction, edges, cone, tol, solver) -> None:
 
 def robust_region(stance, W: WrenchSet | Wrench3 | None = None, friction: str = "polyhedral",
                   edges: int | None = None, cone: str | None = None, tol: float | None = None,
-                  solver: str | None = None) -> RobustRegion3:
+                  solver: str | None = None, force_limits=None) -> RobustRegion3:
     """The robust equilibrium region of ``stance`` for the wrench set ``W`` (module docstring):
     every CoM position (m, world) at which the contacts hold every wrench of ``W``.
 
     ``friction="polyhedral"``: cones of ``edges`` (default 8) edges, ``cone`` ``"inscribed"``
     (default) or ``"circumscribed"``; exact. ``friction="exact"``: certified bounds, each vertex
     section to ``tol`` (default 1e-6 m) by ``solver`` (see :func:`stance3d.cross_section`).
-    ``W`` ``None`` is unit gravity (the nominal prism). Empty, point, segment, polygon, polytope
-    and unbounded regions are all results."""
+    ``W`` ``None`` is unit gravity (the nominal prism). ``force_limits`` (a
+    :class:`stance3d.ForceLimits`, in the units of ``W``'s wrenches) also bounds the contact
+    forces under every vertex wrench; each vertex section then comes from
+    :func:`stance3d.cross_section` with those limits (one by one, not batched). The vertex
+    argument still holds: the limited force set is convex. Empty, point, segment, polygon,
+    polytope and unbounded regions are all results."""
     stance = as_stance(stance)
     W = as_wrench_set(W)
     if friction == "polyhedral":
@@ -189,9 +193,15 @@ def robust_region(stance, W: WrenchSet | Wrench3 | None = None, friction: str = 
     origin = stance.positions.mean(axis=0)
     if friction == "polyhedral":
         from ..polyhedral.section import wrench_sections
+        from ..section import cross_section
 
-        sections = wrench_sections(stance, V[:, :3], V[:, 3:], edges, cone)
-        stats = {"edges": edges, "cone": cone, "sections": len(sections)}
+        if force_limits is None:
+            sections = wrench_sections(stance, V[:, :3], V[:, 3:], edges, cone)
+        else:
+            sections = [cross_section(stance, edges=edges, cone=cone, wrench=Wrench3(v[:3], v[3:]),
+                                      force_limits=force_limits) for v in V]
+        stats = {"edges": edges, "cone": cone, "sections": len(sections),
+                 "force_limits": force_limits is not None}
         empty = [i for i, s in enumerate(sections) if s.is_empty]
         frames = np.array([s.frame for s in sections])
         if empty:
@@ -202,15 +212,17 @@ def robust_region(stance, W: WrenchSet | Wrench3 | None = None, friction: str = 
         P = _intersect(A, b, frames, all(s.is_bounded for s in sections), sections, origin)
         stats["method"] = P.stats.get("method")
         return RobustRegion3(P, P, 0.0, friction, W, tuple(sections), None, 0.0, stats)
-    return _exact_region(stance, W, 1e-6 if tol is None else tol, "native" if solver is None else solver,
-                         origin)
+    return _exact_region(stance, W, 1e-6 if tol is None else tol, solver, origin, force_limits)
 
 
-def _exact_region(stance, W: WrenchSet, tol: float, solver: str, origin: np.ndarray) -> RobustRegion3:
-    from ..exact.section import exact_section
+def _exact_region(stance, W: WrenchSet, tol: float, solver: str | None, origin: np.ndarray,
+                  force_limits) -> RobustRegion3:
+    from ..section import cross_section
 
     V = W.vertices
-    sections = [exact_section(stance, Wrench3(v[:3], v[3:]), tol=tol, solver=solver) for v in V]
+    sections = [cross_section(stance, friction="exact", wrench=Wrench3(v[:3], v[3:]), tol=tol, solver=solver,
+                              force_limits=force_limits) for v in V]
+    solver = "native" if solver is None else solver
     frames = np.array([s.frame for s in sections])
     stats = {"tol": tol, "solver": solver, "sections": len(sections),
              "solves": int(sum(s.stats.get("solves", 0) for s in sections))}
