@@ -1,5 +1,11 @@
 """The analysis a user installs stancelab for: a body's equilibrium region against its support
-polygon, and how far its CoM is from losing balance."""
+polygon, and how far its CoM is from losing balance.
+
+Regions are used through the interface every stance3d region shares (``status``, ``inner``,
+``outer``, ``contains``, ``area``, ``is_empty``, ``rays``), never by their class: a polyhedral
+:class:`stance3d.CrossSection` is its own ``inner`` and ``outer``, an :class:`stance3d.ExactSection`
+brackets the true set between them.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +17,96 @@ from dataclasses import dataclass
 import numpy as np
 
 from stance2d import ConvexPolygon
-from stance3d import (
-    ExactSection,
-    ForceLimits,
-    Wrench3,
-    binding_limits,
-    cross_section,
-    margin_bounds,
-    support_polygon,
-)
+from stance3d import ForceLimits, Wrench3, binding_limits, cross_section, polygon_margin, support_polygon
 
 from .catalog import RobotError
 from .lump import GAP_TOL, Body
+
+FRICTIONS = ("exact", "polyhedral")
+DEFAULT_EDGES = 8  # polyhedral cones when no edge count is given (stance3d's default)
+# m: a body none of whose contacts is this close to the terrain has its feet in the air, and is
+# refused; between GAP_TOL and this, contacts are analysed at the terrain points under them (the
+# table flags each, and the summary says when none touches)
+REACH_TOL = 10 * GAP_TOL
+
+
+# ---------------------------------------------------------------------------------- regions
+def com_verdict(region, com: object) -> int:
+    """``1`` if the CoM ``(2,)``/``(3,)`` is in the region, ``-1`` if not, ``0`` undecided (between
+    an exact section's certified ``inner`` and ``outer``). ``region.contains`` gives booleans for
+    polyhedral cones and 1 / 0 / -1 for exact ones (DESIGN.md); both read the same here."""
+    c = np.asarray(com, dtype=float).reshape(-1)
+    if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite (2,) or (3,) position, got {np.asarray(com).shape}")
+    r = region.contains(c[:2])
+    if isinstance(r, bool | np.bool_):
+        return 1 if r else -1
+    return int(r)
+
+
+def spans_plane(rays: object) -> bool:
+    """Whether unit directions ``(r, 2)`` leave no angular gap of pi or more, so that a convex set
+    with them as recession directions is the whole plane."""
+    R = np.asarray(rays, dtype=float).reshape(-1, 2)
+    if len(R) < 3:
+        return False
+    ang = np.sort(np.arctan2(R[:, 1], R[:, 0]))
+    gaps = np.diff(np.append(ang, ang[0] + 2.0 * np.pi))
+    return bool(gaps.max() < np.pi - 1e-9)
+
+
+def is_whole_plane(region) -> bool:
+    """An unbounded region whose recession directions span the plane (a convex set is then the
+    plane itself: every horizontal CoM position is held)."""
+    return region.status == "unbounded" and spans_plane(region.rays)
+
+
+def unclipped(poly: ConvexPolygon) -> ConvexPolygon:
+    """A superset of the set ``poly`` was clipped from by an axis-aligned window: ``poly``'s
+    half-planes without the axis-aligned ones at its bounding box (where a window's edges lie; a
+    true edge dropped with them only enlarges the set)."""
+    V = np.asarray(poly.vertices, dtype=float).reshape(-1, 2)
+    N, h = np.asarray(poly.normals, dtype=float), np.asarray(poly.offsets, dtype=float)
+    axis = np.isclose(np.abs(N), 1.0, rtol=0, atol=1e-12).any(axis=1)
+    extreme = np.isclose(h, np.max(V @ N.T, axis=0), rtol=0, atol=1e-9 * max(1.0, float(np.abs(V).max())))
+    keep = ~(axis & extreme)
+    return ConvexPolygon.from_halfplanes(N[keep], h[keep]) if keep.any() else ConvexPolygon.plane()
+
+
+def region_margin_bounds(region, com: object) -> tuple[float, float]:
+    """``(lower, upper)`` bounds (m) of the CoM's signed margin in the region, computed on its
+    ``inner`` and ``outer`` sets (equal for polyhedral cones; signed distance is monotone under
+    inclusion, so ``inner ⊆ region ⊆ outer`` brackets it).
+
+    Unbounded regions are never measured against a clipping window: the whole plane has margin
+    ``inf``, and an unbounded region given by a bounded, clipped ``outer`` (exact cones clip to a
+    100 m square) takes its upper bound from :func:`unclipped` ``outer``. The lower bound from
+    the clipped ``inner`` is valid as it is (a subset of the region)."""
+    c = np.asarray(com, dtype=float).reshape(-1)[:2]
+    if region.is_empty:
+        return -math.inf, -math.inf
+    if is_whole_plane(region):
+        return math.inf, math.inf
+    outer = region.outer
+    if region.status == "unbounded" and outer.is_bounded:
+        outer = unclipped(outer)
+    return float(polygon_margin(region.inner, c)), float(polygon_margin(outer, c))
+
+
+def _json_number(x, path: str, infinite: dict):
+    """A finite float, or ``None`` with ``infinite[path]`` set to ``"inf"`` / ``"-inf"`` (JSON has no
+    infinities)."""
+    if x is None:
+        return None
+    x = float(x)
+    if math.isfinite(x):
+        return x
+    infinite[path] = "inf" if x > 0 else "-inf"
+    return None
+
+
+def _direction_text(rays: np.ndarray) -> str:
+    return ", ".join(f"({r[0]:.3f}, {r[1]:.3f})" for r in np.where(np.abs(rays) < 5e-4, 0.0, rays))
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,13 +114,17 @@ class Analysis:
     """The equilibrium region of ``body`` under gravity and its CoM's place in it.
 
     ``region`` an :class:`stance3d.ExactSection` (``friction="exact"``: certified ``inner`` and
-    ``outer``) or a polyhedral :class:`stance3d.CrossSection`; ``support_polygon`` the classical
-    rule; ``status`` ``"empty" | "point" | "segment" | "polygon" | "unbounded"``; ``inside`` whether
-    the CoM is in the region (``None``: within the exact bounds' band, undecided); ``margin`` the
-    CoM's signed distance to the region's boundary (m, positive inside; for exact cones the
-    certified lower bound, ``margin_bounds`` both bounds); ``area`` and ``support_area`` m²,
-    ``area_ratio`` their ratio (``inf`` unbounded, ``None`` when the support polygon has no
-    area); ``seconds`` the time the region took.
+    ``outer``) or a polyhedral :class:`stance3d.CrossSection` (``edges`` edges);
+    ``support_polygon`` the classical rule; ``status`` ``"empty" | "point" | "segment" | "polygon"
+    | "unbounded"``; ``rays`` ``(r, 2)`` the region's recession directions (unit, world x-y; empty
+    when bounded); ``inside`` whether the CoM is in the region (``None``: within the exact bounds'
+    band, undecided); ``margin`` the CoM's signed distance to the region's boundary (m, positive
+    inside, ``-inf`` for an empty region, ``inf`` when the region is the whole plane; for exact
+    cones the certified lower bound, ``margin_bounds`` both bounds); ``area`` and
+    ``support_area`` m² (``area`` ``inf`` when unbounded, never a clipping window's), ``area_ratio``
+    their ratio (``inf`` unbounded, ``None`` when the support polygon has no area); ``seconds`` the
+    time the region took, ``first_seconds`` the first call's time in the process when it was
+    timed separately (it includes numba's compilation of the kernels).
 
     With ``torque_limits`` (:func:`analyse`): ``region`` is the region with actuation (friction
     and joint torques, :mod:`robots.actuation`), ``friction_region`` the friction-only one,
@@ -48,9 +136,10 @@ class Analysis:
     body: Body
     friction: str
     edges: int | None
-    region: ConvexPolygon | ExactSection
-    support_polygon: ConvexPolygon
+    region: object
+    support_polygon: object
     status: str
+    rays: np.ndarray
     inside: bool | None
     margin: float
     margin_bounds: tuple[float, float]
@@ -58,7 +147,8 @@ class Analysis:
     support_area: float
     area_ratio: float | None
     seconds: float
-    friction_region: ConvexPolygon | ExactSection | None = None
+    first_seconds: float | None = None
+    friction_region: object = None
     binding: tuple[str, ...] | None = None
     force_limits: ForceLimits | None = None
 
@@ -67,8 +157,26 @@ class Analysis:
         return self.status == "empty"
 
     @property
+    def is_whole_plane(self) -> bool:
+        """The region is the whole plane: no horizontal CoM position loses balance."""
+        return is_whole_plane(self.region)
+
+    @property
+    def balanced(self) -> bool:
+        """The CoM is certainly held (what ``stancelab analyse --check`` asks)."""
+        return self.inside is True and not self.is_empty
+
+    @property
     def summary(self) -> str:
-        """One plain sentence: balanced or not, and why."""
+        """One plain sentence: balanced or not, and why (and a warning first when no contact is
+        within ``GAP_TOL`` of the terrain)."""
+        if not np.any(self.body.touching):
+            return (f"Warning: no contact is within {GAP_TOL * 1e3:g} mm of the terrain; the region is that "
+                    f"of the terrain points under the feet. {self._verdict}")
+        return self._verdict
+
+    @property
+    def _verdict(self) -> str:
         b = self.body
         where = f"{b.name} on {b.terrain.spec}"
         if self.is_empty:
@@ -82,54 +190,86 @@ class Analysis:
             if reason:
                 why = f" ({reason})"
             return f"The region is empty: no CoM position lets the contacts hold {where}{why}."
+        if self.is_whole_plane:
+            return (f"{where}: balanced; the region is the whole plane (unbounded in every direction), "
+                    "so no horizontal CoM position loses balance.")
         if self.inside is None:
             return (f"{where}: the CoM is within {abs(self.margin):.2g} m of the region's boundary, "
                     "inside the exact bounds' band (undecided).")
         state = "balanced" if self.inside else "NOT balanced"
         rel = "inside" if self.inside else "outside"
-        return (f"{where}: {state}; the CoM is {abs(self.margin):.4g} m {rel} the region's boundary.")
+        shape = " (the region is unbounded)" if self.status == "unbounded" else ""
+        return f"{where}: {state}; the CoM is {abs(self.margin):.4g} m {rel} the region's boundary{shape}."
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready data (lists and floats; infinities as strings)."""
-        b = self.body
-
-        def num(x):
-            if x is None:
-                return None
-            x = float(x)
-            return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
-
-        region = self.region
-        poly = region.inner if isinstance(region, ExactSection) else region
+        """Plain JSON-ready data: lists, strings, booleans and finite floats. JSON has no
+        infinities, so an infinite value (an empty region's margin ``-inf``, an unbounded area
+        ``inf``) is written as ``null`` and named in ``"infinite"``, ``{field: "inf" | "-inf"}``
+        (``"margin_bounds.0"`` for an entry of a list); a ``null`` not named there means "not
+        applicable" (e.g. ``area_ratio`` without a support polygon area, ``edges`` for exact
+        cones). ``region_vertices`` are the certified inner set's, ``outer_vertices`` the outer
+        bound's (both clipped to a window when the region is unbounded: ``region_rays`` are then its
+        recession directions, and ``area`` is infinite)."""
+        b, region, inf = self.body, self.region, {}
         out = {
             "robot": b.name, "terrain": b.terrain.spec, "mass": b.mass, "com": b.com.tolist(),
-            "configuration": b.configuration, "friction": self.friction, "edges": self.edges,
+            "configuration": b.configuration, "placed": b.placed, "q": b.q.tolist(),
+            "friction": self.friction, "edges": self.edges,
             "contacts": [{"name": n, "frame": f, "position": p.tolist(), "normal": nn.tolist(),
                           "mu": float(m), "gap": float(g)}
                          for n, f, p, nn, m, g in zip(b.contact_names, b.contact_frames, b.stance.positions,
                                                       b.stance.normals, b.stance.mu, b.gaps, strict=True)],
-            "status": self.status, "inside": self.inside, "margin": num(self.margin),
-            "margin_bounds": [num(m) for m in self.margin_bounds], "area": num(self.area),
-            "support_area": num(self.support_area), "area_ratio": num(self.area_ratio),
-            "region_vertices": poly.vertices.tolist(), "region_rays": poly.rays.tolist(),
+            "status": self.status, "whole_plane": self.is_whole_plane, "inside": self.inside,
+            "balanced": self.balanced, "margin": _json_number(self.margin, "margin", inf),
+            "margin_bounds": [_json_number(m, f"margin_bounds.{i}", inf)
+                              for i, m in enumerate(self.margin_bounds)],
+            "area": _json_number(self.area, "area", inf),
+            "support_area": _json_number(self.support_area, "support_area", inf),
+            "area_ratio": _json_number(self.area_ratio, "area_ratio", inf),
+            "region_vertices": [] if region.is_empty else region.inner.vertices.tolist(),
+            "region_rays": self.rays.tolist(),
+            "outer_vertices": [] if region.is_empty else region.outer.vertices.tolist(),
             "support_polygon_vertices": self.support_polygon.vertices.tolist(),
-            "seconds": self.seconds, "summary": self.summary,
+            "hausdorff_bound": (0.0 if self.friction == "polyhedral"  # polyhedral sections are exact
+                                else _json_number(region.hausdorff_bound, "hausdorff_bound", inf)),
+            "seconds": self.seconds, "first_seconds": self.first_seconds, "summary": self.summary,
         }
+        if self.friction == "exact":
+            out["converged"] = bool(region.converged)
         if self.force_limits is not None:
             fr = self.friction_region
-            fpoly = fr.inner if isinstance(fr, ExactSection) else fr
             out["torque_limited"] = True
-            out["friction_region_vertices"] = fpoly.vertices.tolist()
+            out["friction_region_vertices"] = [] if fr.is_empty else fr.inner.vertices.tolist()
             out["binding"] = list(self.binding or ())
             out["empty_reason"] = _empty_reason(region)
-        if isinstance(region, ExactSection):
-            out["outer_vertices"] = region.outer.vertices.tolist()
-            out["hausdorff_bound"] = num(region.hausdorff_bound)
-            out["converged"] = bool(region.converged)
+        out["infinite"] = inf
         return out
 
     def to_json(self, indent: int | None = 2) -> str:
-        return json.dumps(self.to_dict(), indent=indent)
+        """:meth:`to_dict` as JSON text (UTF-8 characters such as ° kept, not escaped)."""
+        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False, allow_nan=False)
+
+    def _region_lines(self) -> list[str]:
+        if self.status != "unbounded":
+            return [f"  area            {self.area:.6g} m²"]
+        if self.is_whole_plane:
+            return ["  area            unbounded: the whole plane"]
+        return [f"  area            unbounded, along {_direction_text(self.rays)}"]
+
+    def _margin_line(self) -> str:
+        lo, hi = self.margin_bounds
+        if self.is_whole_plane:
+            return "  margin          inf (the region is the whole plane)"
+        text = f"  margin          {self.margin:.6g} m"
+        if hi != lo:
+            text += f"  (bounds {lo:.6g} .. {hi:.6g})" if math.isfinite(hi) else "  (a lower bound)"
+        return text
+
+    def _time_line(self) -> str:
+        text = f"  time            {self.seconds * 1e3:.1f} ms"
+        if self.first_seconds is not None:
+            text += f" (warm; the first call took {self.first_seconds * 1e3:.1f} ms with numba's compilation)"
+        return text
 
     def table(self) -> str:
         """The analysis as a small text table: contacts, then the region's figures."""
@@ -147,19 +287,17 @@ class Analysis:
             lines.append(f"note: {far} contact(s) more than {GAP_TOL * 1e3:g} mm from the terrain are "
                          "analysed at the terrain point under them")
         fr = "exact cones" if self.friction == "exact" else f"polyhedral cones, {self.edges} edges"
-        if isinstance(self.region, ExactSection):
+        if self.friction == "exact":
             fr += f", certified to {self.region.hausdorff_bound:.1e} m"
         inside = {True: "yes", False: "NO", None: "undecided"}[self.inside]
-        ratio = "n/a (support polygon has no area)" if self.area_ratio is None else f"{self.area_ratio:.4f}"
-        lo, hi = self.margin_bounds
-        lines += ["", f"region ({fr}): {self.status}",
-                  f"  area            {self.area:.6g} m²", f"  support polygon {self.support_area:.6g} m²",
-                  f"  area ratio      {ratio}",
+        if self.area_ratio is None:
+            ratio = "n/a (support polygon has no area)"
+        else:
+            ratio = "inf (unbounded region)" if math.isinf(self.area_ratio) else f"{self.area_ratio:.4f}"
+        lines += ["", f"region ({fr}): {self.status}", *self._region_lines(),
+                  f"  support polygon {self.support_area:.6g} m²", f"  area ratio      {ratio}",
                   f"com               ({b.com[0]:.4f}, {b.com[1]:.4f}, {b.com[2]:.4f}) m",
-                  f"  inside          {inside}",
-                  f"  margin          {self.margin:.6g} m"
-                  + (f"  (bounds {lo:.6g} .. {hi:.6g})" if hi != lo else ""),
-                  f"  time            {self.seconds * 1e3:.1f} ms"]
+                  f"  inside          {inside}", self._margin_line(), self._time_line()]
         if self.force_limits is not None:
             fr = self.friction_region
             lines += [f"  friction only   {fr.area:.6g} m² (joint torques cut it to "
@@ -176,13 +314,18 @@ class Analysis:
         fr = "exact" if self.friction == "exact" else f"polyhedral {self.edges}"
         return f"{self.body.name} on {self.body.terrain.spec}, mu {self.body.stance.mu.max():g}, {fr} cones"
 
+    def _drawing(self) -> dict:
+        b = self.body
+        return dict(stance=b.stance, com=b.com, region=self.region, support_polygon=self.support_polygon,
+                    title=self.title, labels=list(b.contact_names), edges=self.edges, margin=self.margin,
+                    uphill=True)
+
     def plot(self, ax=None, **style):
-        """Top view (matplotlib axes): feet, cone footprints, region, support polygon, CoM."""
+        """Top view (matplotlib axes): feet, cone footprints (``edges``-gons for polyhedral cones),
+        region, support polygon, the CoM and its margin circle."""
         from .plot import top_view
 
-        b = self.body
-        return top_view(b.stance, b.com, self.region, self.support_polygon, ax=ax, title=self.title,
-                        labels=list(b.contact_names), **style)
+        return top_view(**{**self._drawing(), **style}, ax=ax)
 
     def scene(self, **style):
         """3D ``trimesh.Scene``: terrain, feet, friction cones, CoM and the equilibrium prism."""
@@ -192,8 +335,8 @@ class Analysis:
         return scene(b.terrain.mesh, b.stance, b.com, self.region, **style)
 
     def save_pictures(self, stem, robot=True) -> list:
-        """Write ``STEM-top.png`` and ``STEM-scene.glb``; returns their paths. ``robot``: put the
-        robot's meshes in the ``.glb`` (``True``: the catalog's geometry, see
+        """Write ``STEM-top.png`` and ``STEM-scene.glb`` (the name's dots kept); returns their paths.
+        ``robot``: put the robot's meshes in the ``.glb`` (``True``: the catalog's geometry, see
         :func:`robots.visual.body_drawing`; a :class:`robots.visual.RobotDrawing`; ``False``: none)."""
         from pathlib import Path
 
@@ -201,12 +344,11 @@ class Analysis:
         from .scene import export_glb
 
         b, stem = self.body, Path(stem)
-        png = save_top_view(stem.with_name(stem.name + "-top.png"), b.stance, b.com, self.region,
-                            self.support_polygon, title=self.title, labels=list(b.contact_names))
         if robot is True:
             from .visual import body_drawing
 
             robot = body_drawing(b)
+        png = save_top_view(stem.with_name(stem.name + "-top.png"), **self._drawing())
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
                          self.region, robot=robot or None)
         return [Path(png), Path(glb)]
@@ -222,21 +364,6 @@ class Analysis:
     def __repr__(self) -> str:
         return (f"Analysis({self.body.name!r}, {self.friction}, {self.status}, inside={self.inside}, "
                 f"margin={self.margin:.4g} m)")
-
-
-def parse_friction(spec: str) -> tuple[str, int | None]:
-    """``"exact"``, ``"polyhedral"`` or ``"polyhedral:N"`` -> (friction, edges)."""
-    s = str(spec).strip().lower()
-    if s == "exact":
-        return "exact", None
-    if s == "polyhedral":
-        return "polyhedral", 8
-    if s.startswith("polyhedral:"):
-        tail = s.split(":", 1)[1]
-        if tail.isdigit() and int(tail) >= 3:
-            return "polyhedral", int(tail)
-        raise RobotError(f"friction {spec!r}: the number of edges must be an integer >= 3, got {tail!r}")
-    raise RobotError(f"friction {spec!r}: expected 'exact', 'polyhedral' or 'polyhedral:N'")
 
 
 BINDING_EDGES = 32  # polyhedral cones whose LPs label the binding joints of an exact region
@@ -268,12 +395,33 @@ def _edge_normals(poly: ConvexPolygon) -> np.ndarray:
     return n / np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
 
 
-def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e-6,
-            method: str = "shadow", torque_limits: object = None) -> Analysis:
+def parse_friction(spec: str) -> tuple[str, int | None]:
+    """The command line's ``"exact"``, ``"polyhedral"`` or ``"polyhedral:N"`` -> ``(friction,
+    edges)`` (``edges`` ``None`` for exact cones, 8 for a bare ``"polyhedral"``)."""
+    s = str(spec).strip().lower()
+    if s == "exact":
+        return "exact", None
+    if s == "polyhedral":
+        return "polyhedral", DEFAULT_EDGES
+    if s.startswith("polyhedral:"):
+        tail = s.split(":", 1)[1]
+        if tail.isdigit() and int(tail) >= 3:
+            return "polyhedral", int(tail)
+        raise RobotError(f"friction {spec!r}: the number of edges must be an integer >= 3, got {tail!r}")
+    raise RobotError(f"friction {spec!r}: expected 'exact', 'polyhedral' or 'polyhedral:N'")
+
+
+def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: float | None = None,
+            method: str | None = None, torque_limits: object = None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
-    ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres) or ``"polyhedral"``
-    (``edges`` inscribed edges; ``"polyhedral:N"`` also accepted), by ``method``.
+    ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres, default 1e-6) or
+    ``"polyhedral"`` (``edges`` inscribed edges, default 8, by ``method``, default ``"shadow"``;
+    ``tol`` is then the projection method's tolerance).
+    The edge count is given once, as ``edges`` (``"polyhedral:N"`` is the command line's form and
+    is refused here); an argument of the other friction model is refused
+    (:func:`stance3d.cross_section`). A body none of whose contacts is within ``REACH_TOL`` (5 cm)
+    of the terrain is refused: its region would describe feet in the air.
     ``torque_limits``: ``True`` (the model's ``effortLimit``), a scalar or per-joint array (N m),
     or ``None`` (friction only): the region then also keeps every actuated joint's static torque
     within its limit at ``body.q`` (:func:`robots.actuation.torque_limits`, which says what is
@@ -281,53 +429,52 @@ def analyse(body: Body, friction: str = "exact", edges: int = 8, tol: float = 1e
     (or ``"friction"``) along each boundary edge."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
-    kind, n = parse_friction(friction)
-    if kind == "polyhedral" and ":" not in str(friction):
-        n = edges
+    if isinstance(friction, str) and friction.strip().lower().startswith("polyhedral:"):
+        raise RobotError(f"analyse: friction={friction!r}: give the edge count as edges=N, with "
+                         "friction='polyhedral' (the 'polyhedral:N' form is the command line's)")
+    if friction not in FRICTIONS:
+        raise RobotError(f"analyse: friction must be 'exact' or 'polyhedral', got {friction!r}")
+    if np.all(np.abs(body.gaps) > REACH_TOL):
+        worst = float(np.min(np.abs(body.gaps)))
+        hint = ("the terrain is out of the legs' reach even with the robot placed on it" if body.placed
+                else "place the robot on the terrain (place=True, --place) or choose one its feet reach")
+        raise RobotError(f"{body.name} on {body.terrain.spec}: no contact touches the terrain (the nearest "
+                         f"is {worst:.3g} m from it, more than {REACH_TOL:g} m), so there is no stance to "
+                         f"analyse; {hint}")
     limits = None
     if torque_limits is not None and torque_limits is not False:
         from .actuation import torque_limits as _torque_limits
 
         limits = _torque_limits(body, None if torque_limits is True else torque_limits)
+    options = dict(friction=friction, edges=edges, method=method, tol=tol)
     t0 = time.perf_counter()
-    if kind == "exact":
-        region = cross_section(body.stance, friction="exact", tol=tol)
-    else:
-        region = cross_section(body.stance, friction="polyhedral", edges=n, method=method)
+    region = cross_section(body.stance, **options)
+    seconds = time.perf_counter() - t0
     friction_region, binding = None, None
     if limits is not None:
         from .actuation import weight
 
         friction_region = region
         wrench = Wrench3(force=weight(body))
-        if kind == "exact":
-            region = cross_section(body.stance, friction="exact", tol=tol, wrench=wrench, force_limits=limits)
-            # labels from the LPs of 32-edge inscribed cones in the inner bound's edge normals: an LP
-            # with the bracket's 512+ edges per contact costs ~0.1 s, and the inner bound has
-            # hundreds of edges
-            poly, ne, cone = region.inner, BINDING_EDGES, "inscribed"
-        else:
-            region = cross_section(body.stance, friction="polyhedral", edges=n, method=method, wrench=wrench,
-                                   force_limits=limits)
-            poly, ne, cone = region, n, "inscribed"
+        region = cross_section(body.stance, wrench=wrench, force_limits=limits, **options)
+        # exact cones: labels from the LPs of 32-edge inscribed cones in the inner bound's edge
+        # normals (an LP with the bracket's 512+ edges per contact costs ~0.1 s, and the inner
+        # bound has hundreds of edges)
+        poly = region.inner
+        ne = BINDING_EDGES if friction == "exact" else region.edges
         binding = tuple(binding_limits(body.stance, limits, _edge_normals(poly), wrench=wrench, edges=ne,
-                                       cone=cone)) if not poly.is_empty and poly.is_bounded else ()
-    status = region.status
-    seconds = time.perf_counter() - t0
+                                       cone="inscribed")) if not poly.is_empty and poly.is_bounded else ()
     sp = support_polygon(body.stance)
-    c = body.com[:2]
-    lo, hi = margin_bounds(region, c)
-    if isinstance(region, ExactSection):
-        code = region.contains(c)
-        inside = {1: True, -1: False}.get(int(code))
-        area = region.area
-    else:
-        inside = bool(region.contains(c))
-        area = region.area
-    inside = False if status == "empty" else inside
-    ratio = None if sp.area <= 0 else (math.inf if not math.isfinite(area) else area / sp.area)
-    return Analysis(body, kind, n, region, sp, status, inside, float(lo), (float(lo), float(hi)),
-                    float(area), float(sp.area), ratio, seconds, friction_region, binding, limits)
+    lo, hi = region_margin_bounds(region, body.com)
+    status = region.status
+    inside = False if region.is_empty else {1: True, -1: False}.get(com_verdict(region, body.com))
+    area = math.inf if status == "unbounded" else float(region.area)
+    ratio = None if sp.area <= 0 else (math.inf if math.isinf(area) else area / sp.area)
+    rays = np.asarray(region.rays, dtype=float).reshape(-1, 2)
+    n = region.edges if friction == "polyhedral" else None
+    return Analysis(body, friction, n, region, sp, status, rays, inside, lo, (lo, hi), area, float(sp.area),
+                    ratio, seconds, friction_region=friction_region, binding=binding, force_limits=limits)
 
 
-__all__ = ["Analysis", "analyse", "parse_friction"]
+__all__ = ["FRICTIONS", "Analysis", "analyse", "com_verdict", "is_whole_plane", "parse_friction",
+           "region_margin_bounds", "spans_plane"]
