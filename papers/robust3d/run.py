@@ -36,6 +36,10 @@ import stance2d
 import stance3d as s3
 
 HERE = Path(__file__).resolve().parent
+# byte-stable tracked results: PNGs without the matplotlib version, a fixed SVG id salt, and the
+# run time in the untracked timings.md
+plt.rcParams["svg.hashsalt"] = "stancelab"
+SAVE = {"metadata": {"Software": None}}
 KAPPAS = np.round(np.linspace(0.01, 0.2, 20), 3)
 TERRAIN_SEEDS = (1, 2, 3, 4)
 PLANAR = [  # (x, z, tilt towards +x in deg, mu)
@@ -137,7 +141,7 @@ def readme_picture(out: Path) -> None:
     ax2.legend(fontsize=7, loc="lower right")
     ax2.set_title("horizontal slices")
     fig.subplots_adjust(wspace=0.35)
-    fig.savefig(out / "readme_example.png", dpi=110, bbox_inches="tight")
+    fig.savefig(out / "readme_example.png", dpi=110, bbox_inches="tight", **SAVE)
     plt.close(fig)
 
 
@@ -168,7 +172,7 @@ def main(argv=None) -> None:
     ax.set_yscale("log")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.savefig(out / "height.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / "height.png", dpi=120, bbox_inches="tight", **SAVE)
     plt.close(fig)
     shown = KAPPAS[::3]
     md += ["## 1. The highest robust CoM against the box size", "", f"Quadruped: {quad_note}.", "",
@@ -215,7 +219,7 @@ def main(argv=None) -> None:
     ax.set_aspect("equal")
     ax.legend(fontsize=7, loc="upper right")
     ax.set_title(f"{name}: slices of the robust region, kappa = {kappa}")
-    fig.savefig(out / "slices.png", dpi=120, bbox_inches="tight")
+    fig.savefig(out / "slices.png", dpi=120, bbox_inches="tight", **SAVE)
     plt.close(fig)
     md += [f"## 2. Slices of one robust region ({name}, kappa = {kappa})", "",
            f"The region is a polytope with {len(R.outer.vertices)} vertices and {len(R.outer.A)} facets, "
@@ -267,8 +271,8 @@ def main(argv=None) -> None:
                f"force_margin: {fm.value:.3f} N ({fm1.value:.4f} per unit weight), binding extra force "
                f"direction {np.round(fm.direction, 3).tolist()}.", ""]
     readme_picture(out)
-    md += ["## 5. The README example", "", "![README example](readme_example.png)", "",
-           f"Run time: {time.perf_counter() - t0:.0f} s.", ""]
+    md += ["## 5. The README example", "", "![README example](readme_example.png)", ""]
+    (out / "timings.md").write_text(f"papers/robust3d/run.py: {time.perf_counter() - t0:.0f} s\n")
     (out / "results.md").write_text("\n".join(md))
     print("\n".join(md))
 
