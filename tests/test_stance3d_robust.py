@@ -601,3 +601,23 @@ def test_force_limits_shrink_the_region():
                           bounds=(0, None), method="highs")
             held &= res.status == 0
         assert held == bool(Rt.contains(x))
+
+
+def test_two_contacts_give_flat_regions():
+    """Two contacts: with W in their vertical plane the region is a polygon in that plane (the 2D
+    parallelogram); with sideways forces too, a segment on the contacts' line."""
+    stance = s3.Stance([s3.Contact((0, 0, 0), (0, 0, 1), 0.5), s3.Contact((1, 0, 0), (0, 0, 1), 0.5)])
+    W = s3.WrenchSet.box(p=((-0.1, 0.1), (0, 0)), q=((0, 0), (-0.02, 0.02), (0, 0)))
+    R = s3.robust_region(stance, W)
+    assert R.status == "polygon" and R.volume == 0.0
+    assert np.allclose(R.outer.vertices[:, 1], 0.0, atol=1e-12)
+    R2 = stance2d.robust_region(stance2d.Stance([stance2d.Contact((0, 0), (0, 1), 0.5),
+                                                stance2d.Contact((1, 0), (0, 1), 0.5)]),
+                                stance2d.WrenchBox((-0.1, 0.1), (-0.02, 0.02)))
+    assert stance2d.ConvexPolygon.from_points(R.outer.vertices[:, [0, 2]]).hausdorff(R2) <= TOL
+    c = R.outer.vertices.mean(axis=0)
+    assert held_everywhere(stance, c, W)
+    Wside = s3.WrenchSet.box(p=((-0.1, 0.1), (-0.1, 0.1)), q=((0, 0), (-0.02, 0.02), (0, 0)))
+    S = s3.robust_region(stance, Wside)
+    assert S.status == "segment" and len(S.outer.vertices) == 2
+    assert held_everywhere(stance, S.outer.vertices.mean(axis=0), Wside)
