@@ -524,3 +524,100 @@ def test_exact_region_bounds_and_oracles():
         held = all(is_feasible_exact(stance, x, s3.Wrench3(v[:3], v[3:])) for v in W.vertices)
         assert held == (r == 1)
     assert R.max_height()[1] <= R.outer.max_height()[1] <= R.max_height()[1] + R.hausdorff_bound
+
+
+@settings(max_examples=10, deadline=None)
+@given(stances3d(min_k=3, max_k=5, tilt_max=25.0), st.floats(0.02, 0.2),
+       st.tuples(st.floats(-5, 5), st.floats(-5, 5), st.floats(-2, 2)), st.floats(-math.pi, math.pi))
+def test_properties_on_random_stances(stance, p, t, angle):
+    """Monotone in W, inside the nominal prism, invariant under translation and under rotation
+    about the vertical with W rotated too."""
+    W, Wbig = box_set(p, p / 3), box_set(1.5 * p, p / 2)
+    R, Rbig = s3.robust_region(stance, W, edges=4), s3.robust_region(stance, Wbig, edges=4)
+    if not Rbig.is_empty:
+        assert not R.is_empty
+        big = max(1.0, float(np.abs(Rbig.outer.vertices).max()))
+        assert float(slack(R.outer, Rbig.outer.vertices).max()) <= TOL * big
+    if not R.is_empty:
+        nominal = s3.robust_region(stance, None, edges=4)
+        small = max(1.0, float(np.abs(R.outer.vertices).max()))
+        assert float(slack(nominal.outer, R.outer.vertices).max()) <= 1e-8 * small
+    Rt = s3.robust_region(stance.transformed(None, t), W, edges=4)
+    Q = s3.rotation_z(angle)
+    Wr = s3.WrenchSet(np.hstack([W.vertices[:, :3] @ Q.T, W.vertices[:, 3:] @ Q.T]), nominal=W.nominal)
+    Rr = s3.robust_region(stance.with_generators(edges=4).transformed(Q), Wr, edges=4)
+    assert Rt.status == R.status == Rr.status
+    if R.is_empty:
+        return
+    rng = np.random.default_rng(0)
+    size = max(1.0, float(np.abs(R.outer.vertices).max()) + 5.0)
+    for d in random_directions(rng, 4):
+        a, b, c = R.outer.support(d), Rt.outer.support(d), Rr.outer.support(Q @ d)
+        if math.isinf(a):
+            assert b == c == a
+        else:
+            assert b == pytest.approx(a + d @ np.asarray(t), abs=1e-8 * size)
+            assert c == pytest.approx(a, abs=1e-8 * size)
+
+
+def test_force_margin_exact_brackets():
+    stance = flat_stance()
+    com = np.array([0.45, 0.55, 0.8])
+    ex = s3.force_margin(stance, com, friction="exact", tol=1e-3)
+    poly = s3.force_margin(stance, com).value
+    assert poly - 1e-9 <= ex.lower <= ex.upper  # inscribed 8 edges are inside inscribed 16, 32
+    assert ex.upper - ex.lower <= 0.05 * ex.lower  # 32 edges: a bracket of a few per cent
+
+
+def test_force_limits_shrink_the_region():
+    """Limits on the contact forces (here: every normal force at most 0.45 of the weight) give a
+    region inside the unlimited one; limits that never bind give the same region; membership of
+    the limited region against one LP per vertex wrench with the limits."""
+    stance, W = flat_stance(), box_set(0.05, 0.02)
+    k = len(stance)
+    G = np.zeros((k, 3 * k))
+    for i in range(k):
+        G[i, 3 * i + 2] = 1.0  # f_z of contact i (flat ground: the normal force)
+    tight, loose = s3.ForceLimits(G, np.full(k, 0.45)), s3.ForceLimits(G, np.full(k, 100.0))
+    R = s3.robust_region(stance, W)
+    Rt = s3.robust_region(stance, W, force_limits=tight)
+    Rl = s3.robust_region(stance, W, force_limits=loose)
+    assert Rt.status == "polytope" and Rt.volume < R.volume
+    assert np.all(R.contains(Rt.outer.vertices))
+    for d in random_directions(np.random.default_rng(8), 8):
+        assert Rl.outer.support(d) == pytest.approx(R.outer.support(d), abs=1e-9)
+    # oracle with the limits: generator weights lambda >= 0 per vertex, f_z,i <= 0.45
+    g, owner = stance.generators(8, "inscribed")
+    g = g / np.linalg.norm(g, axis=1, keepdims=True)
+    V = Rt.outer.vertices
+    c = V.mean(axis=0)
+    for x in np.vstack([c + (V[:3] - c) * 0.97, c + (V[:3] - c) * 1.03]):
+        held = True
+        for w in W.vertices:
+            A = np.vstack([g.T, np.cross(stance.positions[owner] - x, g).T])
+            Aub = np.zeros((k, len(g)))
+            Aub[owner, np.arange(len(g))] = g[:, 2]
+            res = linprog(np.zeros(len(g)), A_eq=A, b_eq=-w, A_ub=Aub, b_ub=np.full(k, 0.45),
+                          bounds=(0, None), method="highs")
+            held &= res.status == 0
+        assert held == bool(Rt.contains(x))
+
+
+def test_two_contacts_give_flat_regions():
+    """Two contacts: with W in their vertical plane the region is a polygon in that plane (the 2D
+    parallelogram); with sideways forces too, a segment on the contacts' line."""
+    stance = s3.Stance([s3.Contact((0, 0, 0), (0, 0, 1), 0.5), s3.Contact((1, 0, 0), (0, 0, 1), 0.5)])
+    W = s3.WrenchSet.box(p=((-0.1, 0.1), (0, 0)), q=((0, 0), (-0.02, 0.02), (0, 0)))
+    R = s3.robust_region(stance, W)
+    assert R.status == "polygon" and R.volume == 0.0
+    assert np.allclose(R.outer.vertices[:, 1], 0.0, atol=1e-12)
+    R2 = stance2d.robust_region(stance2d.Stance([stance2d.Contact((0, 0), (0, 1), 0.5),
+                                                stance2d.Contact((1, 0), (0, 1), 0.5)]),
+                                stance2d.WrenchBox((-0.1, 0.1), (-0.02, 0.02)))
+    assert stance2d.ConvexPolygon.from_points(R.outer.vertices[:, [0, 2]]).hausdorff(R2) <= TOL
+    c = R.outer.vertices.mean(axis=0)
+    assert held_everywhere(stance, c, W)
+    Wside = s3.WrenchSet.box(p=((-0.1, 0.1), (-0.1, 0.1)), q=((0, 0), (-0.02, 0.02), (0, 0)))
+    S = s3.robust_region(stance, Wside)
+    assert S.status == "segment" and len(S.outer.vertices) == 2
+    assert held_everywhere(stance, S.outer.vertices.mean(axis=0), Wside)
