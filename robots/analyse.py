@@ -450,9 +450,13 @@ class Analysis:
     def view(self, **options):
         """The 3D view (:func:`robots.view.view`): a :class:`robots.view.View` of the robot on its
         terrain with contacts, cones, CoM and region; ``.html()`` / ``.save(path)`` a
-        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook."""
+        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook. With a
+        disturbance the region drawn is the robust polytope (``region=`` overrides it)."""
         from .view import view
 
+        R = self.robust_region
+        if R is not None and R.outer.is_bounded and not R.is_empty:
+            options.setdefault("region", R)
         return view(self, **options)
 
     def __repr__(self) -> str:

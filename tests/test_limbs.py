@@ -138,6 +138,7 @@ def test_robust_fields_in_table_json_and_pictures(talos, tmp_path):
 
     assert "robust region" in trimesh.load(glb).geometry
     assert png.stat().st_size > 0
+    assert "region/polytope" in [n.path for n in r.view().nodes]  # the 3D view draws the robust polytope
 
 
 def test_signed_margin_outside_is_a_distance(talos):

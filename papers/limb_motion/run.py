@@ -196,9 +196,10 @@ def main(argv=None) -> int:
     figures(h, quads, args.out)
     text = table(h, quads)
     (args.out / "limb_motion.md").write_text(text)
-    (args.out / "limb_motion.json").write_text(json.dumps({"humanoid": h, "quadrupeds": quads,
-                                                           "seconds": time.perf_counter() - t0}, indent=2,
+    # tracked results stay byte-stable: the run time goes to the untracked timings.md
+    (args.out / "limb_motion.json").write_text(json.dumps({"humanoid": h, "quadrupeds": quads}, indent=2,
                                                           default=float) + "\n")
+    (args.out / "timings.md").write_text(f"papers/limb_motion/run.py: {time.perf_counter() - t0:.1f} s\n")
     print(text)
     return 0
 
