@@ -7,34 +7,11 @@ sweep in between.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog, nnls
 
 from .contact import Stance, as_stance, cross
-from .errors import SolverError
+from .lp import nonnegative_solution
 from .validate import points as as_points
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
-
-# Residual, relative to |f_ext| = 1, under which the NNLS fallback calls a stance balanced: the
-# same order as HiGHS' primal feasibility tolerance, so both paths draw the boundary alike.
-_NNLS_TOL = 1e-9
-
-
-def nonnegative_solution(A: np.ndarray, b: np.ndarray, options: dict | None = None) -> np.ndarray | None:
-    """Some ``x >= 0`` with ``A x = b``, or ``None`` (HiGHS, with NNLS where HiGHS gives up).
-    Shared by the 2D and 3D oracles."""
-    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs",
-                  options=options or {})
-    if res.status == 0:
-        return res.x
-    if res.status == 2:
-        return None
-    # HiGHS gives up (status 4, model status unknown) on nearly parallel generators; the
-    # active-set NNLS answers the same question, min |A x - b| over x >= 0, without pivoting rules
-    try:
-        x, residual = nnls(A, b, maxiter=50 * A.shape[1])
-    except RuntimeError as exc:
-        raise SolverError(f"{res.message}; NNLS fallback: {exc}", res.status, "HiGHS") from exc
-    return x if residual <= _NNLS_TOL else None
 
 
 def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) -> np.ndarray | None:

@@ -17,19 +17,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache, cached_property
 
 import numpy as np
 
 from .errors import StanceError
+from .frozen import Value, readonly
 from .validate import points as as_points
 
-_EMPTY2 = np.zeros((0, 2))
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.setflags(write=False)
-    return a
+_EMPTY2 = readonly(np.zeros((0, 2)))
+# How far (relative to the set's size, at least 1 m) a directly constructed polygon's vertices
+# may sit off its half-planes: far above the rounding of any construction here (~1e-15), far
+# below a wrong vertex.
+CHECK_TOL = 1e-9
+# The O(n m) vertex checks of a direct construction run up to this many vertex-line pairs
+# (about 10 ms); larger polygons (exact-cone bounds with thousands of half-planes, built at a
+# cost of seconds) get the O(n + m) checks only.
+CHECK_PAIRS = 4_000_000
 
 
 def _upper_envelope(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -87,8 +91,8 @@ class _Envelope:
         return self.alpha[i] * a + self.beta[i]
 
 
-@dataclass(frozen=True)
-class ConvexPolygon:
+@dataclass(frozen=True, eq=False)
+class ConvexPolygon(Value):
     """A closed convex subset of the plane (see the module docstring).
 
     Attributes
@@ -102,6 +106,20 @@ class ConvexPolygon:
         ``(r, 2)`` unit directions generating the recession cone; empty when bounded.
     is_empty:
         whether the set is empty.
+    anchors:
+        ``(a, 2)`` boundary points used for distances when there are no vertices.
+
+    Build one with :meth:`from_points`, :meth:`from_vertices`, :meth:`from_halfplanes`,
+    :meth:`empty` or :meth:`plane`. Direct construction ``ConvexPolygon(normals, offsets,
+    vertices, rays, is_empty, anchors)`` is checked (:func:`check_polygon`): shapes, finite
+    numbers, unit normals and rays, rays in the recession cone, every vertex in the set and on
+    its boundary, bounded vertices counter-clockwise; arrays are stored read-only.
+
+    Polygons are immutable values: ``==`` compares the stored arrays exactly and ``hash`` hashes
+    their bytes (:mod:`stance2d.frozen`); ``area``, ``dimension`` and ``centroid`` are computed
+    once, when first asked. A polygon is also a region (:attr:`status`, :attr:`inner`,
+    :attr:`outer`, :attr:`hausdorff_bound`), the simplest one: it is its own inner and outer
+    bound.
     """
 
     normals: np.ndarray
@@ -111,20 +129,37 @@ class ConvexPolygon:
     is_empty: bool
     anchors: np.ndarray  # boundary points used for distances when there are no vertices
 
+    def __post_init__(self) -> None:
+        arrays = check_polygon(self.normals, self.offsets, self.vertices, self.rays, self.is_empty,
+                               self.anchors)
+        for name, a in zip(("normals", "offsets", "vertices", "rays", "anchors"), arrays, strict=True):
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "is_empty", bool(self.is_empty))
+
+    @classmethod
+    def _make(cls, normals, offsets, vertices, rays, is_empty, anchors) -> ConvexPolygon:
+        """A polygon from arrays that this module computed and knows valid, without the checks
+        of direct construction (half-plane intersection tolerates violations of ``tol`` that the
+        checks would not)."""
+        self = object.__new__(cls)
+        for name, v in (("normals", normals), ("offsets", offsets), ("vertices", vertices),
+                        ("rays", rays), ("anchors", anchors)):
+            object.__setattr__(self, name, readonly(v))
+        object.__setattr__(self, "is_empty", bool(is_empty))
+        return self
+
     # ------------------------------------------------------------------ construction
     @classmethod
     def empty(cls) -> ConvexPolygon:
         """The empty set."""
-        n = _frozen(np.array([[1.0, 0.0], [-1.0, 0.0]]))
-        return cls(n, _frozen(np.array([-1.0, -1.0])), _frozen(_EMPTY2), _frozen(_EMPTY2),
-                   True, _frozen(_EMPTY2))
+        n = np.array([[1.0, 0.0], [-1.0, 0.0]])
+        return cls._make(n, np.array([-1.0, -1.0]), _EMPTY2, _EMPTY2, True, _EMPTY2)
 
     @classmethod
     def plane(cls) -> ConvexPolygon:
         """The whole plane."""
         rays = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-        return cls(_frozen(_EMPTY2), _frozen(np.zeros(0)), _frozen(_EMPTY2), _frozen(rays),
-                   False, _frozen(np.zeros((1, 2))))
+        return cls._make(_EMPTY2, np.zeros(0), _EMPTY2, rays, False, np.zeros((1, 2)))
 
     @classmethod
     def from_points(cls, pts: object) -> ConvexPolygon:
@@ -158,11 +193,27 @@ class ConvexPolygon:
             seq = [tuple(q) for q in p.tolist()]
             lower, upper = chain(seq), chain(seq[::-1])
             hull = np.array(lower[:-1] + upper[:-1])
-        return cls._from_vertices(hull)
+        return cls._bounded(hull)
 
     @classmethod
-    def _from_vertices(cls, v: np.ndarray) -> ConvexPolygon:
-        """A bounded set from its counter-clockwise vertices (1, 2 or more)."""
+    def from_vertices(cls, vertices: object) -> ConvexPolygon:
+        """The bounded set with the given vertices ``(n, 2)``: one (a point), two (a segment) or
+        more, counter-clockwise around a convex polygon with interior.
+
+        The list is checked, not repaired: repeated consecutive vertices, a clockwise, reflex,
+        self-winding or collinear list raise :class:`StanceError` (use :meth:`from_points`
+        for the hull of arbitrary points). A consecutive triple collinear to rounding (sine of
+        the turn within ``CHECK_TOL``) is accepted."""
+        v, _ = as_points(vertices, 2, "vertices")
+        if len(v) == 0:
+            raise StanceError("vertices: at least one is needed (ConvexPolygon.empty() is the empty set)")
+        if len(v) >= 2:
+            _check_ring(v, "vertices")
+        return cls._bounded(v)
+
+    @classmethod
+    def _bounded(cls, v: np.ndarray) -> ConvexPolygon:
+        """A bounded set from its checked counter-clockwise vertices (1, 2 or more)."""
         v = np.asarray(v, dtype=float)
         if len(v) == 1:
             normals = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
@@ -180,8 +231,8 @@ class ConvexPolygon:
             else:
                 offsets = np.einsum("ij,ij->i", out, v)
             normals = out
-        return cls(_frozen(normals), _frozen(offsets), _frozen(v), _frozen(_EMPTY2), False,
-                   _frozen(v))
+        v = readonly(v)
+        return cls._make(normals, offsets, v, _EMPTY2, False, v)
 
     @classmethod
     def from_halfplanes(cls, normals: object, offsets: object, tol: float = 1e-12) -> ConvexPolygon:
@@ -345,15 +396,14 @@ class ConvexPolygon:
             anchors = verts
         else:
             anchors = Nk * ck[:, None] if len(Nk) else np.zeros((1, 2))
-        return cls(_frozen(Nk), _frozen(ck), _frozen(verts), _frozen(rays), False,
-                   _frozen(anchors))
+        return cls._make(Nk, ck, verts, rays, False, anchors)
 
     # ------------------------------------------------------------------ queries
     @property
     def is_bounded(self) -> bool:
         return self.is_empty or len(self.rays) == 0
 
-    @property
+    @cached_property
     def dimension(self) -> int:
         """-1 empty, 0 point, 1 segment/ray/line, 2 with interior."""
         if self.is_empty:
@@ -379,7 +429,7 @@ class ConvexPolygon:
                     return True
         return False
 
-    @property
+    @cached_property
     def area(self) -> float:
         """Area in m^2: ``inf`` for an unbounded set with interior, 0 when degenerate."""
         if self.is_empty:
@@ -394,17 +444,47 @@ class ConvexPolygon:
 
     @property
     def centroid(self) -> np.ndarray:
-        """Centroid of a bounded set (vertex mean when degenerate)."""
+        """Centroid of a bounded set (vertex mean when degenerate), read-only ``(2,)``."""
         if self.is_empty or not self.is_bounded:
             raise StanceError("centroid: the set is empty or unbounded")
+        return self._centroid
+
+    @cached_property
+    def _centroid(self) -> np.ndarray:
         v = self.vertices
         if len(v) < 3 or self.area == 0:
-            return v.mean(axis=0)
+            return readonly(v.mean(axis=0))
         x, y = v[:, 0], v[:, 1]
         xn, yn = np.roll(x, -1), np.roll(y, -1)
         w = x * yn - xn * y
         a = w.sum() / 2
-        return np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a)
+        return readonly(np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a))
+
+    # ------------------------------------------------------------------ the region interface
+    @property
+    def status(self) -> str:
+        """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` (bounded, with interior) or
+        ``"unbounded"``."""
+        if self.is_empty:
+            return "empty"
+        if not self.is_bounded:
+            return "unbounded"
+        return ("point", "segment", "polygon")[self.dimension]
+
+    @property
+    def inner(self) -> ConvexPolygon:
+        """The set itself: a polygon is known exactly, so it is its own inner bound."""
+        return self
+
+    @property
+    def outer(self) -> ConvexPolygon:
+        """The set itself (see :attr:`inner`)."""
+        return self
+
+    @property
+    def hausdorff_bound(self) -> float:
+        """0: the distance between :attr:`inner` and :attr:`outer`."""
+        return 0.0
 
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether points ``(n, 2)`` (or one ``(2,)``) lie in the set, within ``tol`` metres."""
@@ -498,9 +578,8 @@ class ConvexPolygon:
         t = np.asarray(offset, dtype=float)
         if self.is_empty:
             return self
-        return ConvexPolygon(self.normals, _frozen(self.offsets + self.normals @ t),
-                             _frozen(self.vertices + t), self.rays, False,
-                             _frozen(self.anchors + t))
+        return ConvexPolygon._make(self.normals, self.offsets + self.normals @ t, self.vertices + t,
+                                   self.rays, False, self.anchors + t)
 
     def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> ConvexPolygon:
         """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix``."""
@@ -509,9 +588,8 @@ class ConvexPolygon:
         if self.is_empty:
             return self
         normals = self.normals @ R.T
-        return ConvexPolygon(_frozen(normals), _frozen(self.offsets + normals @ t),
-                             _frozen(self.vertices @ R.T + t), _frozen(self.rays @ R.T), False,
-                             _frozen(self.anchors @ R.T + t))
+        return ConvexPolygon._make(normals, self.offsets + normals @ t, self.vertices @ R.T + t,
+                                   self.rays @ R.T, False, self.anchors @ R.T + t)
 
     def __repr__(self) -> str:
         if self.is_empty:
@@ -519,6 +597,148 @@ class ConvexPolygon:
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _array(value: object, field: str, shape: tuple) -> np.ndarray:
+    try:
+        a = readonly(value)
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"ConvexPolygon: {field} must be a float array, got {value!r}") from exc
+    if a.ndim != len(shape) or (len(shape) == 2 and a.shape[1] != 2):
+        want = "(n, 2)" if len(shape) == 2 else "(n,)"
+        raise StanceError(f"ConvexPolygon: {field} must have shape {want}, got {a.shape}")
+    return a
+
+
+def _numbers(N, c, V, R, ring, pairs):  # compiled by _kernel
+    """The numeric invariants, one pass each: returns ``(code, index, value)``, code 0 when all
+    hold (the codes are :data:`_FAULTS`' keys). ``ring``: check ``V`` as a closed
+    counter-clockwise ring; ``pairs``: run the O(n m) vertex checks."""
+    n, m, r = V.shape[0], N.shape[0], R.shape[0]
+    size = 1.0
+    for i in range(n):
+        for d in range(2):
+            if not np.isfinite(V[i, d]):
+                return 1, i, V[i, d]
+            size = max(size, abs(V[i, d]))
+    for j in range(m):
+        if not (np.isfinite(c[j]) and np.isfinite(N[j, 0]) and np.isfinite(N[j, 1])):
+            return 1, j, c[j]
+        size = max(size, abs(c[j]))
+        q = N[j, 0] * N[j, 0] + N[j, 1] * N[j, 1]
+        if abs(q - 1.0) > 2 * CHECK_TOL:
+            return 2, j, q
+    for k in range(r):
+        q = R[k, 0] * R[k, 0] + R[k, 1] * R[k, 1]
+        if not abs(q - 1.0) <= 2 * CHECK_TOL:
+            return 3, k, q
+        for j in range(m):
+            q = N[j, 0] * R[k, 0] + N[j, 1] * R[k, 1]
+            if q > CHECK_TOL:
+                return 4, k, q
+    tol = CHECK_TOL * size
+    if pairs and m > 0:
+        for i in range(n):
+            out, near = -np.inf, np.inf
+            for j in range(m):
+                q = N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]
+                out = max(out, q)
+                near = min(near, abs(q))
+            if out > tol:
+                return 5, i, out
+            if near > tol:
+                return 6, i, near
+    if ring and n >= 2:
+        total = 0.0
+        prev = 0.0
+        for i in range(n + 1):
+            a, b = V[i % n], V[(i + 1) % n]
+            ex, ey = b[0] - a[0], b[1] - a[1]
+            if ex == 0.0 and ey == 0.0:
+                return 7, i % n, 0.0
+            ang = np.arctan2(ey, ex)
+            if i > 0 and n > 2:
+                turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi  # in [-pi, pi)
+                if turn < -CHECK_TOL:
+                    return 8, i % n, turn
+                total += turn
+            prev = ang
+        if n > 2 and not 3.0 < total < 9.0:  # once around (2 pi), not 0 or 4 pi
+            return 9, 0, total
+    return 0, 0, 0.0
+
+
+_FAULTS = {
+    1: "{what} must be finite (entry {i}: {v:.3g})",
+    2: "normals must be unit vectors (normal {i} has squared length {v:.17g})",
+    3: "rays must be unit vectors (ray {i} has squared length {v:.17g})",
+    4: "every ray must be a recession direction (ray {i} leaves a half-plane at rate {v:.3g})",
+    5: "vertex {i} lies outside the half-planes by {v:.3g} m",
+    6: "vertex {i} is not on the boundary (its nearest line is {v:.3g} m away)",
+    7: "{field} {i} and the next one coincide",
+    8: "{field} must be counter-clockwise around a convex polygon: the turn at vertex {i} is {v:.3g} rad",
+    9: "{field} must turn once around a convex polygon with interior (total turn {v:.3g} rad; a "
+       "collinear list turns back, a star turns twice)",
+}
+
+
+@cache
+def _kernel():
+    """:func:`_numbers` compiled, on first use: numba's import (~0.5 s) is paid only by code that
+    builds polygons directly (stance3d, which imports numba anyway)."""
+    from numba import njit
+
+    return njit(cache=True)(_numbers)
+
+
+def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices") -> None:
+    code, i, v = _kernel()(N, c, V, R, ring, len(V) * len(N) <= CHECK_PAIRS)
+    if code:
+        what = "vertices" if code == 1 and i < len(V) and not np.isfinite(V).all() else "normals and offsets"
+        raise StanceError(f"ConvexPolygon: {_FAULTS[code].format(i=i, v=v, what=what, field=field)}")
+
+
+def _check_ring(V: np.ndarray, field: str) -> None:
+    """``V`` ``(n >= 2, 2)`` is a counter-clockwise convex ring (two distinct points for n = 2):
+    no repeated consecutive vertex, no clockwise turn (beyond ``CHECK_TOL`` rad), and the edge
+    directions turn once around (a star turns twice; a collinear list turns back by pi)."""
+    _check_numbers(np.zeros((0, 2)), np.zeros(0), V, np.zeros((0, 2)), True, field)
+
+
+def check_polygon(normals: object, offsets: object, vertices: object, rays: object, is_empty: object,
+                  anchors: object) -> tuple[np.ndarray, ...]:
+    """The invariants of :class:`ConvexPolygon`'s fields, checked by one compiled pass: shapes,
+    finite numbers, unit normals and rays, rays in the recession cone, every vertex inside the
+    half-planes and on one of their lines (to ``CHECK_TOL`` of the set's size; this O(n m) part
+    up to ``CHECK_PAIRS`` vertex-line pairs), an empty set without points, a set without
+    half-planes (the plane) without vertices, a bounded set with at least one vertex, listed
+    counter-clockwise once around. Returns ``(normals, offsets, vertices, rays, anchors)``
+    read-only; a violation raises :class:`StanceError` saying which."""
+    N = _array(normals, "normals", (0, 2))
+    c = _array(offsets, "offsets", (0,))
+    V = _array(vertices, "vertices", (0, 2))
+    R = _array(rays, "rays", (0, 2))
+    A = _array(anchors, "anchors", (0, 2))
+    if len(c) != len(N):
+        raise StanceError(f"ConvexPolygon: {len(N)} normals but {len(c)} offsets")
+    if not isinstance(is_empty, bool | np.bool_):
+        raise StanceError(f"ConvexPolygon: is_empty must be a bool, got {is_empty!r}")
+    if is_empty:
+        if len(V) or len(R) or len(A):
+            raise StanceError("ConvexPolygon: an empty set has no vertices, rays or anchors")
+        return N, c, V, R, A
+    if not len(N):
+        if len(V):
+            raise StanceError(f"ConvexPolygon: a set without half-planes is the whole plane, which has no "
+                              f"vertices (got {V.tolist()})")
+        if not len(R):
+            raise StanceError("ConvexPolygon: a set without half-planes is the whole plane: give its rays")
+    if not len(R) and not len(V):
+        raise StanceError("ConvexPolygon: a bounded non-empty set needs at least one vertex")
+    if not len(A) or not np.isfinite(A).all():
+        raise StanceError("ConvexPolygon: a non-empty set needs one or more finite anchors (boundary points)")
+    _check_numbers(N, c, V, R, ring=not len(R))
+    return N, c, V, R, A
 
 
 def _distance_to_boundary(p: np.ndarray, V: np.ndarray) -> np.ndarray:

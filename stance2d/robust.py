@@ -23,7 +23,7 @@ from .strip import FeasibleStrip, feasible_strip
 from .wrench import Wrench, WrenchBox, WrenchPolygon, as_wrench_polygon
 
 
-@dataclass(frozen=True, repr=False)
+@dataclass(frozen=True, repr=False, eq=False)  # value equality: ConvexPolygon's
 class RobustRegion(ConvexPolygon):
     """A :class:`ConvexPolygon` that also keeps the strips it was cut from (``strips``, one per
     vertex of ``W``, in the order of ``W.vertices``) and the ``method`` used."""

@@ -18,8 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linprog
 
+from . import lp
 from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .polygon import ConvexPolygon
@@ -149,28 +149,10 @@ def wrench_matrix(stance: Stance) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _linprog(cost: np.ndarray, A: np.ndarray, b: np.ndarray):
-    res = linprog(cost, A_eq=A, b_eq=b, bounds=(0, None), method="highs",
-                  options={"primal_feasibility_tolerance": 1e-10,
-                           "dual_feasibility_tolerance": 1e-10})
+    res = lp.solve(cost, A, b)
     if res.status not in (0, 2, 3):
         raise SolverError(res.message, res.status, "HiGHS")
     return res
-
-
-def _polish(A: np.ndarray, b: np.ndarray, cost: np.ndarray, x: np.ndarray) -> tuple[float, tuple]:
-    """Recompute the optimum from its basis: a vertex of ``{f >= 0 : A f = b}`` with ``A`` of rank
-    2 has at most two non-zero components (proof of Prop. 2.1), so solving that 2x2 (or 1x1)
-    system gives the LP value to machine precision instead of the solver's tolerance."""
-    order = np.argsort(-x)
-    best = (float(cost @ x), tuple(int(i) for i in np.flatnonzero(x > 1e-9 * max(1.0, x.max()))))
-    for support in (order[:2], order[:1]):
-        M = A[:, support]
-        sol, *_ = np.linalg.lstsq(M, b, rcond=None)
-        if np.any(sol < -1e-12) or np.linalg.norm(M @ sol - b) > 1e-12 * max(1.0, np.abs(b).max()):
-            continue
-        if abs(cost[support] @ sol - best[0]) <= 1e-7 * max(1.0, abs(best[0])):
-            return float(cost[support] @ sol), tuple(int(i) for i in support[sol > 0])
-    return best
 
 
 def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple, tuple, int, bool]:
@@ -205,8 +187,10 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
         if res.status == 3:
             out.append((-sign * np.inf, ()))
             continue
-        val, support = _polish(A, b, c, res.x)
-        out.append((val, support))
+        # the optimum from its basis (at most two generators, Prop. 2.1): the LP value to
+        # machine precision instead of the solver's tolerance
+        x = lp.polish(A, b, c, res.x)
+        out.append((float(c @ x), tuple(int(i) for i in np.flatnonzero(x > 1e-9 * max(1.0, x.max())))))
     (t_min, s_min), (t_max, s_max) = out
     return (mag * (t_min + shift), mag * (t_max + shift), s_min, s_max, iters, False)
 

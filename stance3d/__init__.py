@@ -5,7 +5,9 @@ iterative projection), :func:`cross_sections` for batches, and :func:`support_po
 Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
 :class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
 measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
-boundary of a region. :mod:`stance3d.silhouette` derives the exact section's silhouette
+boundary of a region. Every region result offers the small :class:`Region` interface
+(``status``, ``inner``, ``outer``, ``hausdorff_bound``, ``contains``, ``area``, ``is_empty``).
+:mod:`stance3d.silhouette` derives the exact section's silhouette
 system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
 :func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
@@ -19,6 +21,7 @@ from .friction import FrictionComparison, compare_friction
 from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .problem import Projection, Wrench3, projection, section_frame
+from .region import Region
 from .section import CrossSection, cross_section, cross_sections, support_polygon
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 
@@ -31,6 +34,7 @@ __all__ = [
     "FrictionComparison",
     "NotUpwardError",
     "Projection",
+    "Region",
     "SolverError",
     "Stance",
     "StanceError",

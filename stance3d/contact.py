@@ -46,17 +46,27 @@ def tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t1, cross3(n, t1)
 
 
+CONES = ("inscribed", "circumscribed")
+
+
+def cone_parameters(edges: object, cone: object, where: str = "") -> tuple[float, float]:
+    """The radial scale and the phase (rad) of the first edge of an ``edges``-edge polyhedral
+    cone of kind ``cone`` (module docstring), after checking both: the one validator of the
+    ``edges`` and ``cone`` arguments (``where`` names the caller in the error)."""
+    prefix = f"{where}: " if where else ""
+    if not (isinstance(edges, int | np.integer) and not isinstance(edges, bool) and edges >= 3):
+        raise StanceError(f"{prefix}edges must be an integer >= 3, got {edges!r}")
+    if cone == "inscribed":
+        return 1.0, 0.0
+    if cone == "circumscribed":
+        return 1.0 / np.cos(np.pi / edges), np.pi / edges
+    raise StanceError(f"{prefix}cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+
+
 def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
                cone: str = "inscribed") -> np.ndarray:
     """Polyhedral cone edges ``(k, N, 3)`` for unit ``normals`` ``(k, 3)`` and ``mu`` ``(k,)``."""
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
-    if cone == "inscribed":
-        scale, phase = 1.0, 0.0
-    elif cone == "circumscribed":
-        scale, phase = 1.0 / np.cos(np.pi / edges), np.pi / edges
-    else:
-        raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+    scale, phase = cone_parameters(edges, cone)
     t1, t2 = tangent_frame(normals)
     phi = phase + 2 * np.pi * np.arange(edges) / edges
     radial = np.cos(phi)[None, :, None] * t1[:, None, :] + np.sin(phi)[None, :, None] * t2[:, None, :]

@@ -3,8 +3,8 @@
 The margin is positive inside the region (the distance the CoM can move in any horizontal
 direction and stay balanced), negative outside (minus the distance to the region), ``-inf`` for
 an empty region and ``+inf`` inside the whole plane. Signed distance is monotone under
-inclusion, so an :class:`ExactSection`'s certified ``inner ⊆ section ⊆ outer`` brackets the exact
-margin between the margins of ``inner`` and ``outer``.
+inclusion, so a region's certified ``inner ⊆ region ⊆ outer`` (:class:`stance3d.Region`) brackets
+its margin between the margins of ``inner`` and ``outer``.
 """
 
 from __future__ import annotations
@@ -12,11 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from stance2d import ConvexPolygon
+from stance2d.errors import StanceError
 from stance2d.validate import points as as_points
 
 from .contact import Stance
-from .exact.section import ExactSection
-from .section import cross_section
+from .problem import Wrench3
+from .region import Region
+from .section import _section
 
 
 def polygon_margin(region: ConvexPolygon, points: object) -> np.ndarray | float:
@@ -42,23 +44,42 @@ def polygon_margin(region: ConvexPolygon, points: object) -> np.ndarray | float:
     return float(out[0]) if single else out
 
 
-def margin_bounds(region: ConvexPolygon | ExactSection, points: object) -> tuple:
-    """``(lower, upper)`` bounds of the signed margin (equal for a polygon; from ``inner`` and
-    ``outer`` for an :class:`ExactSection`, at most its ``hausdorff_bound`` apart)."""
-    if isinstance(region, ExactSection):
-        return polygon_margin(region.inner, points), polygon_margin(region.outer, points)
-    m = polygon_margin(region, points)
-    return m, m
+def margin_bounds(region: Region, points: object) -> tuple:
+    """``(lower, upper)`` bounds of the signed margin of points ``(n, 2)`` (or one ``(2,)``) in
+    any 2D :class:`~stance3d.Region`: the margins in its certified ``inner`` and ``outer`` sets
+    (equal for a polygon or a polyhedral section; at most ``hausdorff_bound`` apart for an
+    :class:`ExactSection`)."""
+    return polygon_margin(region.inner, points), polygon_margin(region.outer, points)
 
 
-def margin(stance: Stance, com: object, friction: str = "polyhedral", **section) -> float:
-    """Signed margin of a CoM ``(2,)`` or ``(3,)`` (only ``x, y`` matter under gravity) in the
-    stance's cross-section; for exact cones its certified lower bound. ``section`` goes to
-    :func:`stance3d.cross_section` (``edges``, ``cone``, ``method``, ``tol``, ``solver``)."""
-    c = np.asarray(com, dtype=float).ravel()
-    region = cross_section(stance, friction=friction, **section)
-    lower, _ = margin_bounds(region, c[:2])
+def margin(stance: Stance, com: object, friction: str = "polyhedral", edges: int | None = None,
+           cone: str | None = None, method: str | None = None, wrench: Wrench3 | None = None,
+           tol: float | None = None, solver: str | None = None) -> float:
+    """Signed margin (m) of one CoM in the stance's cross-section (for exact cones its certified
+    lower bound): ``com`` ``(3,)`` a world point (mapped into the section frame; under gravity
+    only ``x, y`` matter), or ``(2,)`` section coordinates (world ``x, y`` under gravity).
+
+    The section arguments are :func:`stance3d.cross_section`'s (``None``: each default), and an
+    argument that does not apply to ``friction`` raises :class:`StanceError` naming it."""
+    region = _section("margin", stance, friction, wrench,
+                      dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver))
+    c = np.asarray(_com(com))
+    point = region.from_world(c)[0] if len(c) == 3 else c
+    lower, _ = margin_bounds(region, point)
     return float(lower)
+
+
+def _com(com: object) -> np.ndarray:
+    """``com`` as one point ``(2,)`` or ``(3,)``, or an error naming ``com``."""
+    try:
+        c = np.asarray(com, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise StanceError(f"margin: com must be 2 or 3 numbers, got {com!r}") from exc
+    if c.shape not in ((2,), (3,)):
+        raise StanceError(f"margin: com must have shape (2,) or (3,), got {c.shape}")
+    if not np.all(np.isfinite(c)):
+        raise StanceError(f"margin: com must be finite, got {c.tolist()}")
+    return c
 
 
 __all__ = ["margin", "margin_bounds", "polygon_margin"]

@@ -17,15 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from stance2d.errors import StanceError
-from stance2d.oracle import nonnegative_solution
+from stance2d.lp import nonnegative_solution
 from stance2d.validate import points as as_points
 
 from .contact import Stance
 from .problem import Wrench3, as_stance, as_wrench3
-
-# Residual (forces normalised to |f| = 1) under which the NNLS fallback calls a CoM balanced:
-# the order of HiGHS' feasibility tolerance, so both paths draw the boundary alike.
-_LP_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 
 
 def _frame(force: np.ndarray) -> np.ndarray:
@@ -47,10 +43,6 @@ def _com_points(com: object) -> tuple[np.ndarray, bool]:
     return arr, single
 
 
-def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    return nonnegative_solution(A, b, _LP_OPTIONS)
-
-
 class _System:
     """The equilibrium rows of one stance and wrench, for any CoM."""
 
@@ -68,7 +60,7 @@ class _System:
     def solve(self, c: np.ndarray) -> np.ndarray | None:
         moment = np.cross(self.r - c, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
         A = np.vstack([self.force_rows.T, moment.T])
-        return _nonnegative_solution(A, self.rhs)
+        return nonnegative_solution(A, self.rhs)  # forces normalised to |f| = 1
 
     def forces(self, lam: np.ndarray) -> np.ndarray:
         out = np.zeros((len(self.stance), 3))

@@ -35,7 +35,7 @@ from numba import njit
 from stance2d.errors import StanceError
 from stance2d.validate import vector
 
-from .contact import Stance
+from .contact import Stance, cone_parameters
 
 
 def as_stance(stance: object) -> Stance:
@@ -208,7 +208,7 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
     when every contact has the same number of generators)."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     if all(g is None for g in stance.explicit):
-        scale, phase = _cone_kind(edges, cone)
+        scale, phase = cone_parameters(edges, cone)
         g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
         owner = np.repeat(np.arange(len(stance)), edges)
     else:
@@ -221,12 +221,3 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
         arr.setflags(write=False)
     return Projection(A, b, L, offset, frame, g, owner)
 
-
-def _cone_kind(edges: int, cone: str) -> tuple[float, float]:
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
-    if cone == "inscribed":
-        return 1.0, 0.0
-    if cone == "circumscribed":
-        return 1.0 / np.cos(np.pi / edges), np.pi / edges
-    raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")

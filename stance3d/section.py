@@ -53,8 +53,16 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | Non
     friction model raises :class:`StanceError`. Empty, point, segment, polygon and unbounded
     regions are all results.
     """
-    opts = _options("cross_section", friction,
+    return _section("cross_section", stance, friction, wrench,
                     dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver))
+
+
+def _section(where: str, stance: Stance, friction: object, wrench: Wrench3 | None,
+             given: dict) -> CrossSection | ExactSection:
+    """The section of ``friction``'s model with the ``given`` arguments (None: its default),
+    refusing those that do not apply (errors name ``where``): :func:`cross_section`'s body,
+    shared with :func:`stance3d.margin`."""
+    opts = _options(where, friction, given)
     stance = as_stance(stance)
     if friction == "exact":
         return exact_section(stance, wrench, **opts)

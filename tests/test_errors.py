@@ -11,6 +11,7 @@ from strategies import assert_no_nan, general_stances, stance_from, wrenches
 
 import stance2d as s2
 import stance2d.strip
+import stance2d.lp
 
 GOOD = ((0.0, 0.0), (0.0, 1.0), 0.5)
 
@@ -222,7 +223,7 @@ def test_solver_failure_is_a_solver_error_with_the_status(monkeypatch):
     class Failed:
         status, message, nit, x = 4, "numerical difficulties", 0, None
 
-    monkeypatch.setattr(stance2d.strip, "linprog", lambda *a, **k: Failed())
+    monkeypatch.setattr(stance2d.lp, "linprog", lambda *a, **k: Failed())
     with pytest.raises(s2.SolverError) as err:
         s2.feasible_strip(stance2())
     assert err.value.status == 4 and err.value.solver == "HiGHS"

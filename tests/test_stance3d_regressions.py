@@ -18,7 +18,7 @@ FOOT = [(0.15, 0.05), (0.15, -0.05), (-0.07, -0.05), (-0.07, 0.05)]
 
 
 def section(stance, method="shadow", **kw):
-    return s3.cross_section(stance, method=method, tol=1e-10 if method == "projection" else 1e-9, **kw)
+    return s3.cross_section(stance, method=method, tol=1e-10 if method == "projection" else None, **kw)
 
 
 # ------------------------------------------------------------------ fixed (kept as guards)

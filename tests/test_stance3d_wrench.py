@@ -95,7 +95,8 @@ def test_general_wrench_methods_agree(stance, w, model):
     edges, cone = model
     ref = s3.cross_section(stance, edges=edges, cone=cone, wrench=w)
     for m in ("vertex-enumeration", "projection"):
-        R = s3.cross_section(stance, edges=edges, cone=cone, wrench=w, method=m, tol=PROJECTION_TOL)
+        R = s3.cross_section(stance, edges=edges, cone=cone, wrench=w, method=m,
+                             tol=PROJECTION_TOL if m == "projection" else None)
         assert_well_formed(R, m)
         assert np.array_equal(R.frame, ref.frame)
         assert_same_region(ref, R, m)

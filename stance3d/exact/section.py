@@ -538,7 +538,7 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> Ex
         # the smaller inner set is farther from outer: the bound is measured again
         V = np.ascontiguousarray(outer_poly.vertices)
         bound = max(bound, float(_plane.distance_scan(V, np.ascontiguousarray(inner))[0].max()))
-    inner_poly = ConvexPolygon._from_vertices(inner)  # ccw, repeated and collinear points dropped
+    inner_poly = ConvexPolygon.from_vertices(inner)  # ccw, repeated and collinear points dropped
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
 
 
@@ -561,7 +561,7 @@ def _outer_polygon(data: ExactData, S: _Supports, V: np.ndarray, half: float) ->
     N = np.vstack([N, _uniform(4)])  # the window (redundant unless the outer bound reaches it)
     h = np.concatenate([h, _uniform(4) @ data.centre + half])
     if len(V) < 3:
-        return ConvexPolygon._from_vertices(V)
+        return ConvexPolygon.from_vertices(V)
     frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, V, np.zeros((0, 2)), V)]
     for x in frozen:
         x.setflags(write=False)

@@ -13,7 +13,7 @@ normal, until every gap is at most ``tol``: the returned ``gap`` is that certifi
 true section is within ``gap`` of the returned polygon (it lies between the two).
 
 Each LP optimum is recomputed from its support (a vertex of ``{lam >= 0 : A lam = b}`` has at
-most four non-zero weights) by a direct solve, as in :func:`stance2d.strip._polish`, so the
+most four non-zero weights) by a direct solve, as in :func:`stance2d.lp.polish`, so the
 points and support values are exact to rounding rather than to HiGHS' tolerances.
 
 Unbounded sections: the recession cone ``K`` of ``S`` is the cone over the bounded polygon
@@ -35,9 +35,9 @@ import numpy as np
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.lp import polish, solve
 
 from ..problem import Projection
-from .lp import polish, solve
 
 MAX_LPS = 5000
 TWO_PI = 2.0 * np.pi

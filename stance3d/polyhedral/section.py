@@ -16,7 +16,8 @@ one of
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,12 +25,12 @@ from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.frozen import Value, readonly, readonly_mapping
 
-from ..contact import Stance
+from ..contact import Stance, cone_parameters
 from ..problem import (
     Projection,
     Wrench3,
-    _cone_kind,
     _rows_batch,
     as_stance,
     as_wrench3,
@@ -43,42 +44,70 @@ from .vertex import vertex_enumeration
 METHODS = ("shadow", "vertex-enumeration", "projection")
 
 
-@dataclass(frozen=True, repr=False)
-class CrossSection(ConvexPolygon):
-    """A cross-section: the polygon, plus how it was obtained.
+# The polygon's public API, delegated explicitly by CrossSection (attributes, then methods).
+POLYGON_ATTRIBUTES = ("normals", "offsets", "vertices", "rays", "anchors", "is_empty", "is_bounded",
+                      "dimension", "area", "centroid", "status")
+POLYGON_METHODS = ("contains", "support", "max_height", "distance", "hausdorff", "intersection",
+                   "translated", "transformed")
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class CrossSection(Value):
+    """A cross-section: its ``polygon`` (a :class:`stance2d.ConvexPolygon` in the section
+    frame), plus how it was obtained.
 
     ``frame`` rows ``(u1, u2, a)``: section coordinates ``(s, t)`` are the world point
     ``s u1 + t u2`` (plus any multiple of ``a``, the up direction ``-f / |f|``). ``method``,
-    ``edges``, ``cone``; ``pivots`` (shadow) or ``lp_solves`` (projection) in ``stats``;
-    ``certificate`` the worst primal/dual violation (shadow) or the certified Hausdorff gap
-    (projection), in the units of the problem (forces normalised to ``|f| = 1``, metres).
+    ``edges``, ``cone``; ``pivots`` (shadow) or ``lp_solves`` (projection) in ``stats`` (a
+    read-only mapping); ``certificate`` the worst primal/dual violation (shadow) or the certified
+    Hausdorff gap (projection), in the units of the problem (forces normalised to ``|f| = 1``,
+    metres).
+
+    The polygon's public API is the section's own: ``vertices``, ``normals``, ``offsets``,
+    ``rays``, ``anchors``, ``is_empty``, ``is_bounded``, ``dimension``, ``area``, ``centroid``,
+    ``status``, ``contains``, ``support``, ``max_height``, ``distance``, ``hausdorff``,
+    ``intersection``, ``translated``, ``transformed`` all go to :attr:`polygon` (the last four
+    return plain polygons). As a :class:`stance3d.Region`, ``inner`` and ``outer`` are the
+    section itself and ``hausdorff_bound`` is 0 for the exact methods (shadow, vertex
+    enumeration) and the certified gap for projection, whose polygon is the outer
+    approximation: it contains the true section, within that gap.
+
+    Equality is by value (:mod:`stance2d.frozen`): polygon, frame, method, edges and cone;
+    ``certificate`` and ``stats`` (how it was obtained) are not compared.
     """
 
+    polygon: ConvexPolygon
     frame: np.ndarray = field(default_factory=lambda: np.eye(3))
     method: str = "shadow"
     edges: int = 8
     cone: str = "inscribed"
-    certificate: float = 0.0
-    stats: dict = field(default_factory=dict)
+    certificate: float = field(default=0.0, compare=False)
+    stats: Mapping = field(default_factory=dict, compare=False)
 
-    @property
-    def status(self) -> str:
-        """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` (bounded, 2D) or ``"unbounded"``."""
-        if self.is_empty:
-            return "empty"
-        if not self.is_bounded:
-            return "unbounded"
-        return ("point", "segment", "polygon")[self.dimension]
+    def __post_init__(self) -> None:
+        if not isinstance(self.polygon, ConvexPolygon):
+            raise StanceError(f"CrossSection: polygon must be a stance2d.ConvexPolygon, got "
+                              f"{type(self.polygon).__name__}")
+        frame = readonly(self.frame)
+        if frame.shape != (3, 3):
+            raise StanceError(f"CrossSection: frame must have shape (3, 3), got {frame.shape}")
+        object.__setattr__(self, "frame", frame)
+        object.__setattr__(self, "stats", readonly_mapping(self.stats))
 
     @property
     def inner(self) -> CrossSection:
-        """The region itself: polyhedral sections are exact, so both bounds are the section."""
+        """The region itself: polyhedral sections are exact (projection: to ``hausdorff_bound``)."""
         return self
 
     @property
     def outer(self) -> CrossSection:
         """The region itself (see :attr:`inner`)."""
         return self
+
+    @property
+    def hausdorff_bound(self) -> float:
+        """0 for the exact methods, the certified gap (m) for ``method="projection"``."""
+        return float(self.certificate) if self.method == "projection" else 0.0
 
     def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
         """Section points ``(n, 2)`` as world points ``(n, 3)``, ``height`` metres along ``a``."""
@@ -91,13 +120,37 @@ class CrossSection(ConvexPolygon):
         return p @ self.frame[:2].T
 
     def __repr__(self) -> str:
-        base = super().__repr__()
+        base = repr(self.polygon)
         return f"CrossSection[{self.method}, {self.status}]({base[base.index('(') + 1:]}"
 
 
+def _attribute(name: str) -> property:
+    def get(self: CrossSection):
+        return getattr(self.polygon, name)
+
+    doc = getattr(getattr(ConvexPolygon, name, None), "__doc__", None) or ""  # fields have none
+    return property(get, doc=f"``polygon.{name}``. {doc}".strip())
+
+
+def _method(name: str):
+    target = getattr(ConvexPolygon, name)
+
+    @functools.wraps(target)
+    def call(self: CrossSection, *args, **kwargs):
+        return target(self.polygon, *args, **kwargs)
+
+    return call
+
+
+for _name in POLYGON_ATTRIBUTES:
+    setattr(CrossSection, _name, _attribute(_name))
+for _name in POLYGON_METHODS:
+    setattr(CrossSection, _name, _method(_name))
+del _name
+
+
 def _wrap(poly: ConvexPolygon, frame, method, edges, cone, certificate, stats) -> CrossSection:
-    return CrossSection(poly.normals, poly.offsets, poly.vertices, poly.rays, poly.is_empty, poly.anchors,
-                        frame, method, edges, cone, float(certificate), stats)
+    return CrossSection(poly, frame, method, edges, cone, float(certificate), stats)
 
 
 _NO_RAYS = np.zeros((0, 2))
@@ -229,33 +282,32 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
             raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
                               5, "shadow")
         if len(V) < 3:
-            return ConvexPolygon._from_vertices(V)
-        for arr in (V, N, off):
-            arr.setflags(write=False)
-        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)
+            return ConvexPolygon.from_vertices(V)
+        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
     return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
 
 
 def _check(method, edges, cone):
     if method not in METHODS:
         raise StanceError(f"cross_section: unknown method {method!r} (one of {', '.join(METHODS)})")
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"cross_section: edges must be an integer >= 3, got {edges!r}")
-    if cone not in ("inscribed", "circumscribed"):
-        raise StanceError(f"cross_section: cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+    cone_parameters(edges, cone, "cross_section")
 
 
 def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", method: str = "shadow",
-                       wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
+                       wrench: Wrench3 | None = None, tol: float | None = None) -> CrossSection:
     """The set of CoM positions (across the external force) at which the contacts, with
     polyhedral cones of ``edges`` edges (``cone``: ``"inscribed"`` or ``"circumscribed"``),
     balance ``wrench`` (``None``: gravity), in metres in the section frame.
 
     ``method`` is ``"shadow"`` (exact), ``"vertex-enumeration"`` (exact) or ``"projection"``,
-    whose certified Hausdorff tolerance is ``tol`` (m). Empty, point, segment, polygon and
-    unbounded regions are all results."""
+    whose certified Hausdorff tolerance is ``tol`` (m, default 1e-9; the exact methods take no
+    ``tol`` and refuse one). Empty, point, segment, polygon and unbounded regions are all
+    results."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
+    if tol is not None and method != "projection":
+        raise StanceError(f"cross_section: tol does not apply to method={method!r} (it is exact; only "
+                          "'projection' takes a tolerance)")
     P = projection(stance, w, edges, cone)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
@@ -266,7 +318,7 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     if method == "vertex-enumeration":
         poly, stats = vertex_enumeration(P)
         return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
-    poly, gap, stats = bretl_projection(P, tol)
+    poly, gap, stats = bretl_projection(P, 1e-9 if tol is None else tol)
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
 
 
@@ -274,8 +326,6 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
     """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
     e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
     say so in ``method`` and ``stats``."""
-    from .polyhedral.projection import bretl_projection
-
     poly, gap, stats = bretl_projection(P, 1e-10)
     stats = dict(stats, requested="shadow", fallback_reason=res.reason)
     return _wrap(poly, P.frame, "projection", edges, cone, gap, stats)
@@ -287,7 +337,7 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     pos = np.array([s.positions for s in stances])  # (S, k, 3)
     nor = np.array([s.normals for s in stances])
     mu = np.array([s.mu for s in stances])
-    scale, phase = _cone_kind(edges, cone)
+    scale, phase = cone_parameters(edges, cone)
     frame = section_frame(w.force)
     tau = w.torque / float(np.linalg.norm(w.force))
     A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)

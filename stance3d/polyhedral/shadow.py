@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance2d import lp
 from stance2d.errors import SolverError
 
 from . import simplex as _simplex
@@ -167,11 +168,8 @@ def _unbounded_start(A, b, L) -> Shadow:
 def _unbounded_ray(A, b, L) -> np.ndarray:
     """A recession ray of the projection along which ``L[0] . lambda`` grows without bound:
     the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``."""
-    from scipy.optimize import linprog
-
     rows, m = A.shape
-    res = linprog(-L[0], A_eq=np.vstack([A, np.ones((1, m))]), b_eq=np.append(np.zeros(rows), 1.0),
-                  bounds=(0, None), method="highs")
+    res = lp.solve(-L[0], np.vstack([A, np.ones((1, m))]), np.append(np.zeros(rows), 1.0))
     if res.status != 0:
         raise SolverError(f"shadow: no recession ray found ({res.message})", res.status, "HiGHS")
     ray = L @ res.x

@@ -49,10 +49,10 @@ from scipy import sparse
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError
+from stance2d.lp import polish, solve
 
 from ..problem import Projection
 from . import dd as _dd
-from .lp import polish, solve
 
 ZERO_Y = 1e-10  # |h_y| (of a unit facet row) below which a facet does not involve y
 EMPTY_TOL = 1e-9  # a y-free facet violated by more than this (unit row) makes the section empty
