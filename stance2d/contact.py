@@ -10,10 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from .errors import StanceError
+from .frozen import Value, readonly
 from .validate import contact_list, scalar, unit, vector
 
 
@@ -36,11 +38,12 @@ def as_stance(stance: object) -> Stance:
     return stance
 
 
-@dataclass(frozen=True)
-class Contact:
+@dataclass(frozen=True, eq=False)
+class Contact(Value):
     """A frictional point contact in the plane.
 
     ``position`` in metres, ``normal`` inward (normalised on construction), ``mu`` dimensionless.
+    An immutable value: ``==`` and ``hash`` compare the fields exactly (:mod:`stance2d.frozen`).
     """
 
     position: np.ndarray
@@ -49,8 +52,8 @@ class Contact:
 
     def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
                  *, name: str = "contact"):
-        object.__setattr__(self, "position", vector(position, 2, "position", name))
-        object.__setattr__(self, "normal", unit(normal, 2, "normal", name))
+        object.__setattr__(self, "position", readonly(vector(position, 2, "position", name)))
+        object.__setattr__(self, "normal", readonly(unit(normal, 2, "normal", name)))
         object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
 
     @property
@@ -60,12 +63,13 @@ class Contact:
         return rotate(self.normal, g), rotate(self.normal, -g)
 
 
-@dataclass(frozen=True)
-class Stance:
+@dataclass(frozen=True, eq=False)
+class Stance(Value):
     """``k`` planar contacts, stored as arrays for vectorised computation.
 
     Attributes: ``positions`` ``(k, 2)`` m, ``normals`` ``(k, 2)`` unit, ``mu`` ``(k,)``,
-    ``left`` and ``right`` ``(k, 2)`` the unit cone edges ``C_l``, ``C_r``.
+    ``left`` and ``right`` ``(k, 2)`` the unit cone edges ``C_l``, ``C_r`` (all read-only).
+    An immutable value: ``==`` and ``hash`` compare the arrays exactly (:mod:`stance2d.frozen`).
     """
 
     positions: np.ndarray
@@ -135,15 +139,16 @@ class Stance:
     def __iter__(self):
         return (self[i] for i in range(len(self)))
 
-    @property
+    @cached_property
     def generators(self) -> np.ndarray:
-        """The ``2k`` cone edges in the paper's column order ``C_1l, C_1r, ..., C_kl, C_kr``."""
-        return np.stack([self.left, self.right], axis=1).reshape(-1, 2)
+        """The ``2k`` cone edges in the paper's column order ``C_1l, C_1r, ..., C_kl, C_kr``
+        (read-only, computed once)."""
+        return readonly(np.stack([self.left, self.right], axis=1).reshape(-1, 2))
 
-    @property
+    @cached_property
     def generator_points(self) -> np.ndarray:
-        """The contact point of each generator, ``(2k, 2)``."""
-        return np.repeat(self.positions, 2, axis=0)
+        """The contact point of each generator, ``(2k, 2)`` (read-only, computed once)."""
+        return readonly(np.repeat(self.positions, 2, axis=0))
 
     def subset(self, indices: Sequence[int]) -> Stance:
         """The stance made of the contacts ``indices`` (in that order)."""

@@ -29,10 +29,17 @@ def readonly(value: object, dtype: object = float) -> np.ndarray:
 
 
 def readonly_mapping(value: Mapping | None = None) -> Mapping:
-    """A read-only view (:class:`types.MappingProxyType`) of a private copy of ``value``."""
+    """A read-only view (:class:`types.MappingProxyType`) of a private copy of ``value``, with
+    nested dicts read-only views too."""
     if isinstance(value, MappingProxyType):
         return value
-    return MappingProxyType(dict(value or {}))
+    return MappingProxyType({k: readonly_mapping(v) if isinstance(v, dict) else v
+                             for k, v in (value or {}).items()})
+
+
+def _thaw(value: Mapping) -> dict:
+    """The plain dicts behind a read-only mapping (for pickling: a proxy cannot be pickled)."""
+    return {k: _thaw(v) if isinstance(v, MappingProxyType) else v for k, v in value.items()}
 
 
 def _equal(a: object, b: object) -> bool:
@@ -87,13 +94,13 @@ class Value:
         names = [f.name for f in dataclasses.fields(self)]  # type: ignore[arg-type]
         state = {n: getattr(self, n) for n in names}
         proxies = [n for n, v in state.items() if isinstance(v, MappingProxyType)]
-        return {"fields": {n: dict(v) if n in proxies else v for n, v in state.items()},
+        return {"fields": {n: _thaw(v) if n in proxies else v for n, v in state.items()},
                 "proxies": proxies}
 
     def __setstate__(self, state: dict) -> None:
         for name, v in state["fields"].items():
             if name in state["proxies"]:
-                v = MappingProxyType(v)
+                v = readonly_mapping(v)
             elif isinstance(v, np.ndarray):
                 v.setflags(write=False)
             elif isinstance(v, tuple):

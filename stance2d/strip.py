@@ -15,6 +15,7 @@ for gravity, so the strip coordinate is plain ``x``), ``tau(x) = -|f_ext| n.x + 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,13 +23,14 @@ import numpy as np
 from . import lp
 from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
+from .frozen import Value, readonly, readonly_mapping
 from .polygon import ConvexPolygon
 from .validate import points as as_points
 from .wrench import Wrench, as_wrench
 
 
-@dataclass(frozen=True)
-class FeasibleStrip:
+@dataclass(frozen=True, eq=False)
+class FeasibleStrip(Value):
     """The feasible equilibrium region of one wrench: a strip parallel to ``f_ext``.
 
     Attributes
@@ -49,6 +51,11 @@ class FeasibleStrip:
         Corollary 2.2); empty tuples for an infinite edge.
     method, iterations:
         how it was computed, and the number of solver iterations or sweep steps.
+    extra:
+        a read-only mapping of method-specific details.
+
+    Arrays are read-only; ``==`` and ``hash`` compare the fields by value except ``extra``
+    (:mod:`stance2d.frozen`).
     """
 
     wrench: Wrench
@@ -62,7 +69,12 @@ class FeasibleStrip:
     edge_contacts: tuple[tuple[int, ...], tuple[int, ...]] = ((), ())
     method: str = "lp"
     iterations: int = 0
-    extra: dict = field(default_factory=dict, repr=False, compare=False)
+    extra: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "direction", readonly(self.direction))
+        object.__setattr__(self, "normal", readonly(self.normal))
+        object.__setattr__(self, "extra", readonly_mapping(self.extra))
 
     @classmethod
     def from_torques(cls, wrench: Wrench, t_min: float, t_max: float, *, empty: bool = False,

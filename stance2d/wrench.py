@@ -16,12 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import StanceError
+from .frozen import Value
 from .validate import scalar, vector
 
 
-@dataclass(frozen=True)
-class Wrench:
-    """An external wrench: ``force`` (N, shape ``(2,)``) and ``torque`` (N m) about the CoM."""
+@dataclass(frozen=True, eq=False)
+class Wrench(Value):
+    """An external wrench: ``force`` (N, shape ``(2,)``, read-only) and ``torque`` (N m) about the
+    CoM; compared by value (:mod:`stance2d.frozen`)."""
 
     force: np.ndarray
     torque: float = 0.0
@@ -73,8 +75,8 @@ def as_wrench(wrench: Wrench | None) -> Wrench:
     return wrench
 
 
-@dataclass(frozen=True)
-class WrenchPolygon:
+@dataclass(frozen=True, eq=False)
+class WrenchPolygon(Value):
     """A convex wrench neighbourhood given by its vertices in the ``(p, q)`` plane.
 
     By Theorem 2 (and the remark after it) the robust region of a convex neighbourhood is the
@@ -98,7 +100,7 @@ class WrenchPolygon:
         return [Wrench.from_pq(p, q, weight) for p, q in self.vertices]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class WrenchBox(WrenchPolygon):
     """The rectangular neighbourhood ``[kappa1, kappa2] x [nu1, nu2]`` of section 4.1."""
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stance2d.errors import StanceError
+from stance2d.frozen import Value, readonly
 from stance2d.validate import contact_list, scalar, unit, vector
 
 
@@ -73,10 +74,11 @@ def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
     return normals[:, None, :] + (scale * np.asarray(mu))[:, None, None] * radial
 
 
-@dataclass(frozen=True)
-class Contact:
+@dataclass(frozen=True, eq=False)
+class Contact(Value):
     """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
-    and optional explicit cone ``generators`` ``(m, 3)``."""
+    and optional explicit cone ``generators`` ``(m, 3)``; arrays read-only, compared by value
+    (:mod:`stance2d.frozen`)."""
 
     position: np.ndarray
     normal: np.ndarray
@@ -85,8 +87,8 @@ class Contact:
 
     def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
                  generators: object = None, *, name: str = "contact"):
-        object.__setattr__(self, "position", vector(position, 3, "position", name))
-        object.__setattr__(self, "normal", unit(normal, 3, "normal", name))
+        object.__setattr__(self, "position", readonly(vector(position, 3, "position", name)))
+        object.__setattr__(self, "normal", readonly(unit(normal, 3, "normal", name)))
         object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
         if generators is not None:
             g = np.asarray(generators, dtype=float)
@@ -102,12 +104,13 @@ class Contact:
         object.__setattr__(self, "generators", None if generators is None else g)
 
 
-@dataclass(frozen=True)
-class Stance:
+@dataclass(frozen=True, eq=False)
+class Stance(Value):
     """``k`` contacts in 3D, stored as arrays.
 
     ``positions`` ``(k, 3)``, ``normals`` ``(k, 3)`` unit, ``mu`` ``(k,)``, ``explicit`` a tuple
-    of per-contact generator arrays or ``None``.
+    of per-contact generator arrays or ``None`` (all read-only). An immutable value: ``==`` and
+    ``hash`` compare the arrays exactly (:mod:`stance2d.frozen`).
     """
 
     positions: np.ndarray

@@ -33,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from stance2d.errors import StanceError
+from stance2d.frozen import Value, readonly
 from stance2d.validate import vector
 
 from .contact import Stance, cone_parameters
@@ -46,10 +47,11 @@ def as_stance(stance: object) -> Stance:
     return stance
 
 
-@dataclass(frozen=True)
-class Wrench3:
+@dataclass(frozen=True, eq=False)
+class Wrench3(Value):
     """An external wrench on the body: ``force`` ``(3,)`` N through the CoM, ``torque`` ``(3,)``
-    N m about the CoM. Only directions and ratios matter for the region."""
+    N m about the CoM (read-only, compared by value). Only directions and ratios matter for the
+    region."""
 
     force: np.ndarray
     torque: np.ndarray
@@ -58,8 +60,8 @@ class Wrench3:
         f = vector(force, 3, "force", "wrench")
         if not np.linalg.norm(f) > 0:
             raise StanceError("wrench: force must be non-zero (the region is a cylinder along it)")
-        object.__setattr__(self, "force", f)
-        object.__setattr__(self, "torque", vector(torque, 3, "torque", "wrench"))
+        object.__setattr__(self, "force", readonly(f))
+        object.__setattr__(self, "torque", readonly(vector(torque, 3, "torque", "wrench")))
 
     @classmethod
     def gravity(cls) -> Wrench3:
@@ -91,8 +93,8 @@ def section_frame(force: np.ndarray) -> np.ndarray:
     return np.array([u1, u2, a])
 
 
-@dataclass(frozen=True)
-class Projection:
+@dataclass(frozen=True, eq=False)
+class Projection(Value):
     """``{lambda >= 0 : A lambda = b}`` projected by ``lambda -> L lambda + offset``.
 
     ``A`` ``(4, m)``, ``b`` ``(4,)``, ``L`` ``(2, m)``, ``offset`` ``(2,)`` m; ``frame`` rows

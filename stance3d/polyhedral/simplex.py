@@ -284,18 +284,11 @@ def _compact(verts, keep, count, tol):
 
 
 @njit(cache=True)
-def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
-    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``, certified
-    ``fk``) and, when unbounded, backward (``bb``, ``ba``, ``bv``, ``bk``) histories; ``info`` =
-    (status, forward count, backward count, pivots), ``ends`` = (forward end angle, ray x, ray y,
-    backward end angle, ray x, ray y, worst certificate violation)."""
+def _tableau(A, b, L, T, X, D, basis, inb):
+    """Phase 1's starting tableau in the work arrays: rows signed so that ``b >= 0``, one
+    artificial column per row (the starting basis), cost rows ``D`` = (phase-1 reduced costs,
+    the two rows of ``L``). Returns the problem's scale (its largest entry, at least 1)."""
     rows, m = A.shape
-    n = m + rows
-    T = np.zeros((rows, n))
-    X = np.zeros(rows)
-    D = np.zeros((3, n))
-    basis = np.empty(rows, dtype=np.int64)
-    inb = np.zeros(n, dtype=np.bool_)
     scale = 1.0
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
@@ -314,42 +307,46 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
         scale = max(scale, abs(L[0, j]), abs(L[1, j]))
+    return scale
+
+
+@njit(cache=True)
+def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
+    """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
+    structural columns by Dantzig's rule (the most improving column), then by Bland's (the
+    first one) once degenerate pivots may be cycling. A column whose ratio test finds no
+    leaving row is unbounded; with ``stuck_is_zero`` (phase 1, where that can only be rounding:
+    a column that cannot move cannot lower the infeasibility) its cost is zeroed and the loop
+    goes on. Returns ``(status, pivots)``: 0 optimal, 1 unbounded, 2 iteration cap."""
+    n = T.shape[1]
     pivots = 0
-    # phase 1: minimise the artificials (Dantzig's rule)
-    done = False
-    # Dantzig's rule, then Bland's (smallest index) once degenerate pivots may be cycling
     for it in range(50 * n):
         jbest = -1
-        dbest = -COST_TOL * scale
+        dbest = COST_TOL * scale
         for j in range(m):
-            if not inb[j] and D[0, j] < dbest:
-                dbest = D[0, j]
+            if not inb[j] and sign * D[row, j] > dbest:
+                dbest = sign * D[row, j]
                 jbest = j
                 if it >= 2 * n:
                     break
         if jbest < 0:
-            done = True
-            break
+            return 0, pivots
         r = _ratio(T, X, jbest, basis, True)
         if r < 0:
-            D[0, jbest] = 0.0  # rounding: a column that cannot move cannot lower phase 1
-            continue
+            if stuck_is_zero:
+                D[row, jbest] = 0.0
+                continue
+            return 1, pivots
         _pivot(T, X, D, basis, inb, r, jbest)
         pivots += 1
-    if not done:
-        info[0] = 4
-        return
-    infeas = 0.0
-    for i in range(rows):
-        if basis[i] >= m:
-            infeas += X[i]
-    if infeas > FEAS_TOL:
-        info[0] = 1
-        info[3] = pivots
-        return
-    # artificials left at level zero leave where a structural column can replace them; a row
-    # with no structural entry is a redundant equation and keeps its artificial
-    for r in range(rows):
+    return 2, pivots
+
+
+@njit(cache=True)
+def _drive_out(T, X, D, basis, inb, m):
+    """After phase 1: artificials left at level zero leave where a structural column can replace
+    them; a row with no structural entry is a redundant equation and keeps its artificial."""
+    for r in range(T.shape[0]):
         if basis[r] < m:
             continue
         jbest = -1
@@ -360,29 +357,45 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 jbest = j
         if jbest >= 0:
             _pivot(T, X, D, basis, inb, r, jbest)
-    # phase 2 at theta = 0: maximise the first row of L
-    done = False
-    for it in range(50 * n):
-        jbest = -1
-        dbest = COST_TOL * scale
-        for j in range(m):
-            if not inb[j] and D[1, j] > dbest:
-                dbest = D[1, j]
-                jbest = j
-                if it >= 2 * n:
-                    break
-        if jbest < 0:
-            done = True
-            break
-        r = _ratio(T, X, jbest, basis, True)
-        if r < 0:
-            info[0] = 2
-            info[3] = pivots
-            return
-        _pivot(T, X, D, basis, inb, r, jbest)
-        pivots += 1
-    if not done:
+
+
+@njit(cache=True)
+def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
+    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``, certified
+    ``fk``) and, when unbounded, backward (``bb``, ``ba``, ``bv``, ``bk``) histories; ``info`` =
+    (status, forward count, backward count, pivots), ``ends`` = (forward end angle, ray x, ray y,
+    backward end angle, ray x, ray y, worst certificate violation)."""
+    rows, m = A.shape
+    n = m + rows
+    T = np.zeros((rows, n))
+    X = np.zeros(rows)
+    D = np.zeros((3, n))
+    basis = np.empty(rows, dtype=np.int64)
+    inb = np.zeros(n, dtype=np.bool_)
+    scale = _tableau(A, b, L, T, X, D, basis, inb)
+    # phase 1: minimise the artificials
+    status, pivots = _optimise(T, X, D, basis, inb, m, 0, -1.0, scale, True)
+    if status == 2:
         info[0] = 4
+        return
+    infeas = 0.0
+    for i in range(rows):
+        if basis[i] >= m:
+            infeas += X[i]
+    if infeas > FEAS_TOL:
+        info[0] = 1
+        info[3] = pivots
+        return
+    _drive_out(T, X, D, basis, inb, m)
+    # phase 2 at theta = 0: maximise the first row of L
+    status, piv = _optimise(T, X, D, basis, inb, m, 1, 1.0, scale, False)
+    pivots += piv
+    if status == 2:
+        info[0] = 4
+        return
+    if status == 1:
+        info[0] = 2
+        info[3] = pivots
         return
     T0, X0, D0, basis0, inb0 = T.copy(), X.copy(), D.copy(), basis.copy(), inb.copy()
     count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, 1.0, fb, fa)
