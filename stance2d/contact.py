@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import StanceError
 from .frozen import Value, readonly
-from .validate import contact_list, scalar, unit, vector
+from .validate import contact_list, instance, scalar, unit, vector
 
 
 def rotate(v: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
@@ -32,10 +32,8 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def as_stance(stance: object) -> Stance:
     """``stance`` itself, or a clear error when it is not a :class:`Stance`."""
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a Stance, got {type(stance).__name__}; build one with "
-                          "Stance([...]) or Stance.from_arrays(positions, normals, mu)")
-    return stance
+    return instance(stance, Stance, "stance", "Stance",
+                    "build one with Stance([...]) or Stance.from_arrays(positions, normals, mu)")
 
 
 @dataclass(frozen=True, eq=False)

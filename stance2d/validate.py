@@ -48,6 +48,15 @@ def scalar(value: object, field: str, where: str = "", minimum: float | None = N
     return x
 
 
+def instance(value: object, kind: type, field: str, name: str, hint: str = "") -> object:
+    """``value`` itself when it is a ``kind``, else an error naming ``field`` and the type
+    (``name``) wanted, with ``hint`` on how to build one."""
+    if not isinstance(value, kind):
+        tail = f"; {hint}" if hint else ""
+        raise StanceError(f"{field} must be a {name}, got {type(value).__name__}{tail}")
+    return value
+
+
 def points(value: object, dim: int, field: str = "points") -> tuple[np.ndarray, bool]:
     """``value`` as an ``(n, dim)`` array; the flag says whether a single point was given."""
     try:

@@ -34,17 +34,15 @@ from numba import njit
 
 from stance2d.errors import StanceError
 from stance2d.frozen import Value, readonly
-from stance2d.validate import vector
+from stance2d.validate import instance, vector
 
 from .contact import Stance, cone_parameters
 
 
 def as_stance(stance: object) -> Stance:
     """``stance`` itself, or a clear error when it is not a :class:`stance3d.Stance`."""
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a stance3d.Stance, got {type(stance).__name__}; build one with "
-                          "stance3d.Stance([...]) or stance3d.Stance.from_arrays(positions, normals, mu)")
-    return stance
+    return instance(stance, Stance, "stance", "stance3d.Stance", "build one with stance3d.Stance([...]) "
+                    "or stance3d.Stance.from_arrays(positions, normals, mu)")
 
 
 @dataclass(frozen=True, eq=False)
