@@ -19,9 +19,13 @@ from types import MappingProxyType
 import numpy as np
 
 
+
 def readonly(value: object, dtype: object = float) -> np.ndarray:
     """``value`` as a contiguous read-only array (a copy unless it already is one)."""
-    a = np.asarray(value, dtype=dtype)
+    if type(value) is np.ndarray and value.dtype.char == "d" and dtype is float:
+        a = value  # the common case, without numpy's dtype conversion (a microsecond)
+    else:
+        a = np.asarray(value, dtype=dtype)
     if a.flags.writeable or not a.flags.c_contiguous:
         a = np.array(a, dtype=dtype, order="C")
         a.setflags(write=False)

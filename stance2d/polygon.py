@@ -26,6 +26,7 @@ from .frozen import Value, readonly
 from .validate import points as as_points
 
 _EMPTY2 = readonly(np.zeros((0, 2)))
+_EMPTY1 = readonly(np.zeros(0))
 # How far (relative to the set's size, at least 1 m) a directly constructed polygon's vertices
 # may sit off its half-planes: far above the rounding of any construction here (~1e-15), far
 # below a wrong vertex.
@@ -133,8 +134,10 @@ class ConvexPolygon(Value):
         arrays = check_polygon(self.normals, self.offsets, self.vertices, self.rays, self.is_empty,
                                self.anchors)
         for name, a in zip(("normals", "offsets", "vertices", "rays", "anchors"), arrays, strict=True):
-            object.__setattr__(self, name, a)
-        object.__setattr__(self, "is_empty", bool(self.is_empty))
+            if a is not getattr(self, name):  # a copy (the caller's array was writable or not float)
+                object.__setattr__(self, name, a)
+        if type(self.is_empty) is not bool:
+            object.__setattr__(self, "is_empty", bool(self.is_empty))
 
     @classmethod
     def _make(cls, normals, offsets, vertices, rays, is_empty, anchors) -> ConvexPolygon:
@@ -600,6 +603,9 @@ class ConvexPolygon(Value):
 
 
 def _array(value: object, field: str, shape: tuple) -> np.ndarray:
+    if (type(value) is np.ndarray and value.dtype.char == "d" and value.ndim == len(shape)
+            and not value.flags.writeable and (value.ndim == 1 or value.shape[1] == 2)):
+        return value  # already a read-only float array of the right shape (contiguity aside)
     try:
         a = readonly(value)
     except (TypeError, ValueError) as exc:
@@ -610,11 +616,14 @@ def _array(value: object, field: str, shape: tuple) -> np.ndarray:
     return a
 
 
-def _numbers(N, c, V, R, ring, pairs):  # compiled by _kernel
+def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     """The numeric invariants, one pass each: returns ``(code, index, value)``, code 0 when all
     hold (the codes are :data:`_FAULTS`' keys). ``ring``: check ``V`` as a closed
     counter-clockwise ring; ``pairs``: run the O(n m) vertex checks."""
     n, m, r = V.shape[0], N.shape[0], R.shape[0]
+    for i in range(A.shape[0]):
+        if not (np.isfinite(A[i, 0]) and np.isfinite(A[i, 1])):
+            return 10, i, 0.0
     size = 1.0
     for i in range(n):
         for d in range(2):
@@ -670,6 +679,7 @@ def _numbers(N, c, V, R, ring, pairs):  # compiled by _kernel
 
 _FAULTS = {
     1: "{what} must be finite (entry {i}: {v:.3g})",
+    10: "anchors must be finite (anchor {i})",
     2: "normals must be unit vectors (normal {i} has squared length {v:.17g})",
     3: "rays must be unit vectors (ray {i} has squared length {v:.17g})",
     4: "every ray must be a recession direction (ray {i} leaves a half-plane at rate {v:.3g})",
@@ -691,8 +701,8 @@ def _kernel():
     return njit(cache=True)(_numbers)
 
 
-def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices") -> None:
-    code, i, v = _kernel()(N, c, V, R, ring, len(V) * len(N) <= CHECK_PAIRS)
+def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:
+    code, i, v = _kernel()(N, c, V, R, A, ring, len(V) * len(N) <= CHECK_PAIRS)
     if code:
         what = "vertices" if code == 1 and i < len(V) and not np.isfinite(V).all() else "normals and offsets"
         raise StanceError(f"ConvexPolygon: {_FAULTS[code].format(i=i, v=v, what=what, field=field)}")
@@ -702,7 +712,7 @@ def _check_ring(V: np.ndarray, field: str) -> None:
     """``V`` ``(n >= 2, 2)`` is a counter-clockwise convex ring (two distinct points for n = 2):
     no repeated consecutive vertex, no clockwise turn (beyond ``CHECK_TOL`` rad), and the edge
     directions turn once around (a star turns twice; a collinear list turns back by pi)."""
-    _check_numbers(np.zeros((0, 2)), np.zeros(0), V, np.zeros((0, 2)), True, field)
+    _check_numbers(_EMPTY2, _EMPTY1, V, _EMPTY2, True, field)
 
 
 def check_polygon(normals: object, offsets: object, vertices: object, rays: object, is_empty: object,
@@ -721,7 +731,7 @@ def check_polygon(normals: object, offsets: object, vertices: object, rays: obje
     A = _array(anchors, "anchors", (0, 2))
     if len(c) != len(N):
         raise StanceError(f"ConvexPolygon: {len(N)} normals but {len(c)} offsets")
-    if not isinstance(is_empty, bool | np.bool_):
+    if not isinstance(is_empty, (bool, np.bool_)):
         raise StanceError(f"ConvexPolygon: is_empty must be a bool, got {is_empty!r}")
     if is_empty:
         if len(V) or len(R) or len(A):
@@ -735,9 +745,9 @@ def check_polygon(normals: object, offsets: object, vertices: object, rays: obje
             raise StanceError("ConvexPolygon: a set without half-planes is the whole plane: give its rays")
     if not len(R) and not len(V):
         raise StanceError("ConvexPolygon: a bounded non-empty set needs at least one vertex")
-    if not len(A) or not np.isfinite(A).all():
-        raise StanceError("ConvexPolygon: a non-empty set needs one or more finite anchors (boundary points)")
-    _check_numbers(N, c, V, R, ring=not len(R))
+    if not len(A):
+        raise StanceError("ConvexPolygon: a non-empty set needs one or more anchors (boundary points)")
+    _check_numbers(N, c, V, R, ring=not len(R), A=A)
     return N, c, V, R, A
 
 

@@ -10,8 +10,8 @@ from hypothesis import given
 from strategies import assert_no_nan, general_stances, stance_from, wrenches
 
 import stance2d as s2
-import stance2d.strip
 import stance2d.lp
+import stance2d.strip
 
 GOOD = ((0.0, 0.0), (0.0, 1.0), 0.5)
 

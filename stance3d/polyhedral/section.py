@@ -283,6 +283,8 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
                               5, "shadow")
         if len(V) < 3:
             return ConvexPolygon.from_vertices(V)
+        for arr in (V, N, off):
+            arr.setflags(write=False)  # fresh arrays: frozen in place, not copied
         return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
     return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
 
