@@ -19,7 +19,6 @@ from types import MappingProxyType
 import numpy as np
 
 
-
 def readonly(value: object, dtype: object = float) -> np.ndarray:
     """``value`` as a contiguous read-only array (a copy unless it already is one)."""
     if type(value) is np.ndarray and value.dtype.char == "d" and dtype is float:
