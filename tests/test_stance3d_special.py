@@ -46,7 +46,7 @@ METHODS = ("shadow", "vertex-enumeration", "projection")
 
 def all_methods(stance, edges=8, cone="inscribed", wrench=None):
     return {m: s3.cross_section(stance, edges=edges, cone=cone, method=m, wrench=wrench,
-                                tol=PROJECTION_TOL if m == "projection" else 1e-9) for m in METHODS}
+                                tol=PROJECTION_TOL if m == "projection" else None) for m in METHODS}
 
 
 def feasible(stance, points_xy, edges=8, cone="inscribed", height=0.0):
