@@ -139,30 +139,18 @@ class ConvexPolygon(Value):
         if type(self.is_empty) is not bool:
             object.__setattr__(self, "is_empty", bool(self.is_empty))
 
-    @classmethod
-    def _make(cls, normals, offsets, vertices, rays, is_empty, anchors) -> ConvexPolygon:
-        """A polygon from arrays that this module computed and knows valid, without the checks
-        of direct construction (half-plane intersection tolerates violations of ``tol`` that the
-        checks would not)."""
-        self = object.__new__(cls)
-        for name, v in (("normals", normals), ("offsets", offsets), ("vertices", vertices),
-                        ("rays", rays), ("anchors", anchors)):
-            object.__setattr__(self, name, readonly(v))
-        object.__setattr__(self, "is_empty", bool(is_empty))
-        return self
-
     # ------------------------------------------------------------------ construction
     @classmethod
     def empty(cls) -> ConvexPolygon:
         """The empty set."""
         n = np.array([[1.0, 0.0], [-1.0, 0.0]])
-        return cls._make(n, np.array([-1.0, -1.0]), _EMPTY2, _EMPTY2, True, _EMPTY2)
+        return _trusted(cls, n, np.array([-1.0, -1.0]), _EMPTY2, _EMPTY2, True, _EMPTY2)
 
     @classmethod
     def plane(cls) -> ConvexPolygon:
         """The whole plane."""
         rays = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-        return cls._make(_EMPTY2, np.zeros(0), _EMPTY2, rays, False, np.zeros((1, 2)))
+        return _trusted(cls, _EMPTY2, np.zeros(0), _EMPTY2, rays, False, np.zeros((1, 2)))
 
     @classmethod
     def from_points(cls, pts: object) -> ConvexPolygon:
@@ -235,7 +223,7 @@ class ConvexPolygon(Value):
                 offsets = np.einsum("ij,ij->i", out, v)
             normals = out
         v = readonly(v)
-        return cls._make(normals, offsets, v, _EMPTY2, False, v)
+        return _trusted(cls, normals, offsets, v, _EMPTY2, False, v)
 
     @classmethod
     def from_halfplanes(cls, normals: object, offsets: object, tol: float = 1e-12) -> ConvexPolygon:
@@ -399,7 +387,7 @@ class ConvexPolygon(Value):
             anchors = verts
         else:
             anchors = Nk * ck[:, None] if len(Nk) else np.zeros((1, 2))
-        return cls._make(Nk, ck, verts, rays, False, anchors)
+        return _trusted(cls, Nk, ck, verts, rays, False, anchors)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -581,7 +569,7 @@ class ConvexPolygon(Value):
         t = np.asarray(offset, dtype=float)
         if self.is_empty:
             return self
-        return ConvexPolygon._make(self.normals, self.offsets + self.normals @ t, self.vertices + t,
+        return _trusted(ConvexPolygon, self.normals, self.offsets + self.normals @ t, self.vertices + t,
                                    self.rays, False, self.anchors + t)
 
     def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> ConvexPolygon:
@@ -591,7 +579,7 @@ class ConvexPolygon(Value):
         if self.is_empty:
             return self
         normals = self.normals @ R.T
-        return ConvexPolygon._make(normals, self.offsets + normals @ t, self.vertices @ R.T + t,
+        return _trusted(ConvexPolygon, normals, self.offsets + normals @ t, self.vertices @ R.T + t,
                                    self.rays @ R.T, False, self.anchors @ R.T + t)
 
     def __repr__(self) -> str:
@@ -600,6 +588,18 @@ class ConvexPolygon(Value):
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _trusted(cls: type, normals, offsets, vertices, rays, is_empty, anchors) -> ConvexPolygon:
+    """A polygon from arrays that this module computed and knows valid, without the checks of
+    direct construction (half-plane intersection tolerates violations of its ``tol``, which the
+    checks would not)."""
+    self = object.__new__(cls)
+    for name, v in (("normals", normals), ("offsets", offsets), ("vertices", vertices),
+                    ("rays", rays), ("anchors", anchors)):
+        object.__setattr__(self, name, readonly(v))
+    object.__setattr__(self, "is_empty", bool(is_empty))
+    return self
 
 
 def _array(value: object, field: str, shape: tuple) -> np.ndarray:
