@@ -16,6 +16,7 @@ two-envelope picture as the appendix's line sweep, and it handles unbounded sets
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from functools import cache, cached_property
 
@@ -702,7 +703,10 @@ def _kernel():
 
 
 def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:
-    code, i, v = _kernel()(N, c, V, R, A, ring, len(V) * len(N) <= CHECK_PAIRS)
+    # a small polygon in a process without numba (2D robust regions) is checked by the same
+    # code interpreted, in tens of microseconds, rather than paying numba's import
+    small = len(V) * max(len(N), 1) + len(A) <= 64 and "numba" not in sys.modules
+    code, i, v = (_numbers if small else _kernel())(N, c, V, R, A, ring, len(V) * len(N) <= CHECK_PAIRS)
     if code:
         what = "vertices" if code == 1 and i < len(V) and not np.isfinite(V).all() else "normals and offsets"
         raise StanceError(f"ConvexPolygon: {_FAULTS[code].format(i=i, v=v, what=what, field=field)}")

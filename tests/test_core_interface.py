@@ -301,3 +301,22 @@ def test_exact_polyhedral_methods_refuse_a_tolerance():
             s3.cross_section(stance3(), method=method, tol=1e-6)
     with pytest.raises(StanceError, match="tol"):
         s3.cross_section(stance3(), method="projection", tol=-1.0)
+
+
+def test_the_interpreted_and_compiled_checks_agree():
+    from stance2d import polygon
+
+    P = ConvexPolygon.from_points([[0, 0], [2, 0], [2, 1], [0, 1]])
+    none = np.zeros((0, 2))
+    cases = [(P.normals, P.offsets, P.vertices, none, P.vertices, True),
+             (P.normals, P.offsets, P.vertices[::-1].copy(), none, P.vertices, True),
+             (P.normals, P.offsets, P.vertices * 0.5, none, P.vertices, True),
+             (2 * P.normals, P.offsets, P.vertices, none, P.vertices, True),
+             (P.normals, P.offsets, P.vertices, np.array([[1.0, 0.0]]), P.vertices, False)]
+    codes = []
+    for N, c, V, R, A, ring in cases:
+        args = (N, c, V, R, A, ring, True)
+        got = polygon._numbers(*args)
+        assert got == polygon._kernel()(*args)
+        codes.append(got[0])
+    assert codes == [0, 8, 6, 2, 4]
