@@ -16,6 +16,7 @@ from stance2d.errors import StanceError
 from stance2d.validate import points as as_points
 
 from .contact import Stance
+from .limits import ForceLimits
 from .problem import Wrench3
 from .region import Region
 from .section import _section
@@ -54,7 +55,8 @@ def margin_bounds(region: Region, points: object) -> tuple:
 
 def margin(stance: Stance, com: object, friction: str = "polyhedral", edges: int | None = None,
            cone: str | None = None, method: str | None = None, wrench: Wrench3 | None = None,
-           tol: float | None = None, solver: str | None = None) -> float:
+           tol: float | None = None, solver: str | None = None,
+           force_limits: ForceLimits | None = None) -> float:
     """Signed margin (m) of one CoM in the stance's cross-section (for exact cones its certified
     lower bound): ``com`` ``(3,)`` a world point (mapped into the section frame; under gravity
     only ``x, y`` matter), or ``(2,)`` section coordinates (world ``x, y`` under gravity).
@@ -62,7 +64,8 @@ def margin(stance: Stance, com: object, friction: str = "polyhedral", edges: int
     The section arguments are :func:`stance3d.cross_section`'s (``None``: each default), and an
     argument that does not apply to ``friction`` raises :class:`StanceError` naming it."""
     region = _section("margin", stance, friction, wrench,
-                      dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver))
+                      dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver,
+                           force_limits=force_limits))
     c = np.asarray(_com(com))
     point = region.from_world(c)[0] if len(c) == 3 else c
     lower, _ = margin_bounds(region, point)
