@@ -538,7 +538,7 @@ def _result(data, S, outer, inner, bound, tol, solver, stats, empty, half) -> Ex
         # the smaller inner set is farther from outer: the bound is measured again
         V = np.ascontiguousarray(outer_poly.vertices)
         bound = max(bound, float(_plane.distance_scan(V, np.ascontiguousarray(inner))[0].max()))
-    inner_poly = ConvexPolygon.from_vertices(inner)  # ccw, repeated and collinear points dropped
+    inner_poly = ConvexPolygon.from_points(inner)  # a collinear hull (two contacts) is a segment
     return ExactSection(inner_poly, outer_poly, bound, status=status, converged=bound <= tol, **common)
 
 
