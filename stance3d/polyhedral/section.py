@@ -1,8 +1,8 @@
 """The cross-section of the equilibrium prism with polyhedral friction cones (section 6).
 
-:func:`polyhedral_section` returns a :class:`CrossSection` (a :class:`stance2d.ConvexPolygon`
-in the section frame of :mod:`stance3d.problem`; under gravity: world ``(x, y)``), computed by
-one of
+:func:`polyhedral_section` returns a :class:`CrossSection` (which holds a
+:class:`stance2d.ConvexPolygon` in the section frame of :mod:`stance3d.problem`, under gravity
+world ``(x, y)``, and answers its methods), computed by one of
 
 * ``"shadow"`` (default): the exact projection by the parametric simplex of
   :mod:`stance3d.polyhedral.shadow`, certified basis by basis;
