@@ -5,7 +5,9 @@ iterative projection), :func:`cross_sections` for batches, and :func:`support_po
 Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
 :class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
 measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
-boundary of a region. :mod:`stance3d.silhouette` derives the exact section's silhouette
+boundary of a region. Every region result offers the small :class:`Region` interface
+(``status``, ``inner``, ``outer``, ``hausdorff_bound``, ``contains``, ``area``, ``is_empty``).
+:mod:`stance3d.silhouette` derives the exact section's silhouette
 system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
 :func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
@@ -24,6 +26,7 @@ from .margin import margin, margin_bounds, polygon_margin
 from .oracle import balancing_forces, is_feasible
 from .polyhedral.limited import binding_limits
 from .problem import Projection, Wrench3, projection, section_frame
+from .region import Region
 from .robust.margins import Margin, disturbance_scale, force_margin
 from .robust.polyhedron import ConvexPolyhedron
 from .robust.region import RobustRegion3, robust_region
@@ -43,6 +46,7 @@ __all__ = [
     "Margin",
     "NotUpwardError",
     "Projection",
+    "Region",
     "RobustRegion3",
     "SolverError",
     "Stance",
