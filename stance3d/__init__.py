@@ -3,8 +3,9 @@
 Polyhedral friction: :func:`cross_section` (shadow-vertex simplex, double description, or
 iterative projection), :func:`cross_sections` for batches, and :func:`support_polygon`.
 Exact Coulomb cones: ``cross_section(st, friction="exact", tol=...)`` gives an
-:class:`ExactSection` bracketed by certified inner and outer polygons; :func:`compare_friction`
-measures the polyhedral cones against it. :func:`margin` is a CoM's signed distance to the
+:class:`ExactSection` bracketed by certified inner and outer polygons, :func:`compare_friction`
+measures the polyhedral cones against it, and :func:`is_feasible_exact` is an independent
+membership oracle for exact cones (one SOCP at a given CoM). :func:`margin` is a CoM's signed distance to the
 boundary of a region. :mod:`stance3d.silhouette` derives the exact section's silhouette
 system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
 :func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
@@ -14,6 +15,7 @@ mode (curved arcs, contact-line edges and ruled straight pieces) to machine prec
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
+from .exact.membership import exact_balancing_forces, is_feasible_exact
 from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
 from .margin import margin, margin_bounds, polygon_margin
@@ -40,8 +42,10 @@ __all__ = [
     "cone_edges",
     "cross_section",
     "cross_sections",
+    "exact_balancing_forces",
     "exact_boundary",
     "is_feasible",
+    "is_feasible_exact",
     "margin",
     "margin_bounds",
     "polygon_margin",

@@ -262,7 +262,7 @@ def assert_exact_well_formed(E, stance: s3.Stance, what: str = "") -> None:
     """Shapes and types, ``inner ⊆ outer``, the bound honest (every outer vertex within it of
     ``inner``) and ``converged`` consistent, certified points inside every certified half-plane."""
     k = len(stance)
-    assert isinstance(E, s3.exact.ExactSection), what
+    assert isinstance(E, s3.ExactSection), what
     assert E.status in STATUSES, (what, E.status)
     n = len(E.directions)
     assert E.directions.shape == (n, 2) and E.values.shape == (n,) and E.points.shape == (n, 2)

@@ -332,10 +332,12 @@ def test_the_mass_does_not_matter(stance, mass):
 def test_more_friction_never_shrinks_the_section(stance, factor, extra):
     note(code(stance))
     small = exact(stance)
+    # an empty section would check nothing: such examples are rejected (hypothesis fails the
+    # test as unsatisfiable if too few remain)
+    assume(not small.is_empty)
     big = exact(with_mu(stance, stance.mu * factor + np.array(extra[:len(stance)])))
-    if not small.is_empty:
-        assert not big.is_empty
-        assert_subset(small.inner, big.outer, "smaller mu inner in larger mu outer")
+    assert not big.is_empty
+    assert_subset(small.inner, big.outer, "smaller mu inner in larger mu outer")
     if small.status == "unbounded":
         assert big.status == "unbounded"
 
@@ -665,10 +667,20 @@ def test_a_tolerance_below_double_precision_is_refused(tol):
         s3.cross_section(TRIPOD, friction="exact", tol=tol)
 
 
-@pytest.mark.parametrize("solver", ["mosek", "", "NATIVE", None, 3])
+@pytest.mark.parametrize("solver", ["mosek", "", "NATIVE", 3])
 def test_an_unknown_solver_is_refused(solver):
     with pytest.raises(StanceError, match="unknown solver"):
         s3.cross_section(TRIPOD, friction="exact", solver=solver)
+    with pytest.raises(StanceError, match="unknown solver"):
+        s3.exact.exact_section(TRIPOD, solver=solver)
+
+
+def test_no_solver_is_refused_by_exact_section_and_the_default_for_cross_section():
+    """``cross_section`` takes ``None`` for each model's default; ``exact_section`` has a real
+    default and refuses ``None``."""
+    assert s3.cross_section(TRIPOD, friction="exact", solver=None).solver == "native"
+    with pytest.raises(StanceError, match="unknown solver"):
+        s3.exact.exact_section(TRIPOD, solver=None)
 
 
 def test_other_bad_inputs_are_refused_clearly():
@@ -698,7 +710,7 @@ def test_default_tolerance_and_result_summary():
 @given(stance=stances3d(min_k=2, max_k=5))
 def test_reference_solvers_agree_with_the_native_one(solver, stance):
     note(code(stance))
-    pytest.importorskip("stance3d.exact.socp")
+    pytest.importorskip(solver)  # cvxpy / clarabel: the reference solvers' own packages
     a, b = exact(stance), exact(stance, solver=solver)
     assert b.solver == solver
     assert_exact_well_formed(b, stance, solver)

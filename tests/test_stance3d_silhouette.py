@@ -266,8 +266,10 @@ def stances(draw):
 def test_random_stances_trace_between_the_certified_bounds(st):
     B = exact_boundary(st, tol=1e-8)
     sec = B.section
-    if sec.status != "polygon" or not B.arcs:  # empty, a point, a segment, unbounded
-        return
+    # only polygons have a closed boundary to check: other examples are rejected (hypothesis
+    # fails the test as unsatisfiable if too few remain), and a polygon must have been traced
+    assume(sec.status == "polygon")
+    assert B.arcs, B
     for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True):
         assert np.linalg.norm(b.start - a.end) <= 1e-11  # as in the closure test above
         assert a.residual <= 1e-10

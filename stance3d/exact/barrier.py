@@ -653,3 +653,16 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
             _solve_one(B, E, b, off, C[d], y, False, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays,
                        steps)
     return status, outer, P, Wf, Y, rays, steps
+
+
+def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray | None, int]:
+    """A strictly feasible dual point ``y`` ``(4,)`` for direction ``c`` ``(2,)`` (every
+    ``u_i(y) = B_i y - E_i c`` strictly inside ``Q``) by phase I, and its Newton steps; ``None``
+    when phase I finds none (an unbounded direction, or one on the edge of the recession cone's
+    polar). For callers outside the compiled batch (the reference solvers' repairs)."""
+    k = B.shape[0]
+    M5, g5, x5 = np.empty((k + 1, 3, 5)), np.empty((k + 1, 3)), np.empty(5)
+    W5, ray_w = _work(k + 1, 5), np.empty((k + 1, 3))
+    st, steps = _phase1(np.ascontiguousarray(B, dtype=float), np.ascontiguousarray(E, dtype=float),
+                        np.ascontiguousarray(c, dtype=float), M5, g5, x5, W5, ray_w)
+    return (x5[:4].copy() if st == OK else None), int(steps)

@@ -41,7 +41,10 @@ would be missing), rather than return a boundary with a chord in it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
+from types import MappingProxyType
 
 import numpy as np
 
@@ -69,7 +72,8 @@ class Arc:
     ``thetas`` ``(n,)`` their support directions (a straight piece has one), ``forces``
     ``(n, k, 3)`` per unit weight, ``params`` ``(n, 2 + r)`` the solution ``(x, y, u)`` of the
     silhouette system at each point, ``residual`` the largest residual of the mode's silhouette
-    equations at ``params`` (:func:`silhouette_residual`)."""
+    equations at ``params`` (:func:`silhouette_residual`). Arrays are read-only; equality is
+    identity (``eq=False``)."""
 
     mode: tuple
     kind: str
@@ -78,6 +82,12 @@ class Arc:
     forces: np.ndarray
     params: np.ndarray
     residual: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("points", "thetas", "forces", "params"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
 
     @property
     def start(self) -> np.ndarray:
@@ -95,22 +105,40 @@ class Arc:
 @dataclass(frozen=True, eq=False)
 class ExactBoundary:
     """The boundary of the exact section as ``arcs`` in counter-clockwise order, the SOCP
-    ``section`` it was seeded from and the sympy ``system``."""
+    ``section`` it was seeded from and the sympy ``system``.
+
+    Immutable: the lambdified system of every curved arc's mode (those the tracer built, and any
+    missing one) is built at construction and kept in a read-only mapping, so
+    :meth:`support_point` fills no cache. Equality is identity (``eq=False``): a boundary is a
+    traced certificate with its own samples, and its arrays have no single-valued ``==``;
+    ``hash`` is the identity hash."""
 
     arcs: tuple
     section: object
     system: SilhouetteSystem
-    _modes: dict = field(default_factory=dict, repr=False)
+    _modes: Mapping = field(default_factory=dict, repr=False)
 
-    @property
+    def __post_init__(self) -> None:
+        modes = dict(self._modes)
+        for a in self.arcs:
+            if a.kind == "curved" and a.mode not in modes:
+                A = next(iter(modes.values())).A if modes else _Affine(self.system)
+                modes[a.mode] = _Mode(self.system, a.mode, A)
+        object.__setattr__(self, "_modes", MappingProxyType(modes))
+
+    @cached_property
     def points(self) -> np.ndarray:
         """The arcs' points in order, ``(n, 2)`` (each arc's end repeats as the next's start)."""
-        return np.vstack([a.points for a in self.arcs]) if self.arcs else np.zeros((0, 2))
+        P = np.vstack([a.points for a in self.arcs]) if self.arcs else np.zeros((0, 2))
+        P.setflags(write=False)
+        return P
 
-    @property
+    @cached_property
     def corners(self) -> np.ndarray:
         """Arc end points (mode changes), ``(m, 2)``."""
-        return np.array([a.end for a in self.arcs]) if self.arcs else np.zeros((0, 2))
+        P = np.array([a.end for a in self.arcs]) if self.arcs else np.zeros((0, 2))
+        P.setflags(write=False)
+        return P
 
     def support_point(self, theta: float) -> np.ndarray:
         """The exact boundary point with outward normal ``(cos theta, sin theta)``: by Newton on
@@ -122,9 +150,6 @@ class ExactBoundary:
             lo, hi = a.thetas[0], a.thetas[-1]
             t = lo + np.mod(theta - lo, 2 * np.pi)
             if t <= hi:
-                if a.mode not in self._modes:  # the tracer's own systems are already here
-                    A = next(iter(self._modes.values())).A if self._modes else _Affine(self.system)
-                    self._modes[a.mode] = _Mode(self.system, a.mode, A)
                 M = self._modes[a.mode]
                 j = int(np.argmin(np.abs(a.thetas - t)))
                 z, ok = M.newton(M.seed(a.params[j], a.thetas[j]), a.thetas[j])
@@ -139,7 +164,7 @@ class ExactBoundary:
                     return z[:2]
         d = np.array([np.cos(theta), np.sin(theta)])
         P = self.points
-        return P[int(np.argmax(P @ d))]
+        return P[int(np.argmax(P @ d))].copy()
 
     def __repr__(self) -> str:
         kinds = [f"{a.kind} {'/'.join(m[:2] for m in a.mode)}" for a in self.arcs]
@@ -505,10 +530,29 @@ class _Edge:
     mid: np.ndarray  # (2 + r,): a solution half-way, with the internal force centred in its range
 
 
-def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
-    """The 2-contact segment of the line through the two contacts other than ``b`` (``f_b = 0``):
-    its extreme CoM positions, each with a balancing internal force, or None when the two
-    contacts cannot hold the body anywhere on that line."""
+@dataclass(frozen=True, eq=False)
+class _Line:
+    """The solutions with ``f_b = 0`` of the 2-contact stance ``a, c``: ``X = X0 + s Ds + t Dt``
+    with the CoM at ``xy_a + s g`` (``g`` the unit direction from ``a`` to ``c``, ``length``
+    apart) and ``t`` the internal force between the two contacts."""
+
+    a: int
+    c: int
+    b: int
+    X0: np.ndarray
+    Ds: np.ndarray
+    Dt: np.ndarray
+    g: np.ndarray
+    origin: np.ndarray
+    length: float
+
+    def at(self, s: float, t: float) -> np.ndarray:
+        return self.X0 + s * self.Ds + t * self.Dt
+
+
+def _line(A: _Affine, stance: Stance, b: int) -> _Line | None:
+    """The affine solution family with contact ``b`` broken, or None when ``f_b = 0`` does not
+    put the CoM on the line through the other two (not a 2-contact stance there)."""
     a, c = [i for i in range(3) if i != b]
     xy = stance.positions[:, :2]
     L = xy[c] - xy[a]
@@ -526,82 +570,117 @@ def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
     Ds = Nul @ w  # moves the CoM by g per unit s
     X0 = X0 + Nul @ np.linalg.lstsq(Nul[:2], xy[a] - X0[:2], rcond=None)[0]
     if abs(sv[-1]) > 1e-9 * max(sv[0], 1.0) or np.linalg.norm(X0[:2] - xy[a]) > 1e-9 * max(length, 1.0):
-        return None  # f_b = 0 does not put the CoM on that line: not a 2-contact stance here
+        return None
+    return _Line(a, c, b, X0, Ds, Dt, g, xy[a], length)
 
-    def interval(s):
-        Xs = X0 + np.outer(s, Ds)
-        lo, hi = -np.inf, np.inf
-        for i in (a, c):
-            li, hi_ = _interval(A.F0[i] + Xs @ A.G[i].T, A.G[i] @ Dt, A.Q[i], A.n[i])
-            lo, hi = np.maximum(lo, li), np.minimum(hi, hi_)
-        return lo, hi
 
-    # a bracket: the outer polygon's extent along the line, and the contacts themselves
-    V = section.outer.vertices
-    span = (V - xy[a]) @ g
-    s_lo, s_hi = min(span.min(), 0.0) - 1.0, max(span.max(), length) + 1.0
-    s = np.linspace(s_lo, s_hi, 2001)
-    lo, hi = interval(s)
+def _internal_range(A: _Affine, line: _Line, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The internal forces ``t`` keeping both forces in their cones at each CoM position ``s``
+    ``(m,)`` along the line: ``(lo, hi)`` (``lo > hi`` where there is none)."""
+    Xs = line.X0 + np.outer(s, line.Ds)
+    lo, hi = -np.inf, np.inf
+    for i in (line.a, line.c):
+        li, hi_ = _interval(A.F0[i] + Xs @ A.G[i].T, A.G[i] @ line.Dt, A.Q[i], A.n[i])
+        lo, hi = np.maximum(lo, li), np.minimum(hi, hi_)
+    return lo, hi
+
+
+def _feasible(A: _Affine, line: _Line, s: float) -> bool:
+    lo, hi = _internal_range(A, line, np.array([s]))
+    return bool(lo[0] <= hi[0])
+
+
+def _bisect_end(A: _Affine, line: _Line, s_in: float, s_out: float) -> float:
+    """The last feasible position between a feasible ``s_in`` and an infeasible ``s_out``."""
+    for _ in range(200):
+        mid = 0.5 * (s_in + s_out)
+        if mid in (s_in, s_out):
+            break
+        if _feasible(A, line, mid):
+            s_in = mid
+        else:
+            s_out = mid
+    return s_in
+
+
+def _one_contact_end(A: _Affine, line: _Line, X: np.ndarray, s_in: float, side: float) -> np.ndarray:
+    """The end ``X`` found by bisection at ``s_in`` (moving outwards along ``side``), or the
+    solution where one of the two contacts holds the body alone if that is at least as far: a
+    linear system solved outright (beyond it the weak contact would have to pull), where the
+    interval test near the apex, decided by a vanishing discriminant, can stop short of it."""
+    for weak in (line.a, line.c):
+        M = np.vstack([A.G[line.b], A.G[weak]])
+        Xv = np.linalg.lstsq(M, -np.concatenate([A.F0[line.b], A.F0[weak]]), rcond=None)[0]
+        o = line.c if weak == line.a else line.a
+        fo = A.forces(Xv)[o]
+        holds = fo @ A.n[o] > 0 and fo @ A.Q[o] @ fo >= -1e-12 * (fo @ fo)
+        s_v = (Xv[:2] - line.origin) @ line.g
+        if holds and (s_v - s_in) * side >= -1e-6:
+            X = Xv
+    return X
+
+
+def _segment_ends(A: _Affine, line: _Line, section) -> np.ndarray | None:
+    """The two extreme solutions ``(2, 2 + r)`` of the segment along the line, or None when the
+    contacts hold the body nowhere on it or up to the bracket's end (unbounded along the line).
+    The bracket is the outer polygon's extent along the line, and the contacts themselves."""
+    span = (section.outer.vertices - line.origin) @ line.g
+    s = np.linspace(min(span.min(), 0.0) - 1.0, max(span.max(), line.length) + 1.0, 2001)
+    lo, hi = _internal_range(A, line, s)
     ok = lo <= hi
     if not ok.any():
         return None
     j0, j1 = np.flatnonzero(ok)[[0, -1]]
     ends = []
     for j, k in ((j0, j0 - 1), (j1, j1 + 1)):
-        s_in, s_out = s[j], s[k] if 0 <= k < len(s) else None
-        if s_out is None:
+        if not 0 <= k < len(s):
             return None  # feasible to the bracket's end: the section is unbounded along the line
-        for _ in range(200):
-            mid = 0.5 * (s_in + s_out)
-            if mid in (s_in, s_out):
-                break
-            lm, hm = interval(np.array([mid]))
-            if lm[0] <= hm[0]:
-                s_in = mid
-            else:
-                s_out = mid
-        lm, hm = interval(np.array([s_in]))
-        t = 0.5 * (lm[0] + hm[0])
-        X = X0 + s_in * Ds + t * Dt
-        side = 1.0 if s_out > s_in else -1.0
-        for weak in (a, c):
-            # the other contact alone, f_b = f_weak = 0: a linear system solved outright. Where
-            # it holds the body (its force in its cone), the segment reaches at least that far,
-            # and no further (beyond it the weak contact would have to pull); the interval test
-            # near the apex is decided by a vanishing discriminant and can stop short of it
-            M = np.vstack([A.G[b], A.G[weak]])
-            Xv = np.linalg.lstsq(M, -np.concatenate([A.F0[b], A.F0[weak]]), rcond=None)[0]
-            o = c if weak == a else a
-            fo = A.forces(Xv)[o]
-            holds = fo @ A.n[o] > 0 and fo @ A.Q[o] @ fo >= -1e-12 * (fo @ fo)
-            s_v = (Xv[:2] - xy[a]) @ g
-            if holds and (s_v - s_in) * side >= -1e-6:
-                X = Xv
-        ends.append(X)
-    ends = np.array(ends)
-    s_mid = 0.5 * (ends[0, :2] + ends[1, :2] - 2 * xy[a]) @ g
-    lm, hm = interval(np.array([s_mid]))
+        s_in = _bisect_end(A, line, s[j], s[k])
+        lm, hm = _internal_range(A, line, np.array([s_in]))
+        X = line.at(s_in, 0.5 * (lm[0] + hm[0]))
+        ends.append(_one_contact_end(A, line, X, s_in, 1.0 if s[k] > s_in else -1.0))
+    return np.array(ends)
+
+
+def _segment_mid(A: _Affine, line: _Line, ends: np.ndarray) -> np.ndarray:
+    """A solution half-way along the segment, the internal force centred in its range (any
+    finite one where the range is unbounded)."""
+    s_mid = 0.5 * (ends[0, :2] + ends[1, :2] - 2 * line.origin) @ line.g
+    lm, hm = _internal_range(A, line, np.array([s_mid]))
     if np.isfinite(lm[0] + hm[0]):
         t = 0.5 * (lm[0] + hm[0])
-    else:  # an unbounded internal force range: any finite point of it
+    else:
         t = lm[0] + 1.0 if np.isfinite(lm[0]) else hm[0] - 1.0
-    mid = X0 + s_mid * Ds + t * Dt
-    # which side: the section's inner polygon lies on the other side of the outward normal
-    nrm = np.array([-g[1], g[0]])
-    centre = section.inner.vertices.mean(axis=0)
-    if nrm @ (centre - xy[a]) > 0:
-        nrm = -nrm
-    tangent = np.array([-nrm[1], nrm[0]])
-    if (ends[1, :2] - ends[0, :2]) @ tangent < 0:
-        ends = ends[::-1]
+    return line.at(s_mid, t)
+
+
+def _supports_section(stance: Stance, line: _Line) -> bool:
+    """Whether the line supports the section: the broken contact's cone can only push the CoM
+    to one side of it (its moment about the axis through the other two contacts has one sign)."""
     P = stance.positions
-    e = P[c] - P[a]
-    axis_m = np.cross(e, P[b] - P[a])  # moment of f_b about the axis through a and c: f . axis_m
-    nb = stance.normals[b] / np.linalg.norm(stance.normals[b])
+    axis_m = np.cross(P[line.c] - P[line.a], P[line.b] - P[line.a])  # moment of f_b: f . axis_m
+    nb = stance.normals[line.b] / np.linalg.norm(stance.normals[line.b])
     along = axis_m @ nb
     across = np.linalg.norm(axis_m - along * nb)
-    supporting = abs(along) > stance.mu[b] * across
-    return _Edge(b, nrm, bool(supporting), ends, mid)
+    return bool(abs(along) > stance.mu[line.b] * across)
+
+
+def _edge(A: _Affine, stance: Stance, b: int, section) -> _Edge | None:
+    """The 2-contact segment of the line through the two contacts other than ``b`` (``f_b = 0``):
+    its extreme CoM positions, each with a balancing internal force, or None when the two
+    contacts cannot hold the body anywhere on that line."""
+    line = _line(A, stance, b)
+    ends = None if line is None else _segment_ends(A, line, section)
+    if ends is None:
+        return None
+    mid = _segment_mid(A, line, ends)
+    # which side: the section's inner polygon lies on the other side of the outward normal
+    nrm = np.array([-line.g[1], line.g[0]])
+    if nrm @ (section.inner.vertices.mean(axis=0) - line.origin) > 0:
+        nrm = -nrm
+    if (ends[1, :2] - ends[0, :2]) @ np.array([-nrm[1], nrm[0]]) < 0:
+        ends = ends[::-1]
+    return _Edge(b, nrm, _supports_section(stance, line), ends, mid)
 
 
 def _seed_modes(A: _Affine, X: np.ndarray) -> list[tuple]:
@@ -628,93 +707,145 @@ def _piece(A: _Affine, mode: tuple, kind: str, thetas, X: np.ndarray) -> Arc:
     return Arc(tuple(mode), kind, X[:, :2].copy(), np.asarray(thetas, float), A.forces(X), X)
 
 
+@dataclass(frozen=True, eq=False)
+class _Seeds:
+    """The certified SOCP support points in counter-clockwise order of their directions:
+    ``theta`` ``(n,)``, points ``P`` ``(n, 2)``, world forces ``F`` ``(n, 3, 3)``."""
+
+    theta: np.ndarray
+    P: np.ndarray
+    F: np.ndarray
+
+    @classmethod
+    def of(cls, section) -> _Seeds:
+        ok = np.isfinite(section.points[:, 0])
+        D, P, F = section.directions[ok], section.points[ok], section.forces[ok]
+        th = np.mod(np.arctan2(D[:, 1], D[:, 0]), 2 * np.pi)
+        order = np.argsort(th)
+        return cls(th[order], P[order], F[order])
+
+
+# A boundary piece as the tracer collects them: (start theta, end theta, [Arc, ...]).
+_Item = tuple
+
+
+def _edge_pieces(A: _Affine, stance: Stance, section) -> list[_Item]:
+    """Contact-line edges: the 2-contact segments whose line supports the section."""
+    items = []
+    for e in (_edge(A, stance, b, section) for b in range(3)):
+        if e is not None and e.supporting:
+            t = float(np.mod(np.arctan2(e.normal[1], e.normal[0]), 2 * np.pi))
+            X = np.array([e.ends[0], e.mid, e.ends[1]])
+            items.append((t, t, [_piece(A, A.mode(e.mid), "straight", [t], X)]))
+    return items
+
+
+def _vertex_pieces(A: _Affine, seeds: _Seeds) -> list[_Item]:
+    """Vertices: a contact that holds the body alone (the vertical in its cone) at a support
+    point of the SOCP section."""
+    items = []
+    for i in range(3):
+        others = [j for j in range(3) if j != i]
+        G = np.vstack([A.G[j] for j in others])
+        X = np.linalg.lstsq(G, -np.concatenate([A.F0[j] for j in others]), rcond=None)[0]
+        f = A.forces(X)[i]
+        near = np.linalg.norm(seeds.P - X[:2], axis=1) <= 1e-6
+        if f @ A.n[i] > 0 and f @ A.Q[i] @ f >= -1e-12 * (f @ f) and near.any():
+            t = float(np.angle(np.mean(np.exp(1j * seeds.theta[near]))))
+            mode = tuple(BROKEN if j != i else A.mode(X)[i] for j in range(3))
+            items.append((t, t, [_piece(A, mode, "vertex", [t], X[None, :])]))
+    return items
+
+
+def _curved_pieces(S: SilhouetteSystem, A: _Affine, modes, seeds: _Seeds, section,
+                   items: list[_Item]) -> list[_Item]:
+    """Curved arcs, traced from every SOCP support point that no piece found so far covers (in
+    direction, or as a known corner or vertex), in the first mode whose chain starts there."""
+    items = list(items)
+    known = np.array([p for _, _, pieces in items for a in pieces for p in a.points]).reshape(-1, 2)
+    for j in range(len(seeds.theta)):
+        th, P, F = seeds.theta[j], seeds.P[j], seeds.F[j]
+        if any(_within(th, a, b) for a, b, pieces in items if pieces[0].kind == "curved"):
+            continue
+        if len(known) and np.min(np.linalg.norm(known - P, axis=1)) <= 1e-7:
+            continue  # a corner or a vertex, already exact
+        f = F / F[:, 2].sum()
+        X = np.concatenate([P, [f[i, k] for i, k in S.free]])
+        for mode in _seed_modes(A, X):
+            got = _chain(S, modes, mode, X, th, section)
+            if got:
+                arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in got]
+                items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
+                known = np.vstack([known, arcs[0].start, arcs[-1].end])
+                break
+    return items
+
+
+def _ruled_piece(A: _Affine, pieces: list, t_end: float, nxt: _Item) -> Arc | None:
+    """The ruled straight piece from the end of ``pieces`` (ending at direction ``t_end``) to
+    the start of the next item ``nxt``, or None when they meet to ``CLOSE_TOL``: a face of the
+    lifted convex set that is a segment, at one support direction, which must lie on the
+    supporting line of the arc it leaves or joins (``RuntimeError`` otherwise: a piece would be
+    missing)."""
+    p, q = pieces[-1].params[-1], nxt[2][0].params[0]
+    if np.linalg.norm(q[:2] - p[:2]) <= CLOSE_TOL:
+        return None
+    d = q[:2] - p[:2]
+    ref = [t_end] if pieces[-1].kind == "curved" else []
+    ref += [nxt[0]] if nxt[2][0].kind == "curved" else []
+    off = max((abs(np.array([np.cos(r), np.sin(r)]) @ d) for r in ref), default=0.0)
+    if off > 1e-10 * max(1.0, np.linalg.norm(d)) or not ref:
+        raise RuntimeError(f"exact_boundary: a piece is missing between theta = {t_end:.9f} and "
+                           f"{nxt[0]:.9f} (their end points are {np.linalg.norm(d):.3g} m apart, "
+                           f"{off:.3g} m off the supporting line)")
+    mid = 0.5 * (p + q)
+    return _piece(A, A.mode(mid), "straight", [float(ref[0])], np.array([p, mid, q]))
+
+
+def _closed(A: _Affine, items: list[_Item]) -> list[Arc]:
+    """The pieces in counter-clockwise order of their support directions, with the ruled
+    pieces that join consecutive ones where they do not meet."""
+    items = sorted(items, key=lambda it: np.mod(it[0], 2 * np.pi))
+    arcs = []
+    for n, (_, t_end, pieces) in enumerate(items):
+        arcs.extend(pieces)
+        ruled = _ruled_piece(A, pieces, t_end, items[(n + 1) % len(items)])
+        if ruled is not None:
+            arcs.append(ruled)
+    return arcs
+
+
 def exact_boundary(stance: Stance, tol: float = 1e-8) -> ExactBoundary:
     """The boundary of the exact cross-section of a 3-contact stance as labelled arcs (module
     docstring), seeded from ``cross_section(stance, friction="exact", tol=tol)``; CoM-plane
     coordinates in metres, forces per unit weight. Sections that are empty, a point, a segment or
     unbounded have no closed boundary: ``arcs`` is empty."""
-    from ..section import cross_section
+    from ..exact.section import exact_section
 
     stance = as_stance(stance)
     if len(stance) != 3:
         raise StanceError(f"exact_boundary traces 3-contact stances, got {len(stance)} contacts")
-    section = cross_section(stance, friction="exact", tol=tol)
+    section = exact_section(stance, tol=tol)
     S = derive(stance)
     if section.status != "polygon":
         return ExactBoundary((), section, S)
     A = _Affine(S)
-    cache: dict = {}
+    cache: dict = {}  # the modes' lambdified systems, built while tracing and kept in the result
 
     def modes(mode):
         if mode not in cache:
             cache[mode] = _Mode(S, mode, A)
         return cache[mode]
 
-    edges = [e for e in (_edge(A, stance, b, section) for b in range(3)) if e is not None]
-
-    ok = np.isfinite(section.points[:, 0])
-    D, P, F = section.directions[ok], section.points[ok], section.forces[ok]
-    th = np.mod(np.arctan2(D[:, 1], D[:, 0]), 2 * np.pi)
-    order = np.argsort(th)
-    th, P, F = th[order], P[order], F[order]
-    items = []  # (start theta, end theta, [Arc, ...])
-    for e in edges:
-        if e.supporting:
-            t = float(np.mod(np.arctan2(e.normal[1], e.normal[0]), 2 * np.pi))
-            X = np.array([e.ends[0], e.mid, e.ends[1]])
-            items.append((t, t, [_piece(A, A.mode(e.mid), "straight", [t], X)]))
-    for i in range(3):  # a contact that holds the body alone, at a support point: a vertex
-        others = [j for j in range(3) if j != i]
-        G = np.vstack([A.G[j] for j in others])
-        X = np.linalg.lstsq(G, -np.concatenate([A.F0[j] for j in others]), rcond=None)[0]
-        f = A.forces(X)[i]
-        near = np.linalg.norm(P - X[:2], axis=1) <= 1e-6
-        if f @ A.n[i] > 0 and f @ A.Q[i] @ f >= -1e-12 * (f @ f) and near.any():
-            t = float(np.angle(np.mean(np.exp(1j * th[near]))))
-            mode = tuple(BROKEN if j != i else A.mode(X)[i] for j in range(3))
-            items.append((t, t, [_piece(A, mode, "vertex", [t], X[None, :])]))
-    known = np.array([p for _, _, pieces in items for a in pieces for p in a.points]).reshape(-1, 2)
-    for j in range(len(th)):
-        if any(_within(th[j], a, b) for a, b, pieces in items if pieces[0].kind == "curved"):
-            continue
-        if len(known) and np.min(np.linalg.norm(known - P[j], axis=1)) <= 1e-7:
-            continue  # a corner or a vertex, already exact
-        f = F[j] / F[j][:, 2].sum()
-        X = np.concatenate([P[j], [f[i, k] for i, k in S.free]])
-        for mode in _seed_modes(A, X):
-            got = _chain(S, modes, mode, X, th[j], section)
-            if got:
-                arcs = [_piece(A, m, "curved", t, zs[:, :2 + S.r]) for m, t, zs in got]
-                items.append((arcs[0].thetas[0], arcs[-1].thetas[-1], arcs))
-                known = np.vstack([known, arcs[0].start, arcs[-1].end])
-                break
-    if not items and np.max(np.ptp(P, axis=0), initial=0.0) <= 10 * tol:
+    seeds = _Seeds.of(section)
+    items = _edge_pieces(A, stance, section) + _vertex_pieces(A, seeds)
+    items = _curved_pieces(S, A, modes, seeds, section, items)
+    if not items and np.max(np.ptp(seeds.P, axis=0), initial=0.0) <= 10 * tol:
         return ExactBoundary((), section, S)  # a point to the SOCP's tolerance: no closed boundary
     if not items:
         raise RuntimeError("exact_boundary: no curved arc could be traced and no contact line supports the "
                            "section")
-    items.sort(key=lambda it: np.mod(it[0], 2 * np.pi))
-    arcs = []
-    for n, (_, t_end, pieces) in enumerate(items):
-        arcs.extend(pieces)
-        nxt = items[(n + 1) % len(items)]
-        p, q = pieces[-1].params[-1], nxt[2][0].params[0]
-        if np.linalg.norm(q[:2] - p[:2]) > CLOSE_TOL:
-            # a straight piece at one support direction (a face of the lifted convex set that is
-            # a segment): it must lie on the supporting line of the arc it leaves or joins
-            d = q[:2] - p[:2]
-            t = float(np.arctan2(-d[0], d[1]))
-            ref = [t_end] if pieces[-1].kind == "curved" else []
-            ref += [nxt[0]] if nxt[2][0].kind == "curved" else []
-            off = max((abs(np.array([np.cos(r), np.sin(r)]) @ d) for r in ref), default=0.0)
-            if off > 1e-10 * max(1.0, np.linalg.norm(d)) or not ref:
-                raise RuntimeError(f"exact_boundary: a piece is missing between theta = {t_end:.9f} and "
-                                   f"{nxt[0]:.9f} (their end points are {np.linalg.norm(d):.3g} m apart, "
-                                   f"{off:.3g} m off the supporting line)")
-            t = float(ref[0])
-            mid = 0.5 * (p + q)
-            arcs.append(_piece(A, A.mode(mid), "straight", [t], np.array([p, mid, q])))
-    arcs = [_with_residual(S, a) for a in _merge(arcs) if a.kind != "vertex"]
+    arcs = [_with_residual(S, a) for a in _merge(_closed(A, items)) if a.kind != "vertex"]
     return ExactBoundary(tuple(arcs), section, S, cache)
 
 

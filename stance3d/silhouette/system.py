@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
@@ -84,7 +84,8 @@ def _rational(v: float):
 
 @dataclass(frozen=True, eq=False)
 class SilhouetteSystem:
-    """The sympy system of a stance's exact cross-section (module docstring).
+    """The sympy system of a stance's exact cross-section (module docstring). Immutable, with
+    identity equality (``eq=False``: sympy expressions compare structurally, not as systems).
 
     ``x, y`` the CoM symbols, ``u`` the ``r`` free parameters, ``forces[i]`` the contact force
     ``(3,)`` affine in ``(x, y, u)`` (newtons per unit weight: ``m g = 1``), ``cones[i]`` the
@@ -99,7 +100,6 @@ class SilhouetteSystem:
     cones: tuple
     pushes: tuple
     free: tuple
-    _cache: dict = field(default_factory=dict, repr=False)
 
     @property
     def k(self) -> int:
@@ -160,12 +160,11 @@ class SilhouetteSystem:
         """``constraint``: the Bezout number (product of degrees) of the active equations;
         ``silhouette``: the multihomogeneous Bezout number of the Lagrange system with a generic
         line in the CoM plane (degrees read from the derived polynomials); ``equations``: their
-        degrees."""
+        degrees. Computed on each call (about 0.1 s for 3 contacts; nothing is cached, so the
+        system stays immutable) as a new dict."""
         import sympy as sp
 
-        key = ("degrees", tuple(_check_mode(mode, self.k)))
-        if key in self._cache:
-            return self._cache[key]
+        _check_mode(mode, self.k)
         eqs = self.equations(mode)
         X = self.variables
         dx = [sp.Poly(e, *X).total_degree() for e in eqs]
@@ -181,9 +180,7 @@ class SilhouetteSystem:
         factors.append(a)  # a generic line in the CoM plane
         poly = sp.Poly(sp.expand(sp.Mul(*factors)), a, b)
         silhouette = int(poly.coeff_monomial(a ** len(X) * b ** max(len(lam) - 1, 0)))
-        out = {"equations": dx, "constraint": int(constraint), "silhouette": silhouette}
-        self._cache[key] = out
-        return out
+        return {"equations": dx, "constraint": int(constraint), "silhouette": silhouette}
 
     def implicit(self, mode, max_degree: int = 4):
         """The implicit polynomial in ``(x, y)`` of the mode's boundary piece, by a lex Groebner

@@ -1,0 +1,247 @@
+"""Regressions of issues 16 and 19 on the exact-cone side: the module layout (one job per
+module, the membership oracle independent), immutable results with documented equality, the
+region interface, a refused ``contains`` tolerance, scale invariance, squeezing walls and huge
+friction coefficients. Each test failed before its fix.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import importlib
+import math
+import pathlib
+import types
+
+import numpy as np
+import pytest
+from strategies3d import TOL
+from strategies_exact import assert_subset, hausdorff, random_stance
+
+import stance3d as s3
+from stance2d import ConvexPolygon, StanceError
+from stance3d.exact import refine as refine_mod
+from stance3d.exact.data import exact_data
+
+EXACT = pathlib.Path(s3.__file__).parent / "exact"
+TRIPOD = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, 0.5)
+# the 3-contact stance of issue 19, item 2
+P19 = np.array([[.38196, -.12207, -.07513], [.25305, -.39723, -.08965], [-.16889, -.21577, .02122]])
+N19 = [[.15166, .24091, .95863], [.40826, .39331, .82379], [.0782, .34294, .9361]]
+
+
+def _imports(module: str) -> list[tuple[str, list[str]]]:
+    tree = ast.parse((EXACT / f"{module}.py").read_text())
+    return [(n.module or "", [a.name for a in n.names]) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+
+
+# ------------------------------------------------------------------ layout (issue 16)
+
+
+def test_the_exact_package_has_one_module_per_job():
+    for name in ("data", "barrier", "certify", "refine", "reference", "membership", "section", "plane"):
+        importlib.import_module(f"stance3d.exact.{name}")
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("stance3d.exact.socp")
+    assert s3.is_feasible_exact is importlib.import_module("stance3d.exact.membership").is_feasible_exact
+    assert s3.exact_balancing_forces is importlib.import_module("stance3d.exact.membership").exact_balancing_forces
+
+
+def test_the_membership_oracle_shares_nothing_with_the_section_code():
+    """It reads the stance directly: no import of the section's data, barrier, certifier,
+    reference solvers, refinement or section."""
+    for module, _ in _imports("membership"):
+        assert module.split(".")[-1] not in ("data", "barrier", "certify", "reference", "refine", "section"), module
+
+
+def test_no_exact_module_reaches_into_the_barriers_private_state():
+    for path in EXACT.glob("*.py"):
+        if path.stem == "barrier":
+            continue
+        tree = ast.parse(path.read_text())
+        private = [n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
+                   and n.value.id == "kb" and n.attr.startswith("_")]
+        assert not private, (path.name, private)
+        for module, names in _imports(path.stem):
+            if module.endswith("barrier"):
+                assert not [x for x in names if x.startswith("_")], (path.name, names)
+
+
+def test_the_refinement_returns_a_frozen_named_result():
+    data = exact_data(TRIPOD)
+    from stance3d.exact.section import native_oracle
+
+    run = refine_mod.refine(data, native_oracle(data, 1e-6), 1e-6, 100.0, 1e6)
+    assert isinstance(run, refine_mod.Refinement)
+    assert run.bound <= 1e-6 and not run.empty and run.rounds >= 1 and len(run.S.C) == len(run.S.outer)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        run.bound = 0.0  # type: ignore[misc]
+    br = refine_mod.Bracket(run.S, run.outer, run.inner, run.inner, 100.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        br.half = 1.0  # type: ignore[misc]
+
+
+def test_the_boundary_piece_finders_are_separate():
+    """The symmetric triangle (straight edges only) through the edge finder alone."""
+    from stance3d.silhouette import boundary as bd
+
+    ang = np.radians([0, 120, 240])
+    a = np.radians(20)
+    P = np.column_stack([np.cos(ang), np.sin(ang), np.zeros(3)])
+    N = np.column_stack([-np.sin(a) * np.cos(ang), -np.sin(a) * np.sin(ang), np.full(3, np.cos(a))])
+    st = s3.Stance.from_arrays(P, N, 0.5)
+    B = s3.exact_boundary(st)
+    A = bd._Affine(B.system)
+    items = bd._edge_pieces(A, st, B.section)
+    assert len(items) == 3 and all(p[2][0].kind == "straight" for p in items)
+    arcs = bd._closed(A, items)
+    assert [x.kind for x in arcs] == ["straight"] * 3
+    for x, y in zip(arcs, B.arcs, strict=True):
+        assert np.array_equal(x.points, y.points)
+
+
+# ------------------------------------------------------------------ immutable results (issue 16)
+
+
+def test_an_exact_section_is_immutable_with_identity_equality():
+    E = s3.cross_section(TRIPOD, friction="exact")
+    for name in ("points", "modes", "values", "directions", "forces", "rays", "frame"):
+        arr = getattr(E, name)
+        assert not arr.flags.writeable, name
+        with pytest.raises(ValueError):
+            arr[...] = arr
+    assert isinstance(E.stats, types.MappingProxyType)
+    with pytest.raises(TypeError):
+        E.stats["solves"] = 0  # type: ignore[index]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        E.tol = 1.0  # type: ignore[misc]
+    F = s3.cross_section(TRIPOD, friction="exact")
+    assert E == E and E != F and not (E == F)  # identity, as documented; no exception
+    assert hash(E) == hash(E) and len({E: 1, F: 2}) == 2
+
+
+def test_an_exact_boundary_fills_no_cache_and_has_identity_equality():
+    st = s3.Stance.from_arrays(P19, N19, 0.6)
+    B = s3.exact_boundary(st)
+    modes = B._modes
+    assert isinstance(modes, types.MappingProxyType)
+    before = dict(modes)
+    for theta in np.linspace(0, 2 * np.pi, 7):
+        B.support_point(theta)
+    assert B._modes is modes and dict(B._modes) == before
+    assert all(a.mode in modes for a in B.arcs if a.kind == "curved")
+    assert not B.points.flags.writeable and not B.arcs[0].points.flags.writeable
+    assert B == B and hash(B) == hash(B)
+    S = B.system
+    assert not hasattr(S, "_cache")
+    d = S.degrees(("sliding",) * 3)
+    d["constraint"] = -1  # a caller's copy: the next call is unaffected
+    assert S.degrees(("sliding",) * 3)["constraint"] == 8
+    assert S == S and hash(S) == hash(S)
+
+
+# ------------------------------------------------------------------ the region interface (issue 16)
+
+
+def test_an_exact_section_has_the_region_interface():
+    E = s3.cross_section(TRIPOD, friction="exact")
+    assert E.status == "polygon" and not E.is_empty
+    assert isinstance(E.inner, ConvexPolygon) and isinstance(E.outer, ConvexPolygon)
+    assert E.area_bounds == (E.inner.area, E.outer.area)
+    assert E.inner.area <= 0.5 <= E.outer.area and E.area == 0.5 * sum(E.area_bounds)
+    assert E.contains([0.2, 0.2]) == 1 and E.hausdorff_bound <= E.tol
+    lo, hi = s3.margin_bounds(E, [0.2, 0.2])
+    assert lo == s3.polygon_margin(E.inner, [0.2, 0.2]) and hi == s3.polygon_margin(E.outer, [0.2, 0.2])
+    assert 0.0 <= hi - lo <= E.hausdorff_bound + 1e-12
+
+
+@pytest.mark.parametrize("tol", [math.nan, -1e-9, -math.inf, math.inf, "0.1", None, True])
+def test_contains_refuses_a_bad_tolerance(tol):
+    E = s3.cross_section(TRIPOD, friction="exact")
+    with pytest.raises(StanceError, match="tol"):
+        E.contains([0.2, 0.2], tol=tol)
+
+
+def test_contains_with_a_tolerance_widens_both_sides():
+    E = s3.cross_section(TRIPOD, friction="exact")
+    p = np.array([0.5 + 1e-3, 0.5 + 1e-3])  # just outside the hypotenuse x + y <= 1
+    assert E.contains(p) == -1 and E.contains(p, tol=1e-2) == 1
+
+
+# ------------------------------------------------------------------ scale invariance (issue 19.2)
+
+
+@pytest.mark.parametrize(("scale", "tol"), [(1e-3, 1e-10), (1e3, 1e-4)])
+def test_scaling_a_stance_scales_its_section_at_the_same_cost(scale, tol):
+    """The stance of issue 19 at tol 1e-7 against the same stance scaled by ``scale`` at the same
+    relative tol: converged, the scaled section within the two bounds, a similar solve count
+    (before: 118 s, 66,648 solves, converged=False at scale 1e-3)."""
+    base = s3.cross_section(s3.Stance.from_arrays(P19, N19, 0.6), friction="exact", tol=1e-7)
+    E = s3.cross_section(s3.Stance.from_arrays(P19 * scale, N19, 0.6), friction="exact", tol=tol)
+    assert base.converged and E.converged, (base, E)
+    assert E.status == base.status == "polygon"
+    inner = ConvexPolygon.from_points(base.inner.vertices * scale)
+    outer = ConvexPolygon.from_points(base.outer.vertices * scale)
+    assert_subset(inner, E.outer, "scaled base inner in the scaled section's outer", slack=1e-12 * scale)
+    assert_subset(E.inner, outer, "scaled section's inner in the scaled base outer", slack=1e-12 * scale)
+    assert hausdorff(inner, E.inner) <= (base.hausdorff_bound * scale + E.hausdorff_bound) * (1 + 1e-6)
+    assert 0.5 <= E.stats["solves"] / base.stats["solves"] <= 2.0, (E.stats, base.stats)
+    assert E.stats["length_scale"] == pytest.approx(base.stats["length_scale"] * scale, rel=1e-12)
+
+
+def test_the_tolerance_is_checked_relative_to_the_stance_size():
+    tiny = s3.Stance.from_arrays(P19 * 1e-4, N19, 0.6)  # L = 3.3e-5 m
+    E = s3.cross_section(tiny, friction="exact", tol=1e-12)  # 3e-8 of its size (refused before)
+    assert E.converged and E.hausdorff_bound <= 1e-12
+    with pytest.raises(StanceError, match="below what double precision certifies"):
+        s3.cross_section(s3.Stance.from_arrays(P19 * 1e3, N19, 0.6), friction="exact", tol=1e-8)
+
+
+# ------------------------------------------------------------------ squeezing walls (issue 19.3)
+
+
+def test_squeezing_walls_have_the_line_as_outer_bound():
+    """Hands at height 1 m on facing vertical walls: the section is the line y = 0. Before,
+    the outer bound was the whole 200 m window (bound 100 m); the circumscribed polyhedral
+    section's half-planes (which contain the exact section) now cut it to the line."""
+    st = s3.Stance.from_arrays([[-.5, 0, 1], [.5, 0, 1]], [[1, 0, 0], [-1, 0, 0]], .5)
+    E = s3.cross_section(st, friction="exact")
+    poly = s3.cross_section(st, edges=16, cone="circumscribed")
+    assert E.status == poly.status == "unbounded" and E.converged, E
+    assert E.hausdorff_bound <= E.tol and E.stats["polyhedral_cuts"] > 0
+    assert np.allclose(np.sort(E.rays[:, 0]), [-1.0, 1.0], atol=1e-9)
+    assert max(E.outer.support((0.0, 1.0)), E.outer.support((0.0, -1.0))) <= E.hausdorff_bound + TOL
+    assert E.inner.support((1.0, 0.0)) >= E.window - 1e-6 and E.inner.support((-1.0, 0.0)) >= E.window - 1e-6
+    # sound on both sides, by the independent oracle
+    assert E.contains([3.0, 1e-4]) == -1 and not s3.is_feasible_exact(st, [3.0, 1e-4, 0.0])
+    assert E.contains([3.0, 0.0], tol=1e-9) == 1 and s3.is_feasible_exact(st, [3.0, 0.0, 0.0])
+
+
+# ------------------------------------------------------------------ huge friction (issue 19.4)
+
+
+@pytest.mark.parametrize("mu", [1e2, 1e3, 1e4])
+def test_flat_contacts_with_huge_friction_give_the_support_polygon(mu):
+    square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    E = s3.cross_section(s3.Stance.from_arrays(square, [[0, 0, 1]] * 4, mu), friction="exact")
+    want = ConvexPolygon.from_points(square[:, :2])
+    assert E.status == "polygon" and E.converged, E
+    assert_subset(E.inner, want, f"mu={mu}: inner in the square")
+    assert_subset(want, E.outer, f"mu={mu}: square in outer")
+    assert hausdorff(E.inner, want) <= E.hausdorff_bound + TOL
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_uneven_stances_with_mu_1e4_are_bracketed_by_the_polyhedral_cones(seed):
+    """mu = 1e4 (the largest accepted) on uneven stances tilted to 60 degrees: the exact section
+    converges and lies between the inscribed and circumscribed 16-edge sections."""
+    st0 = random_stance(seed, k_range=(3, 6), tilt_max=60.0)
+    st = s3.Stance.from_arrays(st0.positions, st0.normals, 1e4)
+    E = s3.cross_section(st, friction="exact")
+    assert E.converged or E.status == "unbounded", E
+    ins = s3.cross_section(st, edges=16)
+    circ = s3.cross_section(st, edges=16, cone="circumscribed")
+    if len(ins.vertices):
+        assert np.all(E.contains(ins.vertices, tol=1e-9) >= 0)
+    if not E.inner.is_empty:
+        assert np.all(circ.contains(E.inner.vertices, tol=1e-9))
