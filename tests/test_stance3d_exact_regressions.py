@@ -32,7 +32,8 @@ N19 = [[.15166, .24091, .95863], [.40826, .39331, .82379], [.0782, .34294, .9361
 
 def _imports(module: str) -> list[tuple[str, list[str]]]:
     tree = ast.parse((EXACT / f"{module}.py").read_text())
-    return [(n.module or "", [a.name for a in n.names]) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    return [(n.module or "", [a.name for a in n.names]) for n in ast.walk(tree)
+            if isinstance(n, ast.ImportFrom)]
 
 
 # ------------------------------------------------------------------ layout (issue 16)
@@ -44,14 +45,16 @@ def test_the_exact_package_has_one_module_per_job():
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("stance3d.exact.socp")
     assert s3.is_feasible_exact is importlib.import_module("stance3d.exact.membership").is_feasible_exact
-    assert s3.exact_balancing_forces is importlib.import_module("stance3d.exact.membership").exact_balancing_forces
+    membership = importlib.import_module("stance3d.exact.membership")
+    assert s3.exact_balancing_forces is membership.exact_balancing_forces
 
 
 def test_the_membership_oracle_shares_nothing_with_the_section_code():
     """It reads the stance directly: no import of the section's data, barrier, certifier,
     reference solvers, refinement or section."""
+    section_code = ("data", "barrier", "certify", "reference", "refine", "section")
     for module, _ in _imports("membership"):
-        assert module.split(".")[-1] not in ("data", "barrier", "certify", "reference", "refine", "section"), module
+        assert module.split(".")[-1] not in section_code, module
 
 
 def test_no_exact_module_reaches_into_the_barriers_private_state():
@@ -59,8 +62,8 @@ def test_no_exact_module_reaches_into_the_barriers_private_state():
         if path.stem == "barrier":
             continue
         tree = ast.parse(path.read_text())
-        private = [n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
-                   and n.value.id == "kb" and n.attr.startswith("_")]
+        private = [n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)
+                   and isinstance(n.value, ast.Name) and n.value.id == "kb" and n.attr.startswith("_")]
         assert not private, (path.name, private)
         for module, names in _imports(path.stem):
             if module.endswith("barrier"):
@@ -231,17 +234,22 @@ def test_flat_contacts_with_huge_friction_give_the_support_polygon(mu):
     assert hausdorff(E.inner, want) <= E.hausdorff_bound + TOL
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_uneven_stances_with_mu_1e4_are_bracketed_by_the_polyhedral_cones(seed):
-    """mu = 1e4 (the largest accepted) on uneven stances tilted to 60 degrees: the exact section
-    converges and lies between the inscribed and circumscribed 16-edge sections."""
-    st0 = random_stance(seed, k_range=(3, 6), tilt_max=60.0)
+@pytest.mark.parametrize("seed", [6, 9, 0])
+def test_uneven_stances_with_mu_1e4_converge_and_are_bracketed(seed):
+    """mu = 1e4 (the largest accepted) on uneven stances tilted to 60 degrees, whose sections
+    are unbounded: before, seeds 6 and 9 ended with bounds of 130-140 m (phase I could not
+    certify the rays of cones that are near half-spaces). Now converged, the section of
+    mu = 1e3 inside it (more friction never shrinks it), its inner set inside the circumscribed
+    16-edge section and the inscribed one's points not outside it."""
+    st0 = random_stance(seed, k_range=(2, 6), tilt_max=60.0)
     st = s3.Stance.from_arrays(st0.positions, st0.normals, 1e4)
     E = s3.cross_section(st, friction="exact")
-    assert E.converged or E.status == "unbounded", E
-    ins = s3.cross_section(st, edges=16)
+    assert E.converged and not E.inner.is_empty, E
+    smaller = s3.cross_section(s3.Stance.from_arrays(st0.positions, st0.normals, 1e3), friction="exact")
+    assert not smaller.inner.is_empty
+    assert np.all(E.contains(smaller.inner.vertices, tol=1e-9) >= 0)
     circ = s3.cross_section(st, edges=16, cone="circumscribed")
-    if len(ins.vertices):
-        assert np.all(E.contains(ins.vertices, tol=1e-9) >= 0)
-    if not E.inner.is_empty:
-        assert np.all(circ.contains(E.inner.vertices, tol=1e-9))
+    assert np.all(circ.contains(E.inner.vertices, tol=1e-9))
+    ins = s3.cross_section(st, edges=16)
+    pts = ins.vertices if len(ins.vertices) else ins.anchors
+    assert len(pts) and np.all(E.contains(pts, tol=1e-9) >= 0)

@@ -65,6 +65,9 @@ MAX_WINDOW = 1e6  # m: a bounded section longer than WINDOW grows the window up 
 # certificates' own slacks are ~1e-12 of the problem's scale, and the barrier's central path
 # (t ~ 20 k L / tol) and the reference solvers' tolerances stop helping below it
 MIN_RELATIVE_TOL = 1e-10
+# friction coefficient above which undecided directions are retried for rays with cones capped
+# at it (with_narrower_rays); every mu up to it certifies its rays directly
+RAY_MU = 100.0
 # edges of the circumscribed polyhedral section whose half-planes cut an unconverged outer bound
 CIRCUMSCRIBED_EDGES = 32
 # relative slack added to those half-planes (the shadow method's vertices are certified to
@@ -84,6 +87,35 @@ def native_oracle(data: ExactData, tol: float):
         return kb.support_batch(data.B, data.E, data.b, data.offset, C, Y0, warm, t_final, t_warm)
 
     return oracle
+
+
+def with_narrower_rays(oracle, stance: Stance, wrench: Wrench3 | None, tol: float):
+    """``oracle`` with its undecided directions retried for a recession ray on the stance with
+    every ``mu`` capped at ``RAY_MU`` (when some ``mu`` exceeds it). Cones with a huge ``mu`` are
+    near half-spaces whose dual cones ``n.z >= mu |z_t|`` are needles, and phase I then fails to
+    certify rays of sections that are the whole plane (``mu = 1e4``, tilts of 60 degrees). The
+    narrower cones lie inside the real ones, so their section does too and every recession
+    direction they certify is one of the real section; only rays are taken from them (their
+    half-planes would not bound the real section)."""
+    mu = as_stance(stance).mu
+    if not mu.max(initial=0.0) > RAY_MU:
+        return oracle
+    narrow = exact_data(Stance.from_arrays(stance.positions, stance.normals, np.minimum(mu, RAY_MU)), wrench)
+    narrow_oracle = native_oracle(narrow, tol)
+
+    def retried(C, Y0, warm):
+        res = oracle(C, Y0, warm)
+        undecided = np.flatnonzero(res[0] == kb.UNDECIDED)
+        if len(undecided):
+            n = len(undecided)
+            r2 = narrow_oracle(np.ascontiguousarray(C[undecided]), np.zeros((n, 4)), np.zeros(n, np.bool_))
+            got = r2[0] == kb.UNBOUNDED
+            res[0][undecided[got]] = kb.UNBOUNDED
+            res[5][undecided[got]] = r2[5][got]
+            res[6][undecided] += r2[6]
+        return res
+
+    return retried
 
 
 def _t_final(k: int, tol: float) -> float:
@@ -244,6 +276,7 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
         from .reference import reference_oracle
 
         oracle = reference_oracle(data, stol, solver)
+    oracle = with_narrower_rays(oracle, stance, wrench, stol)
     run = refine(data, oracle, stol, WINDOW / length, MAX_WINDOW / length,
                  seed=lambda: data.from_world(_inscribed_points(stance, wrench)))
     stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds)
@@ -274,6 +307,8 @@ def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
     stance's size and its offset, appended to the supports as certified directions without a
     point; the bound measured again. Unchanged (and 0 cuts) when that section is empty or has no
     half-planes, or when they do not lower the bound."""
+    if run.inner is None or not len(run.inner):
+        return run, 0  # no certified point: nothing to measure a bound against
     try:
         poly = polyhedral_section(stance, edges=CIRCUMSCRIBED_EDGES, cone="circumscribed",
                                   wrench=wrench).outer
