@@ -5,9 +5,9 @@ solver=S)`` for the three support solvers of :mod:`stance3d.exact.section`, each
 adaptive loop to the same certified Hausdorff gap ``tol``:
 
 - ``native``    :mod:`stance3d.exact.barrier`, the compiled barrier method on the 4-variable dual;
-- ``cvxpy``     :mod:`stance3d.exact.socp`, one parametrised DPP problem per stance re-solved by Clarabel
+- ``cvxpy``     :mod:`stance3d.exact.reference`, one parametrised DPP problem per stance re-solved by Clarabel
                 through cvxpy for every support direction;
-- ``clarabel``  :mod:`stance3d.exact.socp`, Clarabel's own Python API, one solver built per direction.
+- ``clarabel``  :mod:`stance3d.exact.reference`, Clarabel's own Python API, one solver built per direction.
 
 Every answer is certified in the same way (weak-duality half-planes checked by the native margin
 test, forces projected and checked in the cones), so the three are comparable: each cell reports

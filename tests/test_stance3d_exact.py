@@ -661,7 +661,7 @@ def test_a_tolerance_that_is_not_a_positive_number_is_refused(tol):
         s3.cross_section(TRIPOD, friction="exact", tol=tol)
 
 
-@pytest.mark.parametrize("tol", [1e-12, 5e-11])
+@pytest.mark.parametrize("tol", [1e-12, 3e-11])  # TRIPOD: L = 0.745 m, so 3.7e-11 m is the limit
 def test_a_tolerance_below_double_precision_is_refused(tol):
     with pytest.raises(StanceError, match="below what double precision certifies"):
         s3.cross_section(TRIPOD, friction="exact", tol=tol)

@@ -15,8 +15,9 @@ The problem is posed in units of the stance's size (:mod:`stance3d.exact.data`: 
 about the contacts' centroid divided by their largest distance ``L`` from it) and refined there
 (:mod:`stance3d.exact.refine`) to the relative gap ``tol / L``, then scaled back: a stance
 scaled by ``s`` has its section scaled by ``s`` at the same cost for the same relative gap.
-Double precision certifies relative gaps down to ``1e-10`` (``MIN_RELATIVE_TOL``): smaller
-``tol / L`` are refused.
+Double precision certifies relative gaps down to ``5e-11`` (``MIN_RELATIVE_TOL``; the
+certificates' own slacks are ~1e-12 of the scale): smaller ``tol / L`` are refused. Below about
+``1e-8`` the cost grows steeply (curved arcs need ~``tol**-0.5`` directions).
 
 The support solves (``solver``) are ``"native"`` (:mod:`stance3d.exact.barrier`, a compiled
 barrier method on the 4-variable dual) or ``"cvxpy"`` / ``"clarabel"``
@@ -64,7 +65,7 @@ MAX_WINDOW = 1e6  # m: a bounded section longer than WINDOW grows the window up 
 # the smallest gap tol / L (L the stance's size) that double precision certifies: the
 # certificates' own slacks are ~1e-12 of the problem's scale, and the barrier's central path
 # (t ~ 20 k L / tol) and the reference solvers' tolerances stop helping below it
-MIN_RELATIVE_TOL = 1e-10
+MIN_RELATIVE_TOL = 5e-11
 # friction coefficient above which undecided directions are retried for rays with cones capped
 # at it (with_narrower_rays); every mu up to it certifies its rays directly
 RAY_MU = 100.0
@@ -258,7 +259,7 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
                   solver: str = "native") -> ExactSection:
     """The cross-section with exact cones, to a certified Hausdorff gap ``tol`` (m).
 
-    ``tol`` may be as small as ``1e-10 L`` (``L`` the contacts' largest distance from their
+    ``tol`` may be as small as ``5e-11 L`` (``L`` the contacts' largest distance from their
     centroid, :func:`stance3d.exact.data.length_scale`): the problem is solved in units of ``L``,
     so the cost depends on ``tol / L`` only, and smaller relative gaps are refused."""
     stance = as_stance(stance)
