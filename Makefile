@@ -18,8 +18,9 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out
 
+# one pytest worker per core (pytest-xdist): the suite is CPU-bound, and a 2-core machine halves it
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 	$(BIN)/ruff check .
 
 lint: $(STAMP)
@@ -38,6 +39,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_3d_exact.py
 	$(BIN)/python benchmarks/bench_robots.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
+	$(BIN)/python benchmarks/bench_actuation.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
