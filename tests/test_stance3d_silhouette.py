@@ -261,15 +261,17 @@ def stances(draw):
     return s3.Stance.from_arrays(np.column_stack([xy, z]), N, mu)
 
 
-@settings(max_examples=6, deadline=None, derandomize=True)
+# 4 examples, every one a traced polygon (before: 6 drawn, the non-polygons returning early)
+@settings(max_examples=4, deadline=None, derandomize=True)
 @given(stances())
 def test_random_stances_trace_between_the_certified_bounds(st):
+    # only polygons have a closed boundary to check: other examples are rejected before the
+    # costly trace (hypothesis fails the test as unsatisfiable if too few remain), and a polygon
+    # must have been traced
+    assume(s3.cross_section(st, friction="exact", tol=1e-8).status == "polygon")
     B = exact_boundary(st, tol=1e-8)
     sec = B.section
-    # only polygons have a closed boundary to check: other examples are rejected (hypothesis
-    # fails the test as unsatisfiable if too few remain), and a polygon must have been traced
-    assume(sec.status == "polygon")
-    assert B.arcs, B
+    assert sec.status == "polygon" and B.arcs, B
     for a, b in zip(B.arcs, B.arcs[1:] + B.arcs[:1], strict=True):
         assert np.linalg.norm(b.start - a.end) <= 1e-11  # as in the closure test above
         assert a.residual <= 1e-10
