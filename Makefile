@@ -14,9 +14,9 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # the main job: a quadruped on a 20 degree slope (its region, support polygon and CoM margin;
-# a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/)
+# a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/, replaced on a rerun)
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out
+	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out --force
 
 # one pytest worker per core (pytest-xdist): the suite is CPU-bound, and a 2-core machine halves it
 test: $(STAMP)
@@ -39,6 +39,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_3d_exact.py
 	$(BIN)/python benchmarks/bench_robots.py
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
+	$(BIN)/python benchmarks/bench_robust3d.py
 	$(BIN)/python benchmarks/bench_actuation.py
 
 clean:
