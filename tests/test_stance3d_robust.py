@@ -24,7 +24,7 @@ from strategies3d import stances3d
 import stance2d
 import stance3d as s3
 from stance2d import StanceError
-from stance3d.exact.socp import is_feasible_exact
+from stance3d.exact.membership import is_feasible_exact
 
 TOL = 1e-9  # LP-exact geometry (shadow vertices certified to 1e-9; in practice ~1e-13 m)
 MARGIN = 1e-6  # oracle points at least this far from the boundary (HiGHS' 1e-7 tolerances)
