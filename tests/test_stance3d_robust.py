@@ -621,3 +621,34 @@ def test_two_contacts_give_flat_regions():
     S = s3.robust_region(stance, Wside)
     assert S.status == "segment" and len(S.outer.vertices) == 2
     assert held_everywhere(stance, S.outer.vertices.mean(axis=0), Wside)
+
+
+def test_a_zonotope_without_generators_is_its_centre():
+    """Was: a raw numpy reshape error from ``vertices`` (found by the limb-motion work, where a
+    limb that does not move gives no generator)."""
+    c = np.array([0.0, 0.0, -2.0, 0.1, 0.0, 0.0])
+    W = s3.WrenchSet.zonotope(c, np.zeros((0, 6)))
+    assert W.vertices.shape == (1, 6)
+    assert np.array_equal(W.vertices[0], c)
+
+
+def test_a_failed_facet_list_falls_back_to_the_vertex_lp(monkeypatch):
+    """cdd's facet list can fail its own check (talos' eight coplanar sole corners, found by the
+    limb-motion work): a zonotope's default method then falls back to the exact LP over its
+    vertices and says so; an explicitly asked method still raises."""
+    import stance3d.robust.margins as margins
+
+    stance = flat_stance()
+    com = np.array([0.45, 0.55, 0.8])
+    Z = s3.WrenchSet.zonotope([0, 0, -1, 0, 0, 0], np.diag([0.1, 0.1, 0, 0.05, 0.05, 0.05])[[0, 1, 3, 4, 5]])
+    expected = s3.disturbance_scale(stance, com, Z, method="lp").value
+
+    def broken(*args, **kwargs):
+        raise s3.SolverError("a generator violates a facet")
+
+    monkeypatch.setattr(margins, "_scale_facets", broken)
+    got = s3.disturbance_scale(stance, com, Z)
+    assert got.method == "lp" and "fallback_reason" in got.stats
+    assert got.value == pytest.approx(expected, abs=1e-12)
+    with pytest.raises(s3.SolverError):
+        s3.disturbance_scale(stance, com, Z, method="facets")

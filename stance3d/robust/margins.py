@@ -46,7 +46,7 @@ from stance2d.validate import vector
 
 from ..contact import Stance, cross3
 from ..problem import Wrench3, as_stance
-from .wrenchset import WrenchSet, as_wrench_set
+from .wrenchset import MAX_GENERATORS, WrenchSet, as_wrench_set
 
 HELD_TOL = 1e-9  # (unit rows, forces per unit weight) slack below which the nominal counts as held
 MAX_EDGES = 256  # exact cones by LP brackets
@@ -238,10 +238,23 @@ def disturbance_scale(stance: Stance, com: object, W: WrenchSet | None, friction
     method = ("facets" if W.is_zonotope else "lp") if method is None else method
     if method not in ("lp", "facets"):
         raise StanceError(f"disturbance_scale: method must be 'lp' or 'facets', got {method!r}")
-    solve = _scale_lp if method == "lp" else _scale_facets
-    value, lo, hi, status, stats = _bracket(lambda N, k: solve(stance, c, W, N, k), friction, edges, cone,
-                                            1e-6 if tol is None else tol,
-                                            MAX_EDGES if method == "lp" else MAX_FACET_EDGES)
+    asked = method
+
+    def run(method):
+        solve = _scale_lp if method == "lp" else _scale_facets
+        return _bracket(lambda N, k: solve(stance, c, W, N, k), friction, edges, cone,
+                        1e-6 if tol is None else tol, MAX_EDGES if method == "lp" else MAX_FACET_EDGES)
+
+    try:
+        value, lo, hi, status, stats = run(method)
+    except SolverError as exc:
+        # cdd's facet list can fail its own check (many coplanar sole corners, e.g. a humanoid's
+        # eight): the LP over the vertices is exact too, so a default choice falls back to it
+        if asked is not None or method != "facets" or len(W.generators) > MAX_GENERATORS:
+            raise
+        method = "lp"
+        value, lo, hi, status, stats = run(method)
+        stats = dict(stats, fallback_reason=str(exc))
     return Margin(value, lo, hi, status, method, None, stats)
 
 

@@ -170,7 +170,8 @@ class WrenchSet:
         if m > MAX_GENERATORS:
             raise StanceError(f"wrench zonotope: {m} generators make 2^{m} vertices; at most "
                               f"{MAX_GENERATORS} are enumerated")
-        signs = np.array(list(itertools.product((-1.0, 1.0), repeat=m))).reshape(-1, m)
+        # 2^m rows; m = 0 is the one empty sign pattern (the centre alone)
+        signs = np.array(list(itertools.product((-1.0, 1.0), repeat=m)), dtype=float).reshape(2**m, m)
         V = self.center + signs @ self.generators
         V = np.unique(V, axis=0)
         zero = np.linalg.norm(V[:, :3], axis=1) <= 1e-12 * max(1.0, float(np.abs(V).max()))
