@@ -235,10 +235,10 @@ def disturbance_scale(stance: Stance, com: object, W: WrenchSet | None, friction
         edges = 8 if edges is None else edges
         cone = "inscribed" if cone is None else cone
     _check(friction, edges, cone, tol)
+    asked = method
     method = ("facets" if W.is_zonotope else "lp") if method is None else method
     if method not in ("lp", "facets"):
         raise StanceError(f"disturbance_scale: method must be 'lp' or 'facets', got {method!r}")
-    asked = method
 
     def run(method):
         solve = _scale_lp if method == "lp" else _scale_facets
