@@ -161,6 +161,10 @@ class ConvexPolygon(Value):
         if len(p) == 0:
             return cls.empty()
         p = np.unique(p, axis=0)  # sorted by x then y
+        # points apart by a few ulps of their coordinates are one point: the half-plane form
+        # cannot tell a segment that short from a point (its two offsets round together)
+        if len(p) > 1 and np.abs(p - p[0]).max() <= 8 * np.finfo(float).eps * np.abs(p).max():
+            p = p[:1]
         if len(p) <= 2:
             hull = p
         else:

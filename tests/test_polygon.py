@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from strategies import TOL, snapped
 
@@ -79,6 +79,7 @@ def pairwise_vertices(N: np.ndarray, c: np.ndarray, tol: float = 1e-10) -> np.nd
 
 
 @given(st.one_of(grid_clouds, point_clouds))
+@example(pts=[(-1.0, 0.0), (-0.9999999999999999, 0.0)])  # one ulp apart: a point, both ways
 def test_from_points_round_trips_through_halfplanes(pts):
     P = ConvexPolygon.from_points(pts)
     Q = ConvexPolygon.from_halfplanes(P.normals, P.offsets)
