@@ -5,7 +5,7 @@ Cor. 2.2), the five-strip construction (Lemmas 3.1, 3.2), the line sweep (append
 parallelograms (Theorem 2), and the convex-polygon geometry the 3D code reuses.
 """
 
-from .contact import Contact, Stance
+from .contact import MU_MAX, Contact, Stance
 from .errors import NotUpwardError, SolverError, StanceError
 from .graphical import PairwiseStrip, pairwise_strip
 from .hull import hull_strip
@@ -17,6 +17,7 @@ from .sweep import line_sweep
 from .wrench import Wrench, WrenchBox, WrenchPolygon
 
 __all__ = [
+    "MU_MAX",
     "Contact",
     "ConvexPolygon",
     "FeasibleStrip",

@@ -14,7 +14,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import StanceError
-from .validate import contact_list, scalar, unit, vector
+from .validate import array, contact_list, scalar, unit, unit_rows, vector
+
+MU_MAX = 1e4
+"""The largest friction coefficient accepted (2D and 3D). A cone of half-angle atan(mu) differs
+from the whole half-plane (half-space) by ~1/mu rad, and beyond ~1e4 the unit generators'
+normal components (~1/mu) fall to the level where the solvers' 1e-9 feasibility tolerances no
+longer tell a cone from its tangent plane: a larger mu is refused rather than answered wrongly.
+Friction that high is effectively a bonded contact."""
+MU_WHY = " (MU_MAX: beyond it the cone is a half-space to the solvers' tolerance)"
 
 
 def rotate(v: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
@@ -51,7 +59,7 @@ class Contact:
                  *, name: str = "contact"):
         object.__setattr__(self, "position", vector(position, 2, "position", name))
         object.__setattr__(self, "normal", unit(normal, 2, "normal", name))
-        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
+        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0, maximum=MU_MAX, why=MU_WHY))
 
     @property
     def edges(self) -> tuple[np.ndarray, np.ndarray]:
@@ -95,12 +103,7 @@ class Stance:
 
         Validated row by row, vectorised: the error names the first offending contact.
         """
-        try:
-            pos = np.array(positions, dtype=float)
-            nor = np.array(normals, dtype=float)
-            mus = np.array(mu, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise StanceError(f"positions, normals and mu must be numeric arrays: {exc}") from exc
+        pos, nor, mus = array(positions, "positions"), array(normals, "normals"), array(mu, "mu")
         if pos.ndim != 2 or pos.shape[1] != 2 or len(pos) == 0:
             raise StanceError(f"positions must have shape (k, 2) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
@@ -108,22 +111,23 @@ class Stance:
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         mus = np.broadcast_to(mus, (len(pos),)).copy()
-        norms = np.linalg.norm(nor, axis=1)
+        finite = np.all(np.isfinite(nor), axis=1)
+        units, norms = unit_rows(np.where(finite[:, None], nor, 0.0))
         checks = (("position", ~np.all(np.isfinite(pos), axis=1), "must be finite"),
-                  ("normal", ~np.all(np.isfinite(nor), axis=1), "must be finite"),
+                  ("normal", ~finite, "must be finite"),
                   ("normal", ~(norms > 1e-12), "must be non-zero"),
                   ("mu", ~np.isfinite(mus), "must be finite"),
-                  ("mu", mus < 0, "must be >= 0.0"))
+                  ("mu", mus < 0, "must be >= 0.0"),
+                  ("mu", mus > MU_MAX, f"must be <= {MU_MAX:g}{MU_WHY}"))
         for fieldname, bad, what in checks:
             if np.any(bad):
                 i = int(np.flatnonzero(bad)[0])
                 value = {"position": pos, "normal": nor, "mu": mus}[fieldname][i]
                 raise StanceError(f"contact {i}: {fieldname} {what}, got {np.asarray(value).tolist()}")
         self = object.__new__(cls)
-        # rows already unit to rounding are kept (as ``validate.unit`` does), so a stance rebuilt
-        # from its own arrays is bit-identical
-        norms = np.where(np.abs(norms - 1.0) <= 4 * np.finfo(float).eps, 1.0, norms)
-        cls._fill(self, pos, nor / norms[:, None], mus)
+        # normalised as ``validate.unit`` does: by the largest component first (no overflow),
+        # rows already unit to rounding kept, so a stance rebuilt from its arrays is bit-identical
+        cls._fill(self, pos, units, mus)
         return self
 
     def __len__(self) -> int:
@@ -155,7 +159,8 @@ class Stance:
 
     def transformed(self, rotation: float = 0.0, translation: Sequence[float] = (0.0, 0.0)) -> Stance:
         """The stance rotated by ``rotation`` radians about the origin, then translated."""
-        t = vector(translation, 2, "translation")
+        rotation = scalar(rotation, "rotation", "transformed")
+        t = vector(translation, 2, "translation", "transformed")
         return Stance.from_arrays(rotate(self.positions, rotation) + t,
                                   rotate(self.normals, rotation), self.mu)
 

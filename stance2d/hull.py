@@ -17,6 +17,7 @@ import numpy as np
 
 from .contact import Stance, as_stance, cross
 from .strip import FeasibleStrip
+from .validate import tolerance
 from .wrench import Wrench, as_wrench
 
 _BLOCK = 2048
@@ -99,6 +100,7 @@ def _recession_signs(g: np.ndarray, c: np.ndarray, tol: float) -> tuple[bool, bo
 def hull_strip(stance: Stance, wrench: Wrench | None = None, tol: float = 1e-12) -> FeasibleStrip:
     """``R(w)`` as the convex hull of all pairwise strips (Prop. 2.1), without an LP."""
     stance, w = as_stance(stance), as_wrench(wrench)
+    tol = tolerance(tol, "tol", "hull_strip")
     mag = float(np.linalg.norm(w.force))
     b = -np.asarray(w.force) / mag
     o = stance.positions.mean(axis=0)

@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import linprog, nnls
 
 from .contact import Stance, as_stance, cross
-from .errors import SolverError
+from .errors import SolverError, StanceError
 from .validate import points as as_points
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
 
@@ -42,6 +42,9 @@ def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) 
     or ``None`` if there are none (eq. 1 solved as an LP feasibility problem)."""
     stance, w = as_stance(stance), as_wrench(wrench)
     x, _ = as_points(com, 2, "com")
+    if len(x) != 1:
+        raise StanceError(f"balancing_forces: com must be one point of shape (2,), got shape "
+                          f"{np.shape(com)} (is_feasible takes many)")
     g = stance.generators
     rel = stance.generator_points - x[0]
     mag = float(np.linalg.norm(w.force))

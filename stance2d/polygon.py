@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import StanceError
+from .validate import array, rotation_matrix, tolerance, vector
 from .validate import points as as_points
 
 _EMPTY2 = np.zeros((0, 2))
@@ -191,8 +192,15 @@ class ConvexPolygon:
         the largest offset: constraints violated by less than that count as touching, which is
         what makes a zero-width strip a segment rather than empty.
         """
-        N = np.asarray(normals, dtype=float).reshape(-1, 2)
-        c = np.asarray(offsets, dtype=float).reshape(-1)
+        N, c = array(normals, "normals", "halfplanes"), array(offsets, "offsets", "halfplanes")
+        tol = tolerance(tol, "tol", "halfplanes")
+        if N.shape == (2,):
+            N = N[None]
+        if N.ndim != 2 or N.shape[1] != 2:
+            raise StanceError(f"halfplanes: normals must have shape (m, 2), got shape {N.shape}")
+        c = c.reshape(-1) if c.ndim <= 1 else c
+        if c.ndim != 1:
+            raise StanceError(f"halfplanes: offsets must have shape (m,), got shape {c.shape}")
         if len(N) != len(c):
             raise StanceError(f"halfplanes: {len(N)} normals but {len(c)} offsets")
         if not (np.all(np.isfinite(N)) and np.all(~np.isnan(c))):
@@ -409,6 +417,7 @@ class ConvexPolygon:
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether points ``(n, 2)`` (or one ``(2,)``) lie in the set, within ``tol`` metres."""
         p, single = as_points(points, 2)
+        tol = tolerance(tol, "tol", "contains")
         if self.is_empty:
             inside = np.zeros(len(p), bool)
         elif len(self.normals) == 0:
@@ -425,7 +434,7 @@ class ConvexPolygon:
 
     def support(self, direction: object) -> float:
         """``max_{x in set} direction . x`` (``inf`` if unbounded that way, ``-inf`` if empty)."""
-        u = np.asarray(direction, dtype=float)
+        u = vector(direction, 2, "direction", "support")
         if self.is_empty:
             return -np.inf
         if len(self.rays) and np.max(self.rays @ u) > 1e-12 * np.linalg.norm(u):
@@ -474,6 +483,7 @@ class ConvexPolygon:
         at a finite vertex (or a boundary point when there is none), and with different cones
         the distance is infinite.
         """
+        _check_polygon(other, "hausdorff")
         if self.is_empty and other.is_empty:
             return 0.0
         if self.is_empty or other.is_empty:
@@ -488,6 +498,7 @@ class ConvexPolygon:
 
     def intersection(self, other: ConvexPolygon) -> ConvexPolygon:
         """The intersection of two convex sets."""
+        _check_polygon(other, "intersection")
         if self.is_empty or other.is_empty:
             return ConvexPolygon.empty()
         return ConvexPolygon.from_halfplanes(np.vstack([self.normals, other.normals]),
@@ -495,7 +506,7 @@ class ConvexPolygon:
 
     def translated(self, offset: object) -> ConvexPolygon:
         """The set moved by ``offset`` ``(2,)``."""
-        t = np.asarray(offset, dtype=float)
+        t = vector(offset, 2, "offset", "translated")
         if self.is_empty:
             return self
         return ConvexPolygon(self.normals, _frozen(self.offsets + self.normals @ t),
@@ -503,15 +514,18 @@ class ConvexPolygon:
                              _frozen(self.anchors + t))
 
     def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> ConvexPolygon:
-        """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix``."""
-        R = np.asarray(matrix, dtype=float)
-        t = np.asarray(offset, dtype=float)
+        """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix`` (a rotation
+        or a reflection; anything else is refused, since it would not map the unit normals)."""
+        R = rotation_matrix(matrix, 2, "transformed", "matrix", reflections=True)
+        t = vector(offset, 2, "offset", "transformed")
         if self.is_empty:
             return self
         normals = self.normals @ R.T
+        vertices, anchors = self.vertices @ R.T + t, self.anchors @ R.T + t
+        if np.linalg.det(R) < 0:  # a reflection reverses the boundary: keep it counter-clockwise
+            vertices, anchors = vertices[::-1], anchors[::-1]
         return ConvexPolygon(_frozen(normals), _frozen(self.offsets + normals @ t),
-                             _frozen(self.vertices @ R.T + t), _frozen(self.rays @ R.T), False,
-                             _frozen(self.anchors @ R.T + t))
+                             _frozen(vertices), _frozen(self.rays @ R.T), False, _frozen(anchors))
 
     def __repr__(self) -> str:
         if self.is_empty:
@@ -519,6 +533,11 @@ class ConvexPolygon:
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _check_polygon(other: object, where: str) -> None:
+    if not isinstance(other, ConvexPolygon):
+        raise StanceError(f"{where}: other must be a ConvexPolygon, got {type(other).__name__}")
 
 
 def _distance_to_boundary(p: np.ndarray, V: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .polygon import ConvexPolygon
 from .validate import points as as_points
+from .validate import tolerance
 from .wrench import Wrench, as_wrench
 
 
@@ -101,6 +102,7 @@ class FeasibleStrip:
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether CoM locations ``(n, 2)`` (or one ``(2,)``) lie in the strip, within ``tol`` m."""
         p, single = as_points(points, 2)
+        tol = tolerance(tol, "tol", "contains")
         if self.is_empty:
             out = np.zeros(len(p), bool)
         else:

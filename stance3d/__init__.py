@@ -11,6 +11,7 @@ system with sympy (its degrees and, where sympy can, its eliminated boundary cur
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
 """
 
+from stance2d.contact import MU_MAX
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
@@ -23,6 +24,7 @@ from .section import CrossSection, cross_section, cross_sections, support_polygo
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 
 __all__ = [
+    "MU_MAX",
     "Arc",
     "Contact",
     "CrossSection",

@@ -25,8 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance2d.contact import MU_MAX, MU_WHY
 from stance2d.errors import StanceError
-from stance2d.validate import contact_list, scalar, unit, vector
+from stance2d.validate import array, contact_list, rotation_matrix, scalar, unit, unit_rows, vector
+
+# a generator's cosine with the normal below this makes a cone wider than mu = MU_MAX allows
+_MIN_COSINE = 1.0 / float(np.hypot(1.0, MU_MAX))
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -63,6 +67,32 @@ def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
     return normals[:, None, :] + (scale * np.asarray(mu))[:, None, None] * radial
 
 
+def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
+    """Explicit cone edges ``(m, 3)``, normalised (safely: by the largest component first),
+    each pushing along ``normal``: a generator with ``g . n <= 0`` would let the contact pull
+    the body, and one flatter than a cone of ``mu = MU_MAX`` is refused as ``mu`` is."""
+    g = array(value, "generators", name)
+    if g.ndim != 2 or g.shape[1] != 3 or len(g) == 0:
+        raise StanceError(f"{name}: generators must have shape (m, 3) with m >= 1, got {g.shape}")
+    if not np.all(np.isfinite(g)):
+        raise StanceError(f"{name}: generators must be finite")
+    g, norms = unit_rows(g)
+    if not np.all(norms > 0):  # directions of any positive scale (normalised safely above)
+        j = int(np.flatnonzero(~(norms > 0))[0])
+        raise StanceError(f"{name}: generators must be non-zero vectors (generator {j} is not)")
+    cosine = g @ normal
+    if np.any(cosine <= 0):
+        j = int(np.flatnonzero(cosine <= 0)[0])
+        raise StanceError(f"{name}: generator {j} {g[j].tolist()} pulls (generators . normal must be "
+                          "> 0: a contact can only push)")
+    if np.any(cosine < _MIN_COSINE):
+        j = int(np.flatnonzero(cosine < _MIN_COSINE)[0])
+        raise StanceError(f"{name}: generator {j} {g[j].tolist()} is flatter than a cone of "
+                          f"mu = {MU_MAX:g}{MU_WHY}")
+    g.setflags(write=False)
+    return g
+
+
 @dataclass(frozen=True)
 class Contact:
     """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
@@ -77,19 +107,9 @@ class Contact:
                  generators: object = None, *, name: str = "contact"):
         object.__setattr__(self, "position", vector(position, 3, "position", name))
         object.__setattr__(self, "normal", unit(normal, 3, "normal", name))
-        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
-        if generators is not None:
-            g = np.asarray(generators, dtype=float)
-            if g.ndim != 2 or g.shape[1] != 3 or len(g) == 0:
-                raise StanceError(f"{name}: generators must have shape (m, 3), got {g.shape}")
-            if not np.all(np.isfinite(g)):
-                raise StanceError(f"{name}: generators must be finite")
-            norms = np.linalg.norm(g, axis=1)
-            if not np.all(norms > 1e-12):
-                raise StanceError(f"{name}: generators must be non-zero vectors")
-            g = g / np.where(np.abs(norms - 1.0) <= 4 * np.finfo(float).eps, 1.0, norms)[:, None]
-            g.setflags(write=False)
-        object.__setattr__(self, "generators", None if generators is None else g)
+        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0, maximum=MU_MAX, why=MU_WHY))
+        g = None if generators is None else _generators(generators, self.normal, name)
+        object.__setattr__(self, "generators", g)
 
 
 @dataclass(frozen=True)
@@ -118,19 +138,24 @@ class Stance:
     def from_arrays(cls, positions: object, normals: object, mu: object,
                     generators: Sequence | None = None) -> Stance:
         """Build from ``(k, 3)`` positions and normals and ``(k,)`` (or scalar) mu."""
-        pos = np.asarray(positions, dtype=float)
-        nor = np.asarray(normals, dtype=float)
-        if pos.ndim != 2 or pos.shape[1] != 3:
-            raise StanceError(f"positions must have shape (k, 3), got {pos.shape}")
+        pos, nor, mus = array(positions, "positions"), array(normals, "normals"), array(mu, "mu")
+        if pos.ndim != 2 or pos.shape[1] != 3 or len(pos) == 0:
+            raise StanceError(f"positions must have shape (k, 3) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
             raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
-        mus = np.asarray(mu, dtype=float)
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         mus = np.broadcast_to(mus, (len(pos),))
-        gens = [None] * len(pos) if generators is None else list(generators)
+        if generators is None:
+            gens = [None] * len(pos)
+        else:
+            try:
+                gens = list(generators)
+            except TypeError as exc:
+                raise StanceError(f"generators must be a sequence of (m, 3) arrays or None, one per "
+                                  f"contact, got {type(generators).__name__}") from exc
         if len(gens) != len(pos):
-            raise StanceError(f"generators must be given for all {len(pos)} contacts")
+            raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
         return cls(Contact(p, n, m, g, name=f"contact {i}")
                    for i, (p, n, m, g) in enumerate(zip(pos, nor, mus, gens, strict=True)))
 
@@ -163,8 +188,8 @@ class Stance:
     def transformed(self, rotation: object = None, translation: Sequence[float] = (0, 0, 0)) -> Stance:
         """The stance moved rigidly: ``x -> R x + t`` (``R`` a 3x3 rotation). Explicit
         generators rotate with it; polyhedral cones are rebuilt in the new tangent frame."""
-        R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-        t = vector(translation, 3, "translation")
+        R = np.eye(3) if rotation is None else rotation_matrix(rotation, 3, "transformed")
+        t = vector(translation, 3, "translation", "transformed")
         gens = [None if g is None else g @ R.T for g in self.explicit]
         return Stance.from_arrays(self.positions @ R.T + t, self.normals @ R.T, self.mu, gens)
 

@@ -255,11 +255,19 @@ def bretl_projection(P: Projection, tol: float = 1e-9) -> tuple[ConvexPolygon, f
     Where vertices lie more than ``tol / 1e-12`` metres from the origin, rounding makes ``tol``
     unreachable there and the loop stops at 1e-12 relative to the coordinates; the returned gap
     is always what was certified."""
-    if not (isinstance(tol, float | int) and np.isfinite(tol) and tol > 0):
+    if not (isinstance(tol, float | int) and not isinstance(tol, bool) and np.isfinite(tol) and tol > 0):
         raise StanceError(f"projection: tol must be a positive number of metres, got {tol!r}")
+    poly, gap, stats = _centred(P, float(tol))
+    # built in coordinates centred on the stance and moved to the world last: half-planes offset
+    # by 1e20 m would lose every digit of a small section in the intersection
+    return poly.translated(np.asarray(P.offset, float)), gap, stats
+
+
+def _centred(P: Projection, tol: float) -> tuple[ConvexPolygon, float, dict]:
+    """:func:`bretl_projection` in coordinates centred on the stance (``P.offset`` left out)."""
     solver = _Solver(P)
-    tol = max(float(tol), 64 * np.finfo(float).eps * solver.scale)
-    offset = np.asarray(P.offset, float)
+    tol = max(tol, 64 * np.finfo(float).eps * solver.scale)
+    offset = np.zeros(2)
     status, _, _ = solver.support(solver.section, np.zeros(2))
     if status == "empty":
         return ConvexPolygon.empty(), 0.0, {"lp_solves": solver.solves, "directions": 0,

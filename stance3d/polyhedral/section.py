@@ -222,18 +222,23 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
         return ConvexPolygon.empty()
     if res.status == "plane":
         return ConvexPolygon.plane()
+    # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
+    # and moved to the world last, so that tolerances relative to the section's size do not grow
+    # with its distance from the origin
     if res.status == "bounded":
-        V, N, off, lost = _boundary(res.vertices + offset)  # already counter-clockwise
+        V, N, off, lost = _boundary(res.vertices)  # already counter-clockwise
         size = 1.0 + float(np.abs(V).max())
         if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
             raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
                               5, "shadow")
+        V = V + offset
         if len(V) < 3:
             return ConvexPolygon._from_vertices(V)
+        off = off + N @ offset
         for arr in (V, N, off):
             arr.setflags(write=False)
         return ConvexPolygon(N, off, V, _NO_RAYS, False, V)
-    return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
+    return ConvexPolygon.from_halfplanes(res.normals, res.supports).translated(offset)
 
 
 def _check(method, edges, cone):
@@ -274,8 +279,6 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
     """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
     e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
     say so in ``method`` and ``stats``."""
-    from .polyhedral.projection import bretl_projection
-
     poly, gap, stats = bretl_projection(P, 1e-10)
     stats = dict(stats, requested="shadow", fallback_reason=res.reason)
     return _wrap(poly, P.frame, "projection", edges, cone, gap, stats)

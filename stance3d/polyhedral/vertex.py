@@ -13,6 +13,12 @@ The hundreds of facets cut the plane in mostly redundant, nearly parallel lines;
 canonicalisation keeps the few that bound the polygon (and any line a vertex of the result
 violates is put back) before :meth:`ConvexPolygon.from_halfplanes` assembles it.
 
+Everything is solved and checked in coordinates centred on the stance (the projection's moments
+are about the contacts' centroid, whose component across the force is ``P.offset``), and the
+polygon is moved to the world at the end: a stance 5e5 m from the origin then has the same
+conditioning, the same tolerances and the same answer (moved) as one at the origin, where
+half-planes offset by 5e5 m would lose eight digits to the intersection.
+
 cdd works in floating point (``pycddlib-standalone`` has no exact arithmetic) and is known to
 return wrong polygons *without any error* on nearly degenerate stances (two soles whose corner
 contacts are nearly, but not exactly, coplanar; docs/notes/3d-reference-libraries.md §3.3).
@@ -25,7 +31,7 @@ block per item, so the check costs two solver calls rather than one per vertex:
 * the section lies in the polygon: its support in each edge normal (optima recomputed from
   their support, exact to rounding) is at most the edge's offset plus 1e-9 m;
 
-(1e-9 m, relative beyond 1 m from the origin), or, for an empty polygon, the LP finds no
+(1e-9 m, relative to the stance's size beyond 1 m), or, for an empty polygon, the LP finds no
 balancing force. Together these bound the Hausdorff distance to the true section. On a
 failure the conversion is redone once: with exact rational arithmetic when the installed cdd
 offers it (``cdd.gmp``, full pycddlib), otherwise in floating point on a rotated and reordered
@@ -42,6 +48,7 @@ through on tilted soles.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
@@ -56,7 +63,7 @@ from .lp import polish, solve
 
 ZERO_Y = 1e-10  # |h_y| (of a unit facet row) below which a facet does not involve y
 EMPTY_TOL = 1e-9  # a y-free facet violated by more than this (unit row) makes the section empty
-CHECK_TOL = 1e-9  # m (relative beyond 1 m): how far cdd's polygon may be from the section
+CHECK_TOL = 1e-9  # m, relative to the stance's size beyond 1 m: how far cdd's polygon may be off
 
 
 def _import_cdd():
@@ -223,11 +230,21 @@ def _consistent(poly: ConvexPolygon, tol: float) -> bool:
     return bool(np.all(reach >= poly.offsets - tol))
 
 
+def _check_tol(P: Projection, poly: ConvexPolygon) -> float:
+    """``CHECK_TOL`` scaled once, by the size of the centred problem: the stance's moment arms
+    or the polygon's extent (centred coordinates), whichever is larger, and at least 1 m."""
+    size = max(P.scale, float(np.abs(P.L).max(initial=0.0)))
+    if not poly.is_empty:
+        pts = poly.vertices if len(poly.vertices) else poly.anchors
+        size = max(size, float(np.abs(pts).max(initial=0.0)))
+    return CHECK_TOL * size
+
+
 def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     """Why ``poly`` is not the section of ``P`` to 1e-9 m (module docstring), or ``None``."""
     A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
     rows, m = A.shape
-    tol = CHECK_TOL * max(P.scale, float(np.abs(P.offset).max(initial=0.0)))
+    tol = _check_tol(P, poly)
     if not _consistent(poly, tol):
         return "the polygon assembled from cdd's half-planes has half-planes its vertices do not touch"
     if poly.is_empty:
@@ -249,8 +266,7 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
         raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
     slack = res.x.reshape(len(items), m + 4)[:, m:].sum(axis=1)
     worst = int(np.argmax(slack))
-    limit = np.concatenate([tol * np.maximum(1.0, np.abs(pts).max(axis=1)),  # relative beyond 1 m
-                            np.full(len(poly.rays), CHECK_TOL)])
+    limit = np.concatenate([np.full(len(pts), tol), np.full(len(poly.rays), CHECK_TOL)])
     if slack[worst] > limit[worst]:
         what = f"vertex {pts[worst].tolist()}" if worst < len(pts) else f"ray {poly.rays[worst - len(pts)]}"
         return f"cdd's {what} is {slack[worst]:.3g} m from the section (L1)"
@@ -265,10 +281,10 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     if pts is None:
         raise SolverError(f"vertex enumeration check: {res.message}", res.status, "HiGHS")
     h = np.einsum("ij,ij->i", poly.normals, pts)
-    excess = (h - poly.offsets) / np.maximum(1.0, np.abs(poly.offsets))
+    excess = h - poly.offsets
     worst = int(np.argmax(excess))
     if excess[worst] > tol:
-        return (f"the section reaches {excess[worst]:.3g} m (relative beyond 1 m) beyond cdd's edge "
+        return (f"the section reaches {excess[worst]:.3g} m (limit {tol:.3g} m) beyond cdd's edge "
                 f"with normal {poly.normals[worst].tolist()}")
     return None
 
@@ -319,6 +335,8 @@ def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
     docstring). Returns the polygon (section coordinates, offset included) and stats:
     ``facets`` (inequality rows of the cone), ``equalities``, ``generators`` (distinct unit
     generators given to cdd), ``exact`` (whether exact arithmetic was used), ``attempts``."""
+    world = np.asarray(P.offset, float)
+    P = replace(P, offset=np.zeros(2))  # centred on the stance (module docstring)
     W, s = _generators(P)
     exact_available = _exact_cdd() is not None
     attempts = [(False, 0), (True, 0) if exact_available else (False, 1), ("dd", 0)]
@@ -347,7 +365,7 @@ def vertex_enumeration(P: Projection) -> tuple[ConvexPolygon, dict]:
                      "attempts": len(problems) + 1,
                      "algorithm": "exact double description" if exact == "dd" else "cdd",
                      "vertices_by_lp": by_lp}
-            return poly, stats
+            return poly.translated(world), stats
         who = ("exact double description" if exact == "dd"
                else ("exact" if exact else "floating-point") + " cdd")
         problems.append(f"{who} disagrees with the LP check: {bad}")
