@@ -107,7 +107,7 @@ class Stance:
         if pos.ndim != 2 or pos.shape[1] != 2 or len(pos) == 0:
             raise StanceError(f"positions must have shape (k, 2) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
-            raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
+            raise StanceError(f"normals must have the shape of positions {pos.shape}, got {nor.shape}")
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         mus = np.broadcast_to(mus, (len(pos),)).copy()
@@ -151,8 +151,14 @@ class Stance:
 
     def subset(self, indices: Sequence[int]) -> Stance:
         """The stance made of the contacts ``indices`` (in that order)."""
-        idx = [int(i) for i in indices]
+        try:
+            idx = list(indices)
+        except TypeError as exc:
+            raise StanceError(f"subset: indices must be a sequence of contact indices, got "
+                              f"{type(indices).__name__}") from exc
         for i in idx:
+            if not (isinstance(i, int | np.integer) and not isinstance(i, bool)):
+                raise StanceError(f"subset: indices must be integers, got {i!r}")
             if not 0 <= i < len(self):
                 raise StanceError(f"contact index {i} out of range for a {len(self)}-contact stance")
         return Stance(self[i] for i in idx)

@@ -51,8 +51,11 @@ def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) 
     d = w.force / mag
     # force balance along and across f_ext: HiGHS drops coefficients below 1e-9, which in world
     # axes can be a real component of a slightly tilted scene (see strip.torque_range)
-    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel, g)])
-    b = np.array([-1.0, 0.0, -w.torque / mag])
+    # torques in units of the problem's own size (the farthest contact from the CoM), so that
+    # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
+    size = float(np.abs(rel).max(initial=0.0)) or 1.0
+    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel / size, g)])
+    b = np.array([-1.0, 0.0, -w.torque / mag / size])
     sol = nonnegative_solution(A, b)
     if sol is None:
         return None

@@ -23,8 +23,9 @@ from scipy.optimize import linprog
 from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .polygon import ConvexPolygon
+from .units import length_unit
 from .validate import points as as_points
-from .validate import tolerance
+from .validate import scalar, tolerance
 from .wrench import Wrench, as_wrench
 
 
@@ -134,6 +135,7 @@ class FeasibleStrip:
 
     def shifted(self, delta: float) -> FeasibleStrip:
         """The strip moved by ``delta`` metres along ``normal``."""
+        delta = scalar(delta, "delta", "shifted")
         if self.is_empty:
             return self
         mag = float(np.linalg.norm(self.wrench.force))
@@ -189,8 +191,8 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
     # entry is a generator within 1e-9 rad of parallel to f_ext, where dropping it is harmless.
     frame = np.array([-b, [b[1], -b[0]]])
     A, b = frame @ A, np.array([-1.0, 0.0])
-    o = stance.positions.mean(axis=0)
-    c = cross(stance.generator_points - o, stance.generators)
+    o, unit = length_unit(stance.positions)  # torques in units of the stance's size (units.py)
+    c = cross((stance.generator_points - o) / unit, stance.generators)
     shift = float(cross(o, -np.asarray(force, dtype=float) / mag))  # T_origin = T_o + o x sum f
     out = []
     iters = 0
@@ -210,7 +212,7 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
         val, support = _polish(A, b, c, res.x)
         out.append((val, support))
     (t_min, s_min), (t_max, s_max) = out
-    return (mag * (t_min + shift), mag * (t_max + shift), s_min, s_max, iters, False)
+    return (mag * (unit * t_min + shift), mag * (unit * t_max + shift), s_min, s_max, iters, False)
 
 
 def feasible_strip(stance: Stance, wrench: Wrench | None = None) -> FeasibleStrip:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import StanceError
-from .validate import scalar, vector
+from .validate import array, scalar, vector
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,7 @@ class WrenchPolygon:
     vertices: np.ndarray
 
     def __init__(self, vertices: object):
-        v = np.asarray(vertices, dtype=float)
+        v = array(vertices, "vertices", "wrench polygon")
         if v.ndim != 2 or v.shape[1] != 2 or len(v) == 0:
             raise StanceError(f"wrench polygon: vertices must have shape (m, 2), got {v.shape}")
         if not np.all(np.isfinite(v)):
@@ -119,7 +119,8 @@ class WrenchBox(WrenchPolygon):
     @classmethod
     def symmetric(cls, kappa: float, nu: float) -> WrenchBox:
         """``[-kappa, kappa] x [-nu, nu]`` as in Example 3."""
-        return cls((-kappa, kappa), (-nu, nu))
+        k, n = scalar(kappa, "kappa", "wrench box"), scalar(nu, "nu", "wrench box")
+        return cls((-k, k), (-n, n))
 
 
 def as_wrench_polygon(W: object) -> WrenchPolygon:

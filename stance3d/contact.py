@@ -142,7 +142,7 @@ class Stance:
         if pos.ndim != 2 or pos.shape[1] != 3 or len(pos) == 0:
             raise StanceError(f"positions must have shape (k, 3) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
-            raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
+            raise StanceError(f"normals must have the shape of positions {pos.shape}, got {nor.shape}")
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         mus = np.broadcast_to(mus, (len(pos),))

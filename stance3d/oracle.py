@@ -18,6 +18,7 @@ import numpy as np
 
 from stance2d.errors import StanceError
 from stance2d.oracle import nonnegative_solution
+from stance2d.validate import array
 from stance2d.validate import points as as_points
 
 from .contact import Stance
@@ -40,7 +41,7 @@ def _frame(force: np.ndarray) -> np.ndarray:
 def _com_points(com: object) -> tuple[np.ndarray, bool]:
     """``com`` as world points ``(n, 3)``: ``(3,)``/``(n, 3)``, or ``(2,)``/``(n, 2)`` meaning
     ``(x, y)`` at height 0. The flag says whether one point was given."""
-    dim = 2 if np.shape(com)[-1:] == (2,) else 3
+    dim = 2 if array(com, "com").shape[-1:] == (2,) else 3  # a ragged com is refused by name
     arr, single = as_points(com, dim, "com")
     if dim == 2:
         arr = np.hstack([arr, np.zeros((len(arr), 1))])
@@ -66,9 +67,14 @@ class _System:
         self.rhs = np.concatenate([-(self.R @ w.force), -(self.R @ w.torque)]) / self.mag  # (6,)
 
     def solve(self, c: np.ndarray) -> np.ndarray | None:
-        moment = np.cross(self.r - c, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
+        arm = self.r - c
+        # moments in units of the problem's own size (the farthest contact from the CoM), so that
+        # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
+        size = float(np.abs(arm).max(initial=0.0)) or 1.0
+        moment = np.cross(arm / size, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
         A = np.vstack([self.force_rows.T, moment.T])
-        return _nonnegative_solution(A, self.rhs)
+        rhs = np.concatenate([self.rhs[:3], self.rhs[3:] / size])
+        return _nonnegative_solution(A, rhs)
 
     def forces(self, lam: np.ndarray) -> np.ndarray:
         out = np.zeros((len(self.stance), 3))

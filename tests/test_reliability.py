@@ -214,3 +214,60 @@ STANCE3 = s3.Stance.from_arrays(SQUARE, [[0, 0, 1]] * 4, 0.5)
 def test_bad_arguments_are_refused_by_name(call, match):
     with pytest.raises(s2.StanceError, match=match):
         call()
+
+
+# ------------------------------------------------------------------ found by tests/test_fuzz.py
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: s3.is_feasible(STANCE3, [[np.nan], [0.0, 0.0]]), "com must be an array"),
+    (lambda: s2.WrenchBox.symmetric(object(), 0.01), "kappa must be a number"),
+    (lambda: s2.WrenchPolygon(object()), "vertices must be an array"),
+    (lambda: STANCE2.subset(None), "subset: indices must be a sequence"),
+    (lambda: STANCE2.subset(["x"]), "subset: indices must be integers"),
+    (lambda: s2.feasible_strip(STANCE2).shifted(np.nan), "shifted: delta must be finite"),
+    (lambda: s3.cross_section(STANCE3).to_world([np.nan, 0]), "points must be finite"),
+    (lambda: s3.cross_section(STANCE3).to_world([0, 0], "up"), "to_world: height must be a number"),
+    (lambda: s3.cross_section(STANCE3).from_world([[0, 0]]), r"points must have shape \(n, 3\)"),
+    (lambda: s3.Stance.from_arrays(SQUARE[:1], FLAT[:2], 0.5), "normals must have the shape of positions"),
+])
+def test_fuzzed_arguments_are_refused_by_name(call, match):
+    with pytest.raises(s2.StanceError, match=match):
+        call()
+
+
+def test_2d_strip_of_a_tiny_stance_is_exact():
+    """Two frictionless contacts 1e-7 m apart: the LP strip was [-5e-8, 0] (HiGHS and the polish
+    decided torques of 1e-7 with absolute tolerances); posed in units of the stance it is
+    [-1e-7, 0], as the pairwise hull says."""
+    st = s2.Stance.from_arrays([[0.0, 0.0], [-1e-7, 0.0]], [[0.0, 1.0]] * 2, 0.0)
+    for strip in (s2.feasible_strip(st), s2.hull_strip(st)):
+        lo, hi = strip.x_interval()
+        assert lo == pytest.approx(-1e-7, rel=1e-9) and abs(hi) <= 1e-20, strip
+
+
+def test_3d_methods_agree_on_a_tiny_stance():
+    """A 3e-7 m stance: cdd's zero tests and the LP check (absolute, for metre-sized data) made
+    vertex enumeration raise SolverError; in units of the stance every method gives the section
+    of the same stance 1e7 times larger, scaled."""
+    P = np.array([[-3e-07, -1e-07, 0.0], [-1e-07, -1e-07, 0.0], [-3e-07, -3e-07, -1e-07]])
+    N = [[0.0, 0.5, 0.866], [0.9998, 0.0, 0.0175], [0.0, 0.0, 1.0]]
+    small = {m: s3.cross_section(s3.Stance.from_arrays(P, N, 1.0), method=m, edges=4) for m in METHODS}
+    big = s3.cross_section(s3.Stance.from_arrays(P * 1e7, N, 1.0), edges=4)
+    for m, R in small.items():
+        assert R.status == big.status, (m, R, big)
+        scaled = s2.ConvexPolygon.from_halfplanes(R.normals, R.offsets * 1e7)
+        assert scaled.hausdorff(big) <= 1e-9, (m, scaled.hausdorff(big))
+
+
+@pytest.mark.parametrize("size", [1e-4, 1e4])
+def test_oracles_decide_relative_to_the_stance(size):
+    """A CoM 1e-7 of the stance's size outside its region: HiGHS' absolute 1e-10 accepted it
+    for a 1e-4 m stance (1e-11 m of torque); with moments in units of the stance it is refused
+    at every size, and a point as far inside is accepted."""
+    st2 = s2.Stance.from_arrays(np.array([[0.0, 0.0], [1.0, 0.0]]) * size, [[0.0, 1.0]] * 2, 0.5)
+    st3 = s3.Stance.from_arrays(SQUARE * size, FLAT, 0.5)
+    for d, expect in ((1e-7, False), (-1e-7, True)):
+        x = (1.0 + d) * size
+        assert s2.is_feasible(st2, [x, 0.3 * size]) is expect, (d, size)
+        assert s3.is_feasible(st3, [x, 0.5 * size]) is expect, (d, size)

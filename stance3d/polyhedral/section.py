@@ -24,6 +24,9 @@ from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.units import length_unit
+from stance2d.validate import points as as_points
+from stance2d.validate import scalar
 
 from ..contact import Stance
 from ..problem import (
@@ -82,12 +85,13 @@ class CrossSection(ConvexPolygon):
 
     def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
         """Section points ``(n, 2)`` as world points ``(n, 3)``, ``height`` metres along ``a``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 2)
+        height = scalar(height, "height", "to_world")
         return p[:, :1] * self.frame[0] + p[:, 1:2] * self.frame[1] + height * self.frame[2]
 
     def from_world(self, points: object) -> np.ndarray:
         """World points ``(n, 3)`` (e.g. CoM positions) in section coordinates ``(n, 2)``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 3)
         return p @ self.frame[:2].T
 
     def __repr__(self) -> str:
@@ -261,6 +265,14 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     unbounded regions are all results."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
+    centre, unit = length_unit(stance.positions)
+    if unit != 1.0:
+        # posed in units of the stance's size (see stance2d.units), then scaled and moved back
+        moved = Stance.from_arrays((stance.positions - centre) / unit, stance.normals, stance.mu,
+                                   list(stance.explicit))
+        tol = tol / unit if isinstance(tol, float | int) and not isinstance(tol, bool) else tol
+        R = polyhedral_section(moved, edges, cone, method, Wrench3(w.force, w.torque / unit), tol)
+        return _rescaled(R, unit, R.frame[:2] @ centre)
     P = projection(stance, w, edges, cone)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
@@ -275,6 +287,22 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
 
 
+def _rescaled(R: CrossSection, unit: float, shift: np.ndarray) -> CrossSection:
+    """The section ``R`` of a stance in units of ``unit`` metres, in metres, moved by ``shift``
+    (section coordinates): half-planes, vertices and anchors scale exactly (a power of two)."""
+    if R.is_empty:
+        return R
+    poly = ConvexPolygon(R.normals, _ro(R.offsets * unit), _ro(R.vertices * unit), R.rays, False,
+                         _ro(R.anchors * unit)).translated(shift)
+    certificate = R.certificate * unit if R.method == "projection" else R.certificate
+    return _wrap(poly, R.frame, R.method, R.edges, R.cone, certificate, dict(R.stats, length_unit=unit))
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
 def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection:
     """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
     e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
@@ -285,8 +313,9 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
 
 
 def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """``A, b, L, offset`` for stances of one size without explicit generators, built by the
-    compiled code of :func:`stance3d.problem.projection` in one call."""
+    """``A, b, L, offset`` for stances of one size without explicit generators (and of ordinary
+    size, see :func:`length_unit`), built by the compiled code of
+    :func:`stance3d.problem.projection` in one call."""
     pos = np.array([s.positions for s in stances])  # (S, k, 3)
     nor = np.array([s.normals for s in stances])
     mu = np.array([s.mu for s in stances])
@@ -310,7 +339,7 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit):
+        if any(g is not None for g in s.explicit) or length_unit(s.positions)[1] != 1.0:
             out[i] = polyhedral_section(s, edges, cone, "shadow", w)
         else:
             groups.setdefault(len(s), []).append(i)

@@ -1,0 +1,27 @@
+"""The length unit a stance is solved in, shared by the 2D and 3D solvers.
+
+Every solver tolerance (HiGHS' feasibility and optimality tolerances, the 2x2 polish, the shadow
+simplex's certificate, cdd's zero tests, the projection's gap) is absolute in the problem's
+units, which suit a stance of about a metre: a 1e-6 m stance would be decided to one part in a
+thousand and a 1e5 m one below its own rounding. A stance is therefore solved centred on its
+contacts and, outside [1/16, 16] m, in units of its own size; its result is scaled back. The
+unit is a power of two, so that scaling is exact, and stances of ordinary size take the
+unscaled path unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def length_unit(positions: np.ndarray) -> tuple[np.ndarray, float]:
+    """The contacts' centroid ``(d,)`` of ``positions`` ``(k, d)`` (m) and the power of two
+    nearest to their extent about it (the largest coordinate difference), or 1 when that extent
+    is zero or between 1/16 and 16 m."""
+    centre = positions.mean(axis=0)
+    extent = float(np.abs(positions - centre).max(initial=0.0))
+    if extent == 0.0 or 1.0 / 16.0 <= extent <= 16.0:
+        return centre, 1.0
+    return centre, float(2.0 ** round(math.log2(extent)))
