@@ -262,7 +262,9 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
 
     ``method`` is ``"shadow"`` (exact), ``"vertex-enumeration"`` (exact) or ``"projection"``,
     whose certified Hausdorff tolerance is ``tol`` (m). Empty, point, segment, polygon and
-    unbounded regions are all results."""
+    unbounded regions are all results. A stance outside 1/16 to 16 m across is solved in units
+    of its size (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so
+    every tolerance is relative to the stance."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
     centre, unit = length_unit(stance.positions)
