@@ -371,7 +371,10 @@ class ConvexPolygon:
             if len(v) == 1:
                 return 0
             span = v - v[0]
-            return 1 if np.linalg.matrix_rank(span, tol=1e-12 * max(1.0, np.abs(v).max())) < 2 else 2
+            # relative to the set's own extent (plus the rounding of its coordinates): relative to
+            # the coordinates, a 1 m triangle 1e12 m out would be a segment
+            tol = 1e-12 * max(1.0, float(np.abs(span).max())) + 1e-15 * float(np.abs(v).max())
+            return 1 if np.linalg.matrix_rank(span, tol=tol) < 2 else 2
         pts = np.vstack([self.anchors - self.anchors[0], self.rays])
         if np.linalg.matrix_rank(pts, tol=1e-12) < 2:
             return 1
@@ -397,6 +400,7 @@ class ConvexPolygon:
         v = self.vertices
         if len(v) < 3:
             return 0.0
+        v = v - v[0]  # about a vertex: at 1e12 m the shoelace products would cancel to noise
         x, y = v[:, 0], v[:, 1]
         return float(0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
@@ -408,11 +412,11 @@ class ConvexPolygon:
         v = self.vertices
         if len(v) < 3 or self.area == 0:
             return v.mean(axis=0)
-        x, y = v[:, 0], v[:, 1]
+        x, y = v[:, 0] - v[0, 0], v[:, 1] - v[0, 1]  # about a vertex, as in ``area``
         xn, yn = np.roll(x, -1), np.roll(y, -1)
         w = x * yn - xn * y
         a = w.sum() / 2
-        return np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a)
+        return v[0] + np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a)
 
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether points ``(n, 2)`` (or one ``(2,)``) lie in the set, within ``tol`` metres."""

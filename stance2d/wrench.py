@@ -28,8 +28,12 @@ class Wrench:
 
     def __init__(self, force: Sequence[float] = (0.0, -1.0), torque: float = 0.0):
         f = vector(force, 2, "force", "wrench")
-        if not np.linalg.norm(f) > 0:
+        if not np.any(f != 0):
             raise StanceError("wrench: force must be non-zero (a pure torque has no strip)")
+        with np.errstate(over="ignore"):
+            squared = float(f @ f)
+        if not np.isfinite(squared):  # every solver squares it: beyond ~1e154 N it overflows
+            raise StanceError(f"wrench: force is too large (its squared norm overflows), got {f.tolist()}")
         f.setflags(write=False)
         object.__setattr__(self, "force", f)
         object.__setattr__(self, "torque", scalar(torque, "torque", "wrench"))

@@ -56,8 +56,12 @@ class Wrench3:
 
     def __init__(self, force: object = (0.0, 0.0, -1.0), torque: object = (0.0, 0.0, 0.0)):
         f = vector(force, 3, "force", "wrench")
-        if not np.linalg.norm(f) > 0:
+        if not np.any(f != 0):
             raise StanceError("wrench: force must be non-zero (the region is a cylinder along it)")
+        with np.errstate(over="ignore"):
+            squared = float(f @ f)
+        if not np.isfinite(squared):  # every solver squares it: beyond ~1e154 N it overflows
+            raise StanceError(f"wrench: force is too large (its squared norm overflows), got {f.tolist()}")
         object.__setattr__(self, "force", f)
         object.__setattr__(self, "torque", vector(torque, 3, "torque", "wrench"))
 

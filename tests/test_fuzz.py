@@ -245,7 +245,7 @@ def _check_call(what: str, call, pattern: str, value: object) -> None:
     RAN["bad: accepted"] += 1
 
 
-@settings(FUZZ, max_examples=400)
+@settings(FUZZ, max_examples=500)
 @given(target=st.sampled_from([t for t in TARGETS if t[0] not in EXPENSIVE | ELSEWHERE]), value=BAD)
 def test_every_bad_argument_is_refused_by_name(target, value):
     _check_call(*target, value)
@@ -381,11 +381,14 @@ _SPREAD = _LINE + np.array([[0.0, 0.0, 0.0], [0.0, 0.3, 0.1], [0.2, -0.4, 0.0]])
 _TILTED = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (30.0, 120.0), (60.0, -120.0))])
 
 
-@settings(FUZZ, max_examples=40)
+@settings(FUZZ, max_examples=70)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
          direction=(1.0, 0.0, 0.0), factor=1e3)  # a segment, tiny and away
 @example(case=("random", _SPREAD, _TILTED, np.full(3, MU_MAX)),
          size=1e6, offset=1e6, direction=(0.48, 0.64, 0.6), factor=1e-3)  # mu = MU_MAX, huge
+@example(case=("walls", np.array([[-0.5, 0.0, 0.5], [0.5, 0.0, 0.5], [0.1, 0.2, 0.0]]),
+               np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.array([0.5, 0.5, 0.0])),
+         size=1e2, offset=1e3, direction=(1.0, 0.0, 0.0), factor=10.0)  # squeezed between walls
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))
@@ -497,7 +500,10 @@ def _moved_strip(s: s2.FeasibleStrip, t: np.ndarray, c: float) -> tuple[float, f
     return c * s.lo + float(t @ s.normal), c * s.hi + float(t @ s.normal)
 
 
-@settings(FUZZ, max_examples=40)
+@settings(FUZZ, max_examples=60)
+@example(case=("random", np.array([[-0.3, 0.0], [0.4, 0.1], [0.0, 0.2]]),
+               np.array([[0.0, 1.0], [-0.2, 0.98], [0.6, 0.8]]), np.array([0.5, 0.3, MU_MAX])),
+         size=1e-4, offset=1e6, factor=1e3, box=s2.WrenchBox.symmetric(0.1, 0.02))  # bounded, tiny, far
 @given(case=stances2(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        factor=st.sampled_from([1e-3, 10.0, 1e3]), box=wrench_boxes2())
 def test_degenerate_stances_2d(case, size, offset, factor, box):

@@ -271,3 +271,26 @@ def test_oracles_decide_relative_to_the_stance(size):
         x = (1.0 + d) * size
         assert s2.is_feasible(st2, [x, 0.3 * size]) is expect, (d, size)
         assert s3.is_feasible(st3, [x, 0.5 * size]) is expect, (d, size)
+
+
+@pytest.mark.parametrize("offset", [1e12, 1e50, 1e200])
+def test_far_stances_keep_their_shape(offset):
+    """A 1 m triangle of flat contacts 1e12 m out was called a segment (the rank test of
+    ``dimension`` was relative to the coordinates, 1 m there); three contacts that rounding
+    makes coincident at 1e50 m gave "empty" (their centroid, a sum of 24 quotients, was 1e34 m
+    off) and a SolverError. Centred on the box of the contacts, every method gives the triangle
+    (1e12) or the point (1e50, 1e200)."""
+    tri = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]) + offset
+    st = s3.Stance.from_arrays(tri, FLAT[:3], 0.5)
+    for m, R in _sections(st).items():
+        if offset == 1e12:
+            assert R.status == "polygon" and R.area == pytest.approx(0.5, rel=1e-3), (m, R)
+        else:
+            assert R.status == "point" and np.array_equal(R.vertices, [[offset, offset]]), (m, R)
+
+
+@pytest.mark.parametrize("build", [lambda: s2.Wrench((1e200, 1e200)),
+                                   lambda: s3.Wrench3((0.0, 0.0, -1.5e154), (0.0, 0.0, 0.0))])
+def test_forces_whose_norm_overflows_are_refused(build):
+    with pytest.raises(s2.StanceError, match="wrench: force is too large"):
+        build()

@@ -24,7 +24,7 @@ from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
-from stance2d.units import length_unit
+from stance2d.units import is_ordinary, length_unit
 from stance2d.validate import points as as_points
 from stance2d.validate import scalar
 
@@ -268,7 +268,7 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
     centre, unit = length_unit(stance.positions)
-    if unit != 1.0:
+    if not is_ordinary(centre, unit):
         # posed in units of the stance's size (see stance2d.units), then scaled and moved back
         moved = Stance.from_arrays((stance.positions - centre) / unit, stance.normals, stance.mu,
                                    list(stance.explicit))
@@ -341,7 +341,7 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit) or length_unit(s.positions)[1] != 1.0:
+        if any(g is not None for g in s.explicit) or not is_ordinary(*length_unit(s.positions)):
             out[i] = polyhedral_section(s, edges, cone, "shadow", w)
         else:
             groups.setdefault(len(s), []).append(i)
