@@ -2,9 +2,11 @@
 
 The scene holds the terrain, each contact as a sphere with its Coulomb cone (apex at the contact,
 opening along the normal with half-angle ``atan(mu)``), the CoM as a sphere coloured by whether it
-lies in the region (see :func:`robots.plot.com_verdict`), and the equilibrium prism: the region of
+lies in the region (see :func:`robots.analyse.com_verdict`), and the equilibrium prism: the region of
 horizontal CoM positions extruded vertically. Geometry is stored in world coordinates (every node
-transform is the identity), so a mesh's vertices are where it is drawn.
+transform is the identity), so a mesh's vertices are where it is drawn -- except the robot's parts
+(:func:`add_robot`), which keep their own frames and carry their placement ``oMg`` as the node
+transform, as glTF viewers expect of an articulated model.
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ from trimesh.visual import TextureVisuals
 from trimesh.visual.material import PBRMaterial
 
 from stance2d import ConvexPolygon
-from stance3d import ExactSection, Stance, tangent_frame
+from stance3d import Stance, tangent_frame
 
-from .plot import Region, as_window, box_polygon, com_verdict, region_is_unbounded
+from .analyse import com_verdict
+from .plot import Region, as_window, box_polygon, region_is_unbounded
 
 # RGBA, 0-255; translucent ones are blended by glTF viewers (alphaMode BLEND)
 TERRAIN_RGBA = (165, 165, 165, 255)
@@ -83,11 +86,12 @@ def convex_prism(vertices: np.ndarray, z_low: float, z_high: float) -> trimesh.T
 
 
 def prism_polygon(region: Region, window: tuple[float, float, float, float]) -> ConvexPolygon | None:
-    """The set to extrude: the region (``inner`` for an ExactSection: certainly balanced), clipped
-    to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when empty."""
+    """The set to extrude: the region's ``inner`` set (certainly balanced; a polyhedral section is
+    its own), clipped to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when
+    empty."""
     if region.is_empty:
         return None
-    poly = region.inner if isinstance(region, ExactSection) else region
+    poly = region.inner
     if region_is_unbounded(region) or not poly.is_bounded:
         poly = poly.intersection(box_polygon(window))
     return None if poly.is_empty or not len(poly.vertices) else poly
@@ -166,9 +170,25 @@ def scene(terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object, reg
     return out
 
 
+def add_robot(out: trimesh.Scene, drawing) -> trimesh.Scene:
+    """Add each part of a :class:`robots.visual.RobotDrawing` to ``out`` as node ``"robot NAME"``:
+    its mesh in its own frame, its world placement ``(4, 4)`` as the node transform. Returns ``out``."""
+    from .visual import unique_names
+
+    names = unique_names(f"robot {part.name}" for part in drawing.parts)
+    for name, part in zip(names, drawing.parts, strict=True):
+        out.add_geometry(paint(part.mesh.copy(), part.rgba, name), node_name=name, geom_name=name,
+                         transform=np.asarray(part.placement, dtype=float))
+    return out
+
+
 def export_glb(path: str | pathlib.Path, terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object,
-               region: Region, **kw) -> pathlib.Path:
-    """:func:`scene` written as binary glTF (``.glb``); ``kw`` go to :func:`scene`. Returns the path."""
+               region: Region, robot=None, **kw) -> pathlib.Path:
+    """:func:`scene` written as binary glTF (``.glb``), with the robot's parts when ``robot`` (a
+    :class:`robots.visual.RobotDrawing`) is given; ``kw`` go to :func:`scene`. Returns the path."""
     path = pathlib.Path(path)
-    scene(terrain_mesh, stance, com, region, **kw).export(file_obj=str(path), file_type="glb")
+    out = scene(terrain_mesh, stance, com, region, **kw)
+    if robot is not None:
+        add_robot(out, robot)
+    out.export(file_obj=str(path), file_type="glb")
     return path

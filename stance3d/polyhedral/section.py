@@ -29,16 +29,20 @@ from stance2d.validate import points as as_points
 from stance2d.validate import scalar
 
 from ..contact import Stance
+from ..limits import ForceLimits, as_limits, lifted
 from ..problem import (
     Projection,
     Wrench3,
     _cone_kind,
     _rows_batch,
+    _rows_wrenches,
     as_stance,
     as_wrench3,
     projection,
     section_frame,
+    unit_generators,
 )
+from .limited import blocking, vertex_enumeration_limited
 from .projection import bretl_projection
 from .shadow import Shadow, shadow
 from .vertex import vertex_enumeration
@@ -255,16 +259,21 @@ def _check(method, edges, cone):
 
 
 def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", method: str = "shadow",
-                       wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
+                       wrench: Wrench3 | None = None, tol: float = 1e-9,
+                       force_limits: ForceLimits | None = None) -> CrossSection:
     """The set of CoM positions (across the external force) at which the contacts, with
     polyhedral cones of ``edges`` edges (``cone``: ``"inscribed"`` or ``"circumscribed"``),
     balance ``wrench`` (``None``: gravity), in metres in the section frame.
 
     ``method`` is ``"shadow"`` (exact), ``"vertex-enumeration"`` (exact) or ``"projection"``,
-    whose certified Hausdorff tolerance is ``tol`` (m). Empty, point, segment, polygon and
-    unbounded regions are all results. A stance outside 1/16 to 16 m across is solved in units
-    of its size (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so
-    every tolerance is relative to the stance."""
+    whose certified Hausdorff tolerance is ``tol`` (m). ``force_limits`` (a
+    :class:`stance3d.ForceLimits`) also bounds the stacked contact forces, ``G f <= h`` in the
+    wrench's units: all three methods handle it exactly (:mod:`stance3d.limits`), and an empty
+    region then names the limit that empties it in ``stats["empty_reason"]``. Empty, point,
+    segment, polygon and unbounded regions are all results. A stance outside 1/16 to 16 m
+    across, or more than 16 m from the origin, is solved centred and in units of its size
+    (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so every
+    tolerance is relative to the stance."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
     centre, unit = length_unit(stance.positions)
@@ -273,9 +282,14 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
         moved = Stance.from_arrays((stance.positions - centre) / unit, stance.normals, stance.mu,
                                    list(stance.explicit))
         tol = tol / unit if isinstance(tol, float | int) and not isinstance(tol, bool) else tol
-        R = polyhedral_section(moved, edges, cone, method, Wrench3(w.force, w.torque / unit), tol)
+        # force limits bound forces only, which scaling the lengths leaves unchanged
+        R = polyhedral_section(moved, edges, cone, method, Wrench3(w.force, w.torque / unit), tol,
+                               force_limits)
         return _rescaled(R, unit, R.frame[:2] @ centre)
     P = projection(stance, w, edges, cone)
+    limits = as_limits(force_limits, stance)
+    if limits is not None:
+        return _limited_section(stance, w, P, limits, edges, cone, method, tol)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
         if res.status == "failed":
@@ -305,6 +319,39 @@ def _ro(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _limited_section(stance: Stance, w: Wrench3, P: Projection, limits: ForceLimits, edges: int, cone: str,
+                     method: str, tol: float) -> CrossSection:
+    """:func:`polyhedral_section` with force limits: the shadow simplex and the iterative
+    projection on the lifted problem, vertex enumeration in force space."""
+    fnorm = float(np.linalg.norm(w.force))
+    lift = lifted(P, limits, fnorm)
+    Q = lift.problem
+    base = {"force_limits": len(lift.rows)}
+    if lift.blocked >= 0:
+        poly, cert, stats = ConvexPolygon.empty(), 0.0, {}
+    elif method == "shadow":
+        res = shadow(Q.A[None], Q.b[None], Q.L[None])[0]
+        if res.status == "failed":
+            poly, cert, stats = bretl_projection(Q, 1e-10)
+            stats = dict(stats, requested="shadow", fallback_reason=res.reason)
+            method = "projection"
+        else:
+            poly, cert, stats = _polygon_from_shadow(res, Q.offset), res.certificate, {"pivots": res.pivots}
+    elif method == "vertex-enumeration":
+        poly, stats = vertex_enumeration_limited(stance, w, P.generators, P.owner, limits, lift)
+        cert = 0.0
+    else:
+        poly, cert, stats = bretl_projection(Q, tol)
+    stats = dict(base, **stats)
+    if poly.is_empty:
+        name, excess = blocking(lift, limits, fnorm)
+        stats["empty_limit"] = name
+        stats["empty_reason"] = (
+            "no balancing forces even without the limits (friction)" if name == "friction"
+            else f"{name} must exceed its bound by at least {excess:.4g} for any balancing forces to exist")
+    return _wrap(poly, P.frame, method, edges, cone, cert, stats)
+
+
 def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection:
     """A shadow result its certificate rejected (a near-singular basis on near-degenerate input,
     e.g. coplanar sole corners tilted by 1e-8): recompute by iterative projection to 1e-10 m and
@@ -329,15 +376,28 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
 
 
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
-                        wrench: Wrench3 | None = None) -> list[CrossSection]:
+                        wrench: Wrench3 | None = None,
+                        force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
+                        ) -> list[CrossSection]:
     """:func:`polyhedral_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one compiled batch."""
+    size are built and solved as one compiled batch. ``force_limits``: one
+    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per stance;
+    stances with limits are solved one by one."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
     _check("shadow", edges, cone)
+    if force_limits is not None:
+        per = (list(force_limits) if not isinstance(force_limits, ForceLimits)
+               else [force_limits] * len(stances))
+        if len(per) != len(stances):
+            raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
+                              f"{len(stances)} stances")
+        return [polyhedral_section(s, edges, cone, "shadow", w,
+                                   force_limits=as_limits(lim, s, "cross_sections"))
+                for s, lim in zip(stances, per, strict=True)]
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):
@@ -357,4 +417,29 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     return out  # type: ignore[return-value]
 
 
-__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections"]
+def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,
+                    cone: str = "inscribed") -> list[CrossSection]:
+    """:func:`polyhedral_section` (shadow method) of one stance under each of ``n`` wrenches
+    (``forces``, ``torques`` ``(n, 3)``, nonzero forces, torques about the CoM), built and solved
+    as one compiled batch: the vertex wrenches of a robust region. A section whose certificate
+    fails is recomputed alone (with the single path's fallback)."""
+    stance = as_stance(stance)
+    _check("shadow", edges, cone)
+    F = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
+    T = np.ascontiguousarray(torques, dtype=float).reshape(-1, 3)
+    g, owner = unit_generators(stance, edges, cone)
+    points = np.ascontiguousarray(stance.positions[owner])
+    A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
+    out = []
+    for v, res in enumerate(shadow(A, b, L)):
+        if res.status == "failed":
+            out.append(polyhedral_section(stance, edges, cone, "shadow", Wrench3(F[v], T[v])))
+            continue
+        frame = frames[v]
+        frame.setflags(write=False)
+        out.append(_wrap(_polygon_from_shadow(res, offset[v]), frame, "shadow", edges, cone,
+                         res.certificate, {"pivots": res.pivots}))
+    return out
+
+
+__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections", "wrench_sections"]
