@@ -17,15 +17,15 @@ import numpy as np
 
 
 def length_unit(positions: np.ndarray) -> tuple[np.ndarray, float]:
-    """The centre ``(d,)`` of the bounding box of ``positions`` ``(k, d)`` (m) and the power of
-    two nearest to their extent about it (half the largest coordinate range), or 1 when that
-    extent is zero or between 1/16 and 16 m.
+    """A reference point ``(d,)`` of ``positions`` ``(k, d)`` (m), the first contact, and the
+    power of two nearest to the contacts' extent about it (their largest coordinate
+    difference), or 1 when that extent is zero or between 1/16 and 16 m.
 
-    The box centre, not the centroid: it is one of the coordinates when they are equal (a sum of
-    k coordinates of 1e50 is off by 1e34), and a difference of nearby floats is exact."""
-    lo, hi = positions.min(axis=0), positions.max(axis=0)
-    centre = lo + (hi - lo) / 2
-    extent = float(np.max(hi - lo, initial=0.0)) / 2
+    A contact, not the centroid: the difference of two nearby floats is exact, so a stance and
+    its exact translate are centred to the same coordinates (and solved identically), and equal
+    coordinates stay equal (a sum of k coordinates of 1e50 is off by 1e34)."""
+    centre = np.array(positions[0], dtype=float)
+    extent = float(np.abs(positions - centre).max(initial=0.0))
     if extent == 0.0 or 1.0 / 16.0 <= extent <= 16.0:
         return centre, 1.0
     return centre, float(2.0 ** round(math.log2(extent)))

@@ -67,6 +67,11 @@ class _System:
         self.rhs = np.concatenate([-(self.R @ w.force), -(self.R @ w.torque)]) / self.mag  # (6,)
 
     def solve(self, c: np.ndarray) -> np.ndarray | None:
+        # the region is a cylinder along the force: slide the CoM along it to the contacts' level
+        # (same equations, since (c' - c) x f = 0), so that a CoM given at height 0 under a
+        # stance 6e5 m up does not make every moment arm 6e5 m long
+        up = self.R[2]
+        c = c + float((self.r[0] - c) @ up) * up
         arm = self.r - c
         # moments in units of the problem's own size (the farthest contact from the CoM), so that
         # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
