@@ -151,6 +151,94 @@ class Analysis:
     friction_region: object = None
     binding: tuple[str, ...] | None = None
     force_limits: ForceLimits | None = None
+    # with analyse(disturbance=W): the robust analysis (robots.robustness), else None
+    disturbance: object = None
+    robust: object = None
+
+    @property
+    def robust_region(self):
+        """The :class:`stance3d.RobustRegion3` of ``disturbance`` (``None`` without one)."""
+        return None if self.robust is None else self.robust.region
+
+    @property
+    def robust_inside(self) -> bool | None:
+        """Whether the CoM holds every wrench of ``disturbance`` (``None``: undecided, or no
+        disturbance given)."""
+        return None if self.robust is None else self.robust.inside
+
+    @property
+    def robust_margin(self) -> float | None:
+        """Signed distance (m) of the CoM to the robust region, positive inside."""
+        return None if self.robust is None else self.robust.margin
+
+    @property
+    def disturbance_scale(self) -> float | None:
+        """The largest ``s``: the CoM holds ``nominal + s (W - nominal)`` (for limb disturbances at
+        ``qd = 0``: the limbs may accelerate ``s`` times the given bounds here)."""
+        return None if self.robust is None else self.robust.scale
+
+    @property
+    def max_robust_height(self) -> tuple | None:
+        """``(point (3,), height)`` of the highest robust CoM (``(None, -inf)`` when empty)."""
+        return None if self.robust is None else self.robust.max_height
+
+    @property
+    def robust_summary(self) -> str:
+        """One sentence on the robust verdict, or ``""`` without a disturbance."""
+        if self.robust is None:
+            return ""
+        height = self.robust.max_height[1]
+        if self.robust_region.is_empty:
+            return "Robust region empty: no CoM position holds every wrench of the disturbance."
+        state = {True: "holds", False: "does NOT hold",
+                 None: "may or may not hold (undecided)"}[self.robust_inside]
+        s = self.disturbance_scale
+        scale = ("any scale" if s == math.inf else "not even the nominal wrench" if s == -math.inf
+                 else f"{s:.4g} times the disturbance")
+        top = "unbounded" if not math.isfinite(height) else f"{height:.4f} m"
+        return (f"The CoM {state} the disturbance (robust margin {self.robust_margin:.4g} m); "
+                f"it holds {scale}; highest robust CoM {top}.")
+
+    def robust_slice(self):
+        """The robust region's horizontal slice at the CoM's height (a stance2d ConvexPolygon;
+        ``None`` without a disturbance)."""
+        return None if self.robust is None else self.robust_region.slice(float(self.body.com[2]))
+
+    def _robust_dict(self, inf: dict) -> dict:
+        R, W = self.robust.region, self.disturbance
+        point, height = self.robust.max_height
+
+        def num(x, name):
+            return _json_number(x, f"robust.{name}", inf)
+
+        return {"status": R.status, "inside": self.robust_inside, "margin": num(self.robust_margin, "margin"),
+                "disturbance_scale": num(self.disturbance_scale, "disturbance_scale"),
+                "scale_status": self.robust.scale_status, "max_height": num(height, "max_height"),
+                "max_height_point": None if point is None else point.tolist(),
+                "volume": num(R.volume, "volume"),
+                "hausdorff_bound": num(R.hausdorff_bound, "hausdorff_bound"),
+                "generators": len(W.generators) if W.is_zonotope else None,
+                "wrenches": len(W.vertices), "weight": W.weight,
+                "region_vertices": R.outer.vertices.tolist(), "seconds": self.robust.seconds,
+                "summary": self.robust_summary}
+
+    def _robust_lines(self) -> list[str]:
+        R, W = self.robust_region, self.disturbance
+        point, height = self.max_robust_height
+        kind = (f"zonotope of {len(W.generators)} generators" if W.is_zonotope
+                else f"{len(W.vertices)} wrenches")
+        inside = {True: "yes", False: "NO", None: "undecided"}[self.robust_inside]
+        s = self.disturbance_scale
+        top = ("unbounded" if not math.isfinite(height) or point is None
+               else f"{height:.4f} m at ({point[0]:.4f}, {point[1]:.4f})")
+        return ["", f"robust region ({kind}): {R.status}",
+                f"  volume          {R.volume:.6g} m³",
+                f"  robust inside   {inside}",
+                f"  robust margin   {self.robust_margin:.6g} m",
+                f"  disturbance scale {s:.6g}"
+                + ("" if self.robust.scale_status == "held" else f"  ({self.robust.scale_status})"),
+                f"  highest robust CoM {top}",
+                f"  time            {self.robust.seconds * 1e3:.1f} ms", "", self.robust_summary]
 
     @property
     def is_empty(self) -> bool:
@@ -242,6 +330,8 @@ class Analysis:
             out["friction_region_vertices"] = [] if fr.is_empty else fr.inner.vertices.tolist()
             out["binding"] = list(self.binding or ())
             out["empty_reason"] = _empty_reason(region)
+        if self.robust is not None:
+            out["robust"] = self._robust_dict(inf)
         out["infinite"] = inf
         return out
 
@@ -304,6 +394,8 @@ class Analysis:
                       f"{self.area / fr.area if fr.area > 0 else 0.0:.1%})",
                       f"  binding         {', '.join(_runs(self.binding or ())) or 'none'}"]
         lines += ["", self.summary]
+        if self.robust is not None:
+            lines += self._robust_lines()
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -348,17 +440,23 @@ class Analysis:
             from .visual import body_drawing
 
             robot = body_drawing(b)
-        png = save_top_view(stem.with_name(stem.name + "-top.png"), **self._drawing())
+        extra = {} if self.robust is None else {"robust": self.robust_slice()}
+        png = save_top_view(stem.with_name(stem.name + "-top.png"), **self._drawing(), **extra)
         glb = export_glb(stem.with_name(stem.name + "-scene.glb"), b.terrain.mesh, b.stance, b.com,
-                         self.region, robot=robot or None)
+                         self.region, robot=robot or None,
+                         **({} if self.robust is None else {"robust": self.robust_region.outer}))
         return [Path(png), Path(glb)]
 
     def view(self, **options):
         """The 3D view (:func:`robots.view.view`): a :class:`robots.view.View` of the robot on its
         terrain with contacts, cones, CoM and region; ``.html()`` / ``.save(path)`` a
-        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook."""
+        self-contained page, ``.show()`` a live meshcat viewer, shown inline in a notebook. With a
+        disturbance the region drawn is the robust polytope (``region=`` overrides it)."""
         from .view import view
 
+        R = self.robust_region
+        if R is not None and R.outer.is_bounded and not R.is_empty:
+            options.setdefault("region", R)
         return view(self, **options)
 
     def __repr__(self) -> str:
@@ -412,7 +510,7 @@ def parse_friction(spec: str) -> tuple[str, int | None]:
 
 
 def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: float | None = None,
-            method: str | None = None, torque_limits: object = None) -> Analysis:
+            method: str | None = None, torque_limits: object = None, disturbance=None) -> Analysis:
     """Region, support polygon, and the CoM's margin for a :class:`~robots.lump.Body`.
 
     ``friction``: ``"exact"`` (quadratic cones, certified to ``tol`` metres, default 1e-6) or
@@ -426,7 +524,10 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     or ``None`` (friction only): the region then also keeps every actuated joint's static torque
     within its limit at ``body.q`` (:func:`robots.actuation.torque_limits`, which says what is
     held fixed), ``friction_region`` is the friction-only one and ``binding`` names the joint
-    (or ``"friction"``) along each boundary edge."""
+    (or ``"friction"``) along each boundary edge.
+    ``disturbance``: a :class:`stance3d.WrenchSet` in newtons (e.g. :func:`robots.limb_disturbance`):
+    the analysis also gives the robust region, verdict, margin, disturbance scale and highest
+    robust CoM (:mod:`robots.robustness`; friction only, whatever ``torque_limits``)."""
     if not isinstance(body, Body):
         raise RobotError(f"analyse needs a robots.Body (from robots.lump), got {type(body).__name__}")
     if isinstance(friction, str) and friction.strip().lower().startswith("polyhedral:"):
@@ -472,8 +573,14 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
     ratio = None if sp.area <= 0 else (math.inf if math.isinf(area) else area / sp.area)
     rays = np.asarray(region.rays, dtype=float).reshape(-1, 2)
     n = region.edges if friction == "polyhedral" else None
+    robust = None
+    if disturbance is not None:
+        from .robustness import robust_analysis
+
+        robust = robust_analysis(body, disturbance, friction, n, tol)
     return Analysis(body, friction, n, region, sp, status, rays, inside, lo, (lo, hi), area, float(sp.area),
-                    ratio, seconds, friction_region=friction_region, binding=binding, force_limits=limits)
+                    ratio, seconds, friction_region=friction_region, binding=binding, force_limits=limits,
+                    disturbance=disturbance, robust=robust)
 
 
 __all__ = ["FRICTIONS", "Analysis", "analyse", "com_verdict", "is_whole_plane", "parse_friction",

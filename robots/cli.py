@@ -109,6 +109,12 @@ def run_stem(args, body, friction: str, edges: int | None) -> str:
         parts.append("q_" + slug(Path(args.q).stem) + ("_placed" if args.place else ""))
     if args.tol is not None:
         parts.append(f"tol{args.tol:g}")
+    if getattr(args, "lift", None):
+        parts.append("lift_" + slug("_".join(args.lift)))
+    if getattr(args, "move", None) or getattr(args, "joints", None):
+        moving = "_".join([*(args.move or []), *([args.joints] if args.joints else [])])
+        parts.append("move_" + slug(moving) + f"_qdd{slug(args.qdd or '1')}"
+                     + (f"_qd{slug(args.qd)}" if args.qd else ""))
     return "-".join(parts)
 
 
@@ -183,7 +189,54 @@ def add_analyse(sub) -> None:
                    "contacts, cones, CoM, region; layers switchable) as one self-contained HTML page "
                    "(refused if it exists, unless --force)")
     add_torque_arguments(a)
+    add_limb_arguments(a)
     a.set_defaults(run=cmd_analyse)
+
+
+def add_limb_arguments(a: argparse.ArgumentParser) -> None:
+    """The moving-limb flags of ``stancelab analyse`` (the robust analysis, :mod:`robots.limbs`)."""
+    a.add_argument("--move", action="append", default=None, metavar="LIMB", help="a limb that moves "
+                   "(e.g. arm_left, LF; repeatable): the robust analysis against its inertial wrenches")
+    a.add_argument("--joints", default=None, metavar="J1,J2", help="joints that move (instead of, or "
+                   "besides, --move)")
+    a.add_argument("--qdd", default=None, metavar="RAD_S2", help="joint acceleration bound (rad/s², "
+                   "one number or one per joint; default 1)")
+    a.add_argument("--qd", default=None, metavar="RAD_S", help="joint velocity bound (rad/s; default 0)")
+    a.add_argument("--lift", action="append", default=None, metavar="FOOT", help="drop a foot from the "
+                   "stance by limb or frame name (e.g. LF; repeatable)")
+
+
+def _bound(text: str, flag: str):
+    """``--qdd 5`` or ``--qdd 5,5,3``: a number or one per joint (checked by limb_disturbance)."""
+    try:
+        vals = [float(t) for t in re.split(r"[\s,;]+", text.strip()) if t]
+    except ValueError:
+        raise InputError(f"{flag} {text}: expected a number or comma-separated numbers") from None
+    if not vals:
+        raise InputError(f"{flag}: expected a number")
+    return vals[0] if len(vals) == 1 else vals
+
+
+def disturbance_of(args, body):
+    """The limb disturbance ``--move`` / ``--joints`` with ``--qdd`` / ``--qd`` ask for, or ``None``."""
+    from .limbs import limb_disturbance
+
+    if not args.move and not args.joints:
+        if args.qdd is not None or args.qd is not None:
+            raise InputError("--qdd/--qd: name the moving limb with --move (or --joints)")
+        return None
+    joints = [j for j in re.split(r"[\s,]+", args.joints) if j] if args.joints else None
+    qdd = 1.0 if args.qdd is None else _bound(args.qdd, "--qdd")
+    qd = 0.0 if args.qd is None else _bound(args.qd, "--qd")
+    try:
+        return limb_disturbance(body, limb=args.move or None, joints=joints, qdd=qdd, qd=qd)
+    except StanceError as exc:  # name the flag: qdd -> --qdd
+        msg = str(exc)
+        for field in ("qdd", "qd"):
+            if msg.startswith(field + " "):
+                msg = "--" + msg
+                break
+        raise InputError(msg) from None
 
 
 def _torque_option(args) -> object:
@@ -218,7 +271,9 @@ def cmd_analyse(args) -> int:
         html_folder(args.html)
         claim_outputs(Path(args.html).parent, Path(args.html).name, ("",), args.force)
     q = read_configuration(args.q) if args.q else None
-    body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None)
+    body = lump(args.robot, q=q, terrain=args.terrain, mu=args.mu, place=True if args.place else None,
+                lift=args.lift)
+    disturbance = disturbance_of(args, body)
     paths = []
     if folder is not None:
         suffixes = (JSON_SUFFIX,) if args.no_pictures else (JSON_SUFFIX, *PICTURE_SUFFIXES)
@@ -227,7 +282,7 @@ def cmd_analyse(args) -> int:
     # the first region in a process includes numba's compilation: a friction-only warm-up first,
     # so the table's time is a warm one and the first call's is shown beside it
     first = analyse(body, friction=friction, **options)
-    report = analyse(body, friction=friction, torque_limits=torque, **options)
+    report = analyse(body, friction=friction, torque_limits=torque, disturbance=disturbance, **options)
     report = dataclasses.replace(report, first_seconds=first.seconds)
     written = []
     robot = True  # the .glb's robot: loaded by save_pictures, or the HTML view's, loaded once

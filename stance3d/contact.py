@@ -27,6 +27,7 @@ import numpy as np
 
 from stance2d.contact import MU_MAX, MU_WHY
 from stance2d.errors import StanceError
+from stance2d.frozen import Value, readonly
 from stance2d.validate import array, contact_list, rotation_matrix, scalar, unit, unit_rows, vector
 
 # a generator's cosine with the normal below this makes a cone wider than mu = MU_MAX allows
@@ -50,17 +51,27 @@ def tangent_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t1, cross3(n, t1)
 
 
+CONES = ("inscribed", "circumscribed")
+
+
+def cone_parameters(edges: object, cone: object, where: str = "") -> tuple[float, float]:
+    """The radial scale and the phase (rad) of the first edge of an ``edges``-edge polyhedral
+    cone of kind ``cone`` (module docstring), after checking both: the one validator of the
+    ``edges`` and ``cone`` arguments (``where`` names the caller in the error)."""
+    prefix = f"{where}: " if where else ""
+    if not (isinstance(edges, int | np.integer) and not isinstance(edges, bool) and edges >= 3):
+        raise StanceError(f"{prefix}edges must be an integer >= 3, got {edges!r}")
+    if isinstance(cone, str) and cone == "inscribed":  # (an array compared to a string is ambiguous)
+        return 1.0, 0.0
+    if isinstance(cone, str) and cone == "circumscribed":
+        return 1.0 / np.cos(np.pi / edges), np.pi / edges
+    raise StanceError(f"{prefix}cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+
+
 def cone_edges(normals: np.ndarray, mu: np.ndarray, edges: int = 8,
                cone: str = "inscribed") -> np.ndarray:
     """Polyhedral cone edges ``(k, N, 3)`` for unit ``normals`` ``(k, 3)`` and ``mu`` ``(k,)``."""
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
-    if cone == "inscribed":
-        scale, phase = 1.0, 0.0
-    elif cone == "circumscribed":
-        scale, phase = 1.0 / np.cos(np.pi / edges), np.pi / edges
-    else:
-        raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+    scale, phase = cone_parameters(edges, cone)
     t1, t2 = tangent_frame(normals)
     phi = phase + 2 * np.pi * np.arange(edges) / edges
     radial = np.cos(phi)[None, :, None] * t1[:, None, :] + np.sin(phi)[None, :, None] * t2[:, None, :]
@@ -93,10 +104,11 @@ def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
     return g
 
 
-@dataclass(frozen=True)
-class Contact:
+@dataclass(frozen=True, eq=False)
+class Contact(Value):
     """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
-    and optional explicit cone ``generators`` ``(m, 3)``."""
+    and optional explicit cone ``generators`` ``(m, 3)``; arrays read-only, compared by value
+    (:mod:`stance2d.frozen`)."""
 
     position: np.ndarray
     normal: np.ndarray
@@ -105,19 +117,20 @@ class Contact:
 
     def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
                  generators: object = None, *, name: str = "contact"):
-        object.__setattr__(self, "position", vector(position, 3, "position", name))
-        object.__setattr__(self, "normal", unit(normal, 3, "normal", name))
+        object.__setattr__(self, "position", readonly(vector(position, 3, "position", name)))
+        object.__setattr__(self, "normal", readonly(unit(normal, 3, "normal", name)))
         object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0, maximum=MU_MAX, why=MU_WHY))
         g = None if generators is None else _generators(generators, self.normal, name)
         object.__setattr__(self, "generators", g)
 
 
-@dataclass(frozen=True)
-class Stance:
+@dataclass(frozen=True, eq=False)
+class Stance(Value):
     """``k`` contacts in 3D, stored as arrays.
 
     ``positions`` ``(k, 3)``, ``normals`` ``(k, 3)`` unit, ``mu`` ``(k,)``, ``explicit`` a tuple
-    of per-contact generator arrays or ``None``.
+    of per-contact generator arrays or ``None`` (all read-only). An immutable value: ``==`` and
+    ``hash`` compare the arrays exactly (:mod:`stance2d.frozen`).
     """
 
     positions: np.ndarray

@@ -17,16 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from stance2d.errors import StanceError
-from stance2d.oracle import nonnegative_solution
+from stance2d.lp import nonnegative_solution
 from stance2d.validate import array
 from stance2d.validate import points as as_points
 
 from .contact import Stance
 from .problem import Wrench3, as_stance, as_wrench3
-
-# Residual (forces normalised to |f| = 1) under which the NNLS fallback calls a CoM balanced:
-# the order of HiGHS' feasibility tolerance, so both paths draw the boundary alike.
-_LP_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 
 
 def _frame(force: np.ndarray) -> np.ndarray:
@@ -46,10 +42,6 @@ def _com_points(com: object) -> tuple[np.ndarray, bool]:
     if dim == 2:
         arr = np.hstack([arr, np.zeros((len(arr), 1))])
     return arr, single
-
-
-def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    return nonnegative_solution(A, b, _LP_OPTIONS)
 
 
 class _System:
@@ -78,8 +70,8 @@ class _System:
         size = float(np.abs(arm).max(initial=0.0)) or 1.0
         moment = np.cross(arm / size, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
         A = np.vstack([self.force_rows.T, moment.T])
-        rhs = np.concatenate([self.rhs[:3], self.rhs[3:] / size])
-        return _nonnegative_solution(A, rhs)
+        rhs = np.concatenate([self.rhs[:3], self.rhs[3:] / size])  # forces normalised to |f| = 1
+        return nonnegative_solution(A, rhs)
 
     def forces(self, lam: np.ndarray) -> np.ndarray:
         out = np.zeros((len(self.stance), 3))

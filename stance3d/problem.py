@@ -33,23 +33,23 @@ import numpy as np
 from numba import njit
 
 from stance2d.errors import StanceError
-from stance2d.validate import vector
+from stance2d.frozen import Value, readonly
+from stance2d.validate import instance, vector
 
-from .contact import Stance
+from .contact import Stance, cone_parameters
 
 
 def as_stance(stance: object) -> Stance:
     """``stance`` itself, or a clear error when it is not a :class:`stance3d.Stance`."""
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a stance3d.Stance, got {type(stance).__name__}; build one with "
-                          "stance3d.Stance([...]) or stance3d.Stance.from_arrays(positions, normals, mu)")
-    return stance
+    return instance(stance, Stance, "stance", "stance3d.Stance", "build one with stance3d.Stance([...]) "
+                    "or stance3d.Stance.from_arrays(positions, normals, mu)")
 
 
-@dataclass(frozen=True)
-class Wrench3:
+@dataclass(frozen=True, eq=False)
+class Wrench3(Value):
     """An external wrench on the body: ``force`` ``(3,)`` N through the CoM, ``torque`` ``(3,)``
-    N m about the CoM. Only directions and ratios matter for the region."""
+    N m about the CoM (read-only, compared by value). Only directions and ratios matter for the
+    region."""
 
     force: np.ndarray
     torque: np.ndarray
@@ -62,8 +62,8 @@ class Wrench3:
             squared = float(f @ f)
         if not np.isfinite(squared):  # every solver squares it: beyond ~1e154 N it overflows
             raise StanceError(f"wrench: force is too large (its squared norm overflows), got {f.tolist()}")
-        object.__setattr__(self, "force", f)
-        object.__setattr__(self, "torque", vector(torque, 3, "torque", "wrench"))
+        object.__setattr__(self, "force", readonly(f))
+        object.__setattr__(self, "torque", readonly(vector(torque, 3, "torque", "wrench")))
 
     @classmethod
     def gravity(cls) -> Wrench3:
@@ -95,8 +95,8 @@ def section_frame(force: np.ndarray) -> np.ndarray:
     return np.array([u1, u2, a])
 
 
-@dataclass(frozen=True)
-class Projection:
+@dataclass(frozen=True, eq=False)
+class Projection(Value):
     """``{lambda >= 0 : A lambda = b}`` projected by ``lambda -> L lambda + offset``.
 
     ``A`` ``(4, m)``, ``b`` ``(4,)``, ``L`` ``(2, m)``, ``offset`` ``(2,)`` m; ``frame`` rows
@@ -251,7 +251,7 @@ def unit_generators(stance: Stance, edges: int, cone: str) -> tuple[np.ndarray, 
     """Unit cone generators ``(m, 3)`` and their contacts ``(m,)``: compiled for polyhedral cones
     (the arithmetic every section shares), :func:`generator_set` when some are explicit."""
     if all(g is None for g in stance.explicit):
-        scale, phase = _cone_kind(edges, cone)
+        scale, phase = cone_parameters(edges, cone)
         g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
         return g, np.repeat(np.arange(len(stance)), edges)
     return generator_set(stance, edges, cone)
@@ -273,12 +273,3 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
         arr.setflags(write=False)
     return Projection(A, b, L, offset, frame, g, owner)
 
-
-def _cone_kind(edges: int, cone: str) -> tuple[float, float]:
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"edges must be an integer >= 3, got {edges!r}")
-    if cone == "inscribed":
-        return 1.0, 0.0
-    if cone == "circumscribed":
-        return 1.0 / np.cos(np.pi / edges), np.pi / edges
-    raise StanceError(f"cone must be 'inscribed' or 'circumscribed', got {cone!r}")

@@ -226,9 +226,6 @@ TARGETS = [
     ("compare_friction.edges", lambda v: s3.compare_friction(SMALL3, v, tol=1e-3), r"edges"),
     ("compare_friction.tol", lambda v: s3.compare_friction(SMALL3, (4,), tol=v), r"tol"),
 ]
-# rows whose fix belongs to another change of issue 19 (engineer "core": margin's message says
-# "points" for com); they are checked by the strict xfail below until it lands
-ELSEWHERE = {"margin.com"}
 # calls whose bad value, when it happens to be valid, starts an exact-cone computation: only
 # the values below (cheap to refuse or small tolerances that converge fast) are tried
 EXPENSIVE = {"cross_section.exact.solver", "compare_friction.edges", "compare_friction.tol"}
@@ -249,7 +246,7 @@ def _check_call(what: str, call, pattern: str, value: object) -> None:
 
 
 @settings(FUZZ, max_examples=500)
-@given(target=st.sampled_from([t for t in TARGETS if t[0] not in EXPENSIVE | ELSEWHERE]), value=BAD)
+@given(target=st.sampled_from([t for t in TARGETS if t[0] not in EXPENSIVE]), value=BAD)
 def test_every_bad_argument_is_refused_by_name(target, value):
     _check_call(*target, value)
 
@@ -264,18 +261,8 @@ def test_every_target_is_fuzzed_with_nan():
     """Every row of the table, once, with NaN and with a wrong type: the sampled test above
     covers values, this one makes sure no target is skipped."""
     for what, call, pattern in TARGETS:
-        if what in ELSEWHERE:
-            continue
         for value in (np.nan, object()):
             _check_call(what, call, pattern, value)
-
-
-@pytest.mark.xfail(strict=True, reason="margin(com=...) says 'points' (fixed by engineer core, issue 19)")
-@pytest.mark.parametrize("what", sorted(ELSEWHERE))
-def test_rows_fixed_elsewhere(what):
-    _, call, pattern = next(t for t in TARGETS if t[0] == what)
-    for value in (np.nan, "x", [[np.nan, 0.0]]):
-        _check_call(what, call, pattern, value)
 
 
 # ------------------------------------------------------------------ degenerate 3D stances
@@ -472,13 +459,11 @@ def test_degenerate_stances_batch(case, offset):
         assert_same(one, R, _tol(st_i.positions, st_i.positions.mean(axis=0)[:2], one), f"{kind} {i}")
 
 
-@pytest.mark.xfail(strict=True, reason="ConvexPolygon.from_halfplanes depends on the order of nearly "
-                   "parallel half-planes: a 1e-10 m thin sliver 1e6 m out is empty in one order (polygon.py)")
 def test_sliver_far_away_is_rebuilt_from_its_halfplanes():
     """Three contacts 6e-5 m apart and 1e6 m out are collinear only to the rounding of their
-    coordinates (1e-10 m): the section is a sliver 1e-10 m thick. Its vertices are right, but
-    ``from_halfplanes`` of its own half-planes is empty (in the order the shadow gives them) and
-    a 3-vertex polygon in another order."""
+    coordinates (1e-10 m): the section is a sliver 1e-10 m thick, and ``from_halfplanes`` of its
+    own half-planes gives it back in either order (it was empty in one before the merge of the
+    core's polygon work)."""
     far = _LINE * 1e-4 + 1e6 * np.array([0.6, -0.8, 0.0])
     st = s3.Stance.from_arrays(far, np.tile([0.0, 0.0, 1.0], (3, 1)), 0.0)
     R = s3.cross_section(st, edges=4)

@@ -21,9 +21,8 @@ many-corner soles make the vertex count explode (use ``method="shadow"``).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
 
-from stance2d import ConvexPolygon
+from stance2d import ConvexPolygon, lp
 from stance2d.errors import SolverError, StanceError
 
 from ..contact import Stance
@@ -181,8 +180,7 @@ def _hull(verts: np.ndarray, rays: np.ndarray) -> ConvexPolygon:
 
 
 def _lp(P: Projection, cost: np.ndarray):
-    return linprog(cost, A_eq=np.asarray(P.A), b_eq=np.asarray(P.b), bounds=(0, None), method="highs",
-                   options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+    return lp.solve(cost, np.asarray(P.A), np.asarray(P.b))
 
 
 def binding(lift: Lifted, limits: ForceLimits, directions: np.ndarray) -> list[str]:
@@ -234,7 +232,7 @@ def blocking(lift: Lifted, limits: ForceLimits, fnorm: float) -> tuple[str, floa
     rows, cols = P.A.shape
     E = np.hstack([np.asarray(P.A), np.vstack([np.zeros((rows - r, r)), -np.eye(r)])])
     cost = np.concatenate([np.zeros(cols), np.ones(r)])
-    res = linprog(cost, A_eq=E, b_eq=np.asarray(P.b), bounds=(0, None), method="highs")
+    res = lp.solve(cost, E, np.asarray(P.b))
     if res.status != 0 or r == 0:
         return "friction", 0.0
     excess = res.x[cols:] * lift.size * fnorm  # back to the units of h
