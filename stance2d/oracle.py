@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contact import Stance, as_stance, cross
+from .errors import StanceError
 from .lp import nonnegative_solution
 from .validate import points as as_points
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
@@ -19,14 +20,20 @@ def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) 
     or ``None`` if there are none (eq. 1 solved as an LP feasibility problem)."""
     stance, w = as_stance(stance), as_wrench(wrench)
     x, _ = as_points(com, 2, "com")
+    if len(x) != 1:
+        raise StanceError(f"balancing_forces: com must be one point of shape (2,), got shape "
+                          f"{np.shape(com)} (is_feasible takes many)")
     g = stance.generators
     rel = stance.generator_points - x[0]
     mag = float(np.linalg.norm(w.force))
     d = w.force / mag
     # force balance along and across f_ext: HiGHS drops coefficients below 1e-9, which in world
     # axes can be a real component of a slightly tilted scene (see strip.torque_range)
-    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel, g)])
-    b = np.array([-1.0, 0.0, -w.torque / mag])
+    # torques in units of the problem's own size (the farthest contact from the CoM), so that
+    # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
+    size = float(np.abs(rel).max(initial=0.0)) or 1.0
+    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel / size, g)])
+    b = np.array([-1.0, 0.0, -w.torque / mag / size])
     sol = nonnegative_solution(A, b)
     if sol is None:
         return None

@@ -24,6 +24,7 @@ import numpy as np
 
 from .errors import StanceError
 from .frozen import Value, readonly
+from .validate import array, rotation_matrix, tolerance, vector
 from .validate import points as as_points
 
 _EMPTY2 = readonly(np.zeros((0, 2)))
@@ -238,8 +239,15 @@ class ConvexPolygon(Value):
         the largest offset: constraints violated by less than that count as touching, which is
         what makes a zero-width strip a segment rather than empty.
         """
-        N = np.asarray(normals, dtype=float).reshape(-1, 2)
-        c = np.asarray(offsets, dtype=float).reshape(-1)
+        N, c = array(normals, "normals", "halfplanes"), array(offsets, "offsets", "halfplanes")
+        tol = tolerance(tol, "tol", "halfplanes")
+        if N.shape == (2,):
+            N = N[None]
+        if N.ndim != 2 or N.shape[1] != 2:
+            raise StanceError(f"halfplanes: normals must have shape (m, 2), got shape {N.shape}")
+        c = c.reshape(-1) if c.ndim <= 1 else c
+        if c.ndim != 1:
+            raise StanceError(f"halfplanes: offsets must have shape (m,), got shape {c.shape}")
         if len(N) != len(c):
             raise StanceError(f"halfplanes: {len(N)} normals but {len(c)} offsets")
         if not (np.all(np.isfinite(N)) and np.all(~np.isnan(c))):
@@ -409,7 +417,10 @@ class ConvexPolygon(Value):
             if len(v) == 1:
                 return 0
             span = v - v[0]
-            return 1 if np.linalg.matrix_rank(span, tol=1e-12 * max(1.0, np.abs(v).max())) < 2 else 2
+            # relative to the set's own extent (plus the rounding of its coordinates): relative to
+            # the coordinates, a 1 m triangle 1e12 m out would be a segment
+            tol = 1e-12 * max(1.0, float(np.abs(span).max())) + 1e-15 * float(np.abs(v).max())
+            return 1 if np.linalg.matrix_rank(span, tol=tol) < 2 else 2
         pts = np.vstack([self.anchors - self.anchors[0], self.rays])
         if np.linalg.matrix_rank(pts, tol=1e-12) < 2:
             return 1
@@ -435,6 +446,7 @@ class ConvexPolygon(Value):
         v = self.vertices
         if len(v) < 3:
             return 0.0
+        v = v - v[0]  # about a vertex: at 1e12 m the shoelace products would cancel to noise
         x, y = v[:, 0], v[:, 1]
         return float(0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
@@ -450,11 +462,11 @@ class ConvexPolygon(Value):
         v = self.vertices
         if len(v) < 3 or self.area == 0:
             return readonly(v.mean(axis=0))
-        x, y = v[:, 0], v[:, 1]
+        x, y = v[:, 0] - v[0, 0], v[:, 1] - v[0, 1]  # about a vertex, as in ``area``
         xn, yn = np.roll(x, -1), np.roll(y, -1)
         w = x * yn - xn * y
         a = w.sum() / 2
-        return readonly(np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a))
+        return readonly(v[0] + np.array([((x + xn) * w).sum(), ((y + yn) * w).sum()]) / (6 * a))
 
     # ------------------------------------------------------------------ the region interface
     @property
@@ -485,6 +497,7 @@ class ConvexPolygon(Value):
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether points ``(n, 2)`` (or one ``(2,)``) lie in the set, within ``tol`` metres."""
         p, single = as_points(points, 2)
+        tol = tolerance(tol, "tol", "contains")
         if self.is_empty:
             inside = np.zeros(len(p), bool)
         elif len(self.normals) == 0:
@@ -501,7 +514,7 @@ class ConvexPolygon(Value):
 
     def support(self, direction: object) -> float:
         """``max_{x in set} direction . x`` (``inf`` if unbounded that way, ``-inf`` if empty)."""
-        u = np.asarray(direction, dtype=float)
+        u = vector(direction, 2, "direction", "support")
         if self.is_empty:
             return -np.inf
         if len(self.rays) and np.max(self.rays @ u) > 1e-12 * np.linalg.norm(u):
@@ -550,6 +563,7 @@ class ConvexPolygon(Value):
         at a finite vertex (or a boundary point when there is none), and with different cones
         the distance is infinite.
         """
+        other = _as_polygon(other, "hausdorff")
         if self.is_empty and other.is_empty:
             return 0.0
         if self.is_empty or other.is_empty:
@@ -564,6 +578,7 @@ class ConvexPolygon(Value):
 
     def intersection(self, other: ConvexPolygon) -> ConvexPolygon:
         """The intersection of two convex sets."""
+        other = _as_polygon(other, "intersection")
         if self.is_empty or other.is_empty:
             return ConvexPolygon.empty()
         return ConvexPolygon.from_halfplanes(np.vstack([self.normals, other.normals]),
@@ -571,21 +586,25 @@ class ConvexPolygon(Value):
 
     def translated(self, offset: object) -> ConvexPolygon:
         """The set moved by ``offset`` ``(2,)``."""
-        t = np.asarray(offset, dtype=float)
+        t = vector(offset, 2, "offset", "translated")
         if self.is_empty:
             return self
         return _trusted(ConvexPolygon, self.normals, self.offsets + self.normals @ t, self.vertices + t,
                                    self.rays, False, self.anchors + t)
 
     def transformed(self, matrix: object, offset: object = (0.0, 0.0)) -> ConvexPolygon:
-        """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix``."""
-        R = np.asarray(matrix, dtype=float)
-        t = np.asarray(offset, dtype=float)
+        """The image under ``x -> matrix @ x + offset`` for an orthogonal ``matrix`` (a rotation
+        or a reflection; anything else is refused, since it would not map the unit normals)."""
+        R = rotation_matrix(matrix, 2, "transformed", "matrix", reflections=True)
+        t = vector(offset, 2, "offset", "transformed")
         if self.is_empty:
             return self
         normals = self.normals @ R.T
-        return _trusted(ConvexPolygon, normals, self.offsets + normals @ t, self.vertices @ R.T + t,
-                                   self.rays @ R.T, False, self.anchors @ R.T + t)
+        vertices, anchors = self.vertices @ R.T + t, self.anchors @ R.T + t
+        if np.linalg.det(R) < 0:  # a reflection reverses the boundary: keep it counter-clockwise
+            vertices, anchors = vertices[::-1], anchors[::-1]
+        return _trusted(ConvexPolygon, normals, self.offsets + normals @ t, vertices,
+                        self.rays @ R.T, False, anchors)
 
     def __repr__(self) -> str:
         if self.is_empty:
@@ -593,6 +612,17 @@ class ConvexPolygon(Value):
         if not self.is_bounded:
             return f"ConvexPolygon(unbounded, {len(self.vertices)} vertices, rays={self.rays.tolist()})"
         return f"ConvexPolygon({len(self.vertices)} vertices, area={self.area:.6g})"
+
+
+def _as_polygon(other: object, where: str) -> ConvexPolygon:
+    """``other`` as a polygon: a :class:`ConvexPolygon`, or a region made of one (``.polygon``,
+    as a stance3d ``CrossSection``); anything else is an error naming the argument."""
+    if isinstance(other, ConvexPolygon):
+        return other
+    poly = getattr(other, "polygon", None)
+    if isinstance(poly, ConvexPolygon):
+        return poly
+    raise StanceError(f"{where}: other must be a ConvexPolygon, got {type(other).__name__}")
 
 
 def _trusted(cls: type, normals, offsets, vertices, rays, is_empty, anchors) -> ConvexPolygon:

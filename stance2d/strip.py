@@ -25,7 +25,9 @@ from .contact import Stance, as_stance, cross
 from .errors import SolverError, StanceError
 from .frozen import Value, readonly, readonly_mapping
 from .polygon import ConvexPolygon
+from .units import length_unit
 from .validate import points as as_points
+from .validate import scalar, tolerance
 from .wrench import Wrench, as_wrench
 
 
@@ -113,6 +115,7 @@ class FeasibleStrip(Value):
     def contains(self, points: object, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether CoM locations ``(n, 2)`` (or one ``(2,)``) lie in the strip, within ``tol`` m."""
         p, single = as_points(points, 2)
+        tol = tolerance(tol, "tol", "contains")
         if self.is_empty:
             out = np.zeros(len(p), bool)
         else:
@@ -144,6 +147,7 @@ class FeasibleStrip(Value):
 
     def shifted(self, delta: float) -> FeasibleStrip:
         """The strip moved by ``delta`` metres along ``normal``."""
+        delta = scalar(delta, "delta", "shifted")
         if self.is_empty:
             return self
         mag = float(np.linalg.norm(self.wrench.force))
@@ -181,8 +185,8 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
     # entry is a generator within 1e-9 rad of parallel to f_ext, where dropping it is harmless.
     frame = np.array([-b, [b[1], -b[0]]])
     A, b = frame @ A, np.array([-1.0, 0.0])
-    o = stance.positions.mean(axis=0)
-    c = cross(stance.generator_points - o, stance.generators)
+    o, unit = length_unit(stance.positions)  # torques in units of the stance's size (units.py)
+    c = cross((stance.generator_points - o) / unit, stance.generators)
     shift = float(cross(o, -np.asarray(force, dtype=float) / mag))  # T_origin = T_o + o x sum f
     out = []
     iters = 0
@@ -204,7 +208,7 @@ def torque_range(stance: Stance, force: np.ndarray) -> tuple[float, float, tuple
         x = lp.polish(A, b, c, res.x)
         out.append((float(c @ x), tuple(int(i) for i in np.flatnonzero(x > 1e-9 * max(1.0, x.max())))))
     (t_min, s_min), (t_max, s_max) = out
-    return (mag * (t_min + shift), mag * (t_max + shift), s_min, s_max, iters, False)
+    return (mag * (unit * t_min + shift), mag * (unit * t_max + shift), s_min, s_max, iters, False)
 
 
 def feasible_strip(stance: Stance, wrench: Wrench | None = None) -> FeasibleStrip:

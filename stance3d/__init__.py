@@ -17,6 +17,7 @@ mode (curved arcs, contact-line edges and ruled straight pieces) to machine prec
 :func:`force_margin` at a CoM.
 """
 
+from stance2d.contact import MU_MAX
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
@@ -37,6 +38,7 @@ from .section import CrossSection, cross_section, cross_sections, support_polygo
 from .silhouette.boundary import Arc, ExactBoundary, exact_boundary, silhouette_residual
 
 __all__ = [
+    "MU_MAX",
     "Arc",
     "Contact",
     "ConvexPolyhedron",

@@ -26,6 +26,9 @@ from numba import njit
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
 from stance2d.frozen import Value, readonly, readonly_mapping
+from stance2d.units import is_ordinary, length_unit
+from stance2d.validate import points as as_points
+from stance2d.validate import scalar
 
 from ..contact import Stance, cone_parameters
 from ..limits import ForceLimits, as_limits, lifted
@@ -115,12 +118,13 @@ class CrossSection(Value):
 
     def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
         """Section points ``(n, 2)`` as world points ``(n, 3)``, ``height`` metres along ``a``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 2)
+        height = scalar(height, "height", "to_world")
         return p[:, :1] * self.frame[0] + p[:, 1:2] * self.frame[1] + height * self.frame[2]
 
     def from_world(self, points: object) -> np.ndarray:
         """World points ``(n, 3)`` (e.g. CoM positions) in section coordinates ``(n, 2)``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 3)
         return p @ self.frame[:2].T
 
     def __repr__(self) -> str:
@@ -279,18 +283,23 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
         return ConvexPolygon.empty()
     if res.status == "plane":
         return ConvexPolygon.plane()
+    # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
+    # and moved to the world last, so that tolerances relative to the section's size do not grow
+    # with its distance from the origin
     if res.status == "bounded":
-        V, N, off, lost = _boundary(res.vertices + offset)  # already counter-clockwise
+        V, N, off, lost = _boundary(res.vertices)  # already counter-clockwise
         size = 1.0 + float(np.abs(V).max())
         if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
             raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
                               5, "shadow")
+        V = V + offset
         if len(V) < 3:
             return ConvexPolygon.from_vertices(V)
+        off = off + N @ offset
         for arr in (V, N, off):
             arr.setflags(write=False)  # fresh arrays: frozen in place, not copied
         return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
-    return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
+    return ConvexPolygon.from_halfplanes(res.normals, res.supports).translated(offset)
 
 
 def _check(method, edges, cone):
@@ -312,12 +321,25 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     :class:`stance3d.ForceLimits`) also bounds the stacked contact forces, ``G f <= h`` in the
     wrench's units: all three methods handle it exactly (:mod:`stance3d.limits`), and an empty
     region then names the limit that empties it in ``stats["empty_reason"]``. Empty, point,
-    segment, polygon and unbounded regions are all results."""
+    segment, polygon and unbounded regions are all results. A stance outside 1/16 to 16 m
+    across, or more than 16 m from the origin, is solved centred and in units of its size
+    (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so every
+    tolerance is relative to the stance."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
     if tol is not None and method != "projection":
         raise StanceError(f"cross_section: tol does not apply to method={method!r} (it is exact; only "
                           "'projection' takes a tolerance)")
+    centre, unit = length_unit(stance.positions)
+    if not is_ordinary(centre, unit):
+        # posed in units of the stance's size (see stance2d.units), then scaled and moved back
+        moved = Stance.from_arrays((stance.positions - centre) / unit, stance.normals, stance.mu,
+                                   list(stance.explicit))
+        tol = tol / unit if isinstance(tol, float | int) and not isinstance(tol, bool) else tol
+        # force limits bound forces only, which scaling the lengths leaves unchanged
+        R = polyhedral_section(moved, edges, cone, method, Wrench3(w.force, w.torque / unit), tol,
+                               force_limits)
+        return _rescaled(R, unit, R.frame[:2] @ centre)
     P = projection(stance, w, edges, cone)
     limits = as_limits(force_limits, stance)
     if limits is not None:
@@ -333,6 +355,22 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
         return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
     poly, gap, stats = bretl_projection(P, 1e-9 if tol is None else tol)
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
+
+
+def _rescaled(R: CrossSection, unit: float, shift: np.ndarray) -> CrossSection:
+    """The section ``R`` of a stance in units of ``unit`` metres, in metres, moved by ``shift``
+    (section coordinates): half-planes, vertices and anchors scale exactly (a power of two)."""
+    if R.is_empty:
+        return R
+    poly = ConvexPolygon(R.normals, _ro(R.offsets * unit), _ro(R.vertices * unit), R.rays, False,
+                         _ro(R.anchors * unit)).translated(shift)
+    certificate = R.certificate * unit if R.method == "projection" else R.certificate
+    return _wrap(poly, R.frame, R.method, R.edges, R.cone, certificate, dict(R.stats, length_unit=unit))
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def _limited_section(stance: Stance, w: Wrench3, P: Projection, limits: ForceLimits, edges: int, cone: str,
@@ -378,8 +416,9 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
 
 
 def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """``A, b, L, offset`` for stances of one size without explicit generators, built by the
-    compiled code of :func:`stance3d.problem.projection` in one call."""
+    """``A, b, L, offset`` for stances of one size without explicit generators (and of ordinary
+    size, see :func:`length_unit`), built by the compiled code of
+    :func:`stance3d.problem.projection` in one call."""
     pos = np.array([s.positions for s in stances])  # (S, k, 3)
     nor = np.array([s.normals for s in stances])
     mu = np.array([s.mu for s in stances])
@@ -416,7 +455,7 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit):
+        if any(g is not None for g in s.explicit) or not is_ordinary(*length_unit(s.positions)):
             out[i] = polyhedral_section(s, edges, cone, "shadow", w)
         else:
             groups.setdefault(len(s), []).append(i)
