@@ -143,12 +143,13 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
 
 
 @njit(cache=True)
-def _gauss(M, v, a, x):
-    """Solve the small dense system ``M x = v`` by Gaussian elimination with partial pivoting,
-    in the work arrays ``a`` (a copy of ``M``) and ``x`` (returned)."""
+def _lu(M, a, piv):
+    """Factor the small dense matrix ``M`` in place of the work array ``a`` by Gaussian
+    elimination with partial pivoting, ``P M = L U`` (unit ``L`` below the diagonal, ``U`` on and
+    above it, row ``c`` swapped with row ``piv[c]`` at step ``c``), so one factorisation serves the
+    primal solve and the transposed (dual) solves of a basis. False for a singular matrix."""
     n = M.shape[0]
     for i in range(n):
-        x[i] = v[i]
         for q in range(n):
             a[i, q] = M[i, q]
     for c in range(n):
@@ -156,18 +157,37 @@ def _gauss(M, v, a, x):
         for i in range(c + 1, n):
             if abs(a[i, c]) > abs(a[p, c]):
                 p = i
+        piv[c] = p
         if p != c:
             for q in range(n):
                 a[c, q], a[p, q] = a[p, q], a[c, q]
-            x[c], x[p] = x[p], x[c]
         if a[c, c] == 0.0:  # singular basis: no answer, and the certificate will say so
-            x[:] = np.inf
-            return x
+            return False
         for i in range(c + 1, n):
             f = a[i, c] / a[c, c]
+            a[i, c] = f
             if f != 0.0:
-                for q in range(c, n):
+                for q in range(c + 1, n):
                     a[i, q] -= f * a[c, q]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(a, piv, v, x):
+    """``M x = v`` from :func:`_lu`'s factors: the row swaps, then forward and backward
+    substitution (each entry sees the same operations, in the same order, as when ``v`` is
+    eliminated alongside ``M``: a multiplier travels with its row); ``x`` returned."""
+    n = a.shape[0]
+    for i in range(n):
+        x[i] = v[i]
+    for c in range(n):
+        p = piv[c]
+        if p != c:
+            x[c], x[p] = x[p], x[c]
+    for c in range(n):
+        for i in range(c + 1, n):
+            f = a[i, c]
+            if f != 0.0:
                 x[i] -= f * x[c]
     for c in range(n - 1, -1, -1):
         acc = x[c]
@@ -178,25 +198,58 @@ def _gauss(M, v, a, x):
 
 
 @njit(cache=True)
+def _lu_solve_t(a, piv, v, y):
+    """``M^T y = v`` from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so a forward solve with
+    ``U^T``, a backward one with ``L^T``, then the row swaps undone in reverse; ``y`` returned."""
+    n = a.shape[0]
+    for i in range(n):
+        acc = v[i]
+        for q in range(i):
+            acc -= a[q, i] * y[q]
+        y[i] = acc / a[i, i]
+    for i in range(n - 1, -1, -1):
+        acc = y[i]
+        for q in range(i + 1, n):
+            acc -= a[q, i] * y[q]
+        y[i] = acc
+    for c in range(n - 1, -1, -1):
+        p = piv[c]
+        if p != c:
+            y[c], y[p] = y[p], y[c]
+    return y
+
+
+@njit(cache=True)
 def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     """Recompute by a fresh solve the vertex of each basis that is optimal over an arc of
     positive width (``keep``; vertex into ``verts``) and certify those bases: feasible, and dual feasible
     at both ends of their arc. Bases met at a single angle (degenerate pivots, or walks along an
     edge whose normal is that angle) are not needed: the certified ones already give every
-    vertex and every edge's supporting line. Returns the worst violation."""
+    vertex and every edge's supporting line. Returns the worst violation.
+
+    One LU factorisation per basis serves all its solves: the dual of the objective
+    ``c(theta) = cos(theta) L_0 + sgn sin(theta) L_1`` is ``y(theta) = cos(theta) y_0 + sgn
+    sin(theta) y_1`` with ``B^T y_k = (L_k)_B``, and so are its reduced costs and its bound
+    ``y . b``; two transposed solves and two passes over the columns give every sample."""
     rows, m = A.shape
     worst = 0.0
     B = np.zeros((rows, rows))
     rhs = np.zeros(rows)
-    sg = np.zeros(rows)
-    cb = np.zeros(rows)
-    BT = np.zeros((rows, rows))
-    work = np.zeros((rows, rows))
+    sA = np.empty((rows, m))
+    lu = np.zeros((rows, rows))
+    piv = np.zeros(rows, dtype=np.int64)
+    cb0 = np.zeros(rows)
+    cb1 = np.zeros(rows)
     x = np.zeros(rows)
-    y = np.zeros(rows)
+    y0 = np.zeros(rows)
+    y1 = np.zeros(rows)
+    r0 = np.zeros(m)
+    r1 = np.zeros(m)
     for i in range(rows):
-        sg[i] = -1.0 if b[i] < 0 else 1.0
+        s = -1.0 if b[i] < 0 else 1.0
         rhs[i] = abs(b[i])
+        for j in range(m):
+            sA[i, j] = s * A[i, j]
     anywide = False
     for k in range(count):
         end = angles[k + 1] if k + 1 < count else last
@@ -211,10 +264,15 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             j = bases[k, q]
             for i in range(rows):
                 if j < m:
-                    B[i, q] = sg[i] * A[i, j]
+                    B[i, q] = sA[i, j]
                 else:
                     B[i, q] = 1.0 if j - m == i else 0.0
-        _gauss(B, rhs, work, x)
+        if not _lu(B, lu, piv):
+            verts[k, 0] = np.inf
+            verts[k, 1] = np.inf
+            worst = np.inf
+            continue
+        _lu_solve(lu, piv, rhs, x)
         v0 = 0.0
         v1 = 0.0
         for q in range(rows):
@@ -231,9 +289,25 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             for q in range(rows):
                 acc += B[i, q] * x[q]
             worst = max(worst, abs(acc))
+        for q in range(rows):
+            j = bases[k, q]
+            cb0[q] = L[0, j] if j < m else 0.0
+            cb1[q] = L[1, j] if j < m else 0.0
+        _lu_solve_t(lu, piv, cb0, y0)
+        _lu_solve_t(lu, piv, cb1, y1)
+        for j in range(m):
+            a0 = L[0, j]
+            a1 = L[1, j]
+            for i in range(rows):
+                a0 -= y0[i] * sA[i, j]
+                a1 -= y1[i] * sA[i, j]
+            r0[j] = a0
+            r1[j] = a1
+        yb0 = 0.0
+        yb1 = 0.0
         for i in range(rows):
-            for q in range(rows):
-                BT[i, q] = B[q, i]
+            yb0 += y0[i] * rhs[i]
+            yb1 += y1[i] * rhs[i]
         # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
         # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
         # every quarter turn at most (an arc wider than half a turn is valid only for a point,
@@ -245,21 +319,11 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             th = th0 + (th1 - th0) * e / pieces
             c0 = np.cos(th)
             c1 = sgn * np.sin(th)
-            for q in range(rows):
-                j = bases[k, q]
-                cb[q] = c0 * L[0, j] + c1 * L[1, j] if j < m else 0.0
-            _gauss(BT, cb, work, y)
             for j in range(m):
-                red = c0 * L[0, j] + c1 * L[1, j]
-                for i in range(rows):
-                    red -= y[i] * sg[i] * A[i, j]
-                worst = max(worst, red)
+                worst = max(worst, c0 * r0[j] + c1 * r1[j])
             # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
             # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
-            yb = 0.0
-            for i in range(rows):
-                yb += y[i] * rhs[i]
-            worst = max(worst, abs(yb - (c0 * v0 + c1 * v1)))
+            worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
     return worst
 
 
