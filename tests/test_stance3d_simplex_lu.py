@@ -1,0 +1,48 @@
+"""The shadow certificate's one-factorisation solves (``stance3d.polyhedral.simplex``): the LU with
+partial pivoting serves ``B x = v`` and ``B^T y = v``, checked against numpy's LAPACK solve on
+random bases of the certificate's sizes (4 rows friction only, up to 28 with torque limits) with
+the unit columns a basis of slacks has, and a singular basis is refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stance3d.polyhedral import simplex
+
+
+def _basis(rng, n):
+    """A random ``n x n`` basis: dense generator columns and some unit (slack) columns."""
+    B = rng.normal(size=(n, n))
+    k = n // 2
+    for q, i in zip(rng.choice(n, size=k, replace=False), rng.choice(n, size=k, replace=False), strict=True):
+        B[:, q] = 0.0
+        B[i, q] = 1.0  # distinct rows, as the slacks of distinct limit rows
+    return B
+
+
+@pytest.mark.parametrize("n", [1, 4, 12, 28])
+def test_lu_solves_match_lapack(n):
+    rng = np.random.default_rng(n)
+    checked = 0
+    for _ in range(20):
+        B = _basis(rng, n)
+        if np.linalg.cond(B) > 1e8:
+            continue  # a rare ill-conditioned draw: the bound below would be vacuous
+        v = rng.normal(size=n)
+        a, piv = np.zeros((n, n)), np.zeros(n, dtype=np.int64)
+        assert simplex._lu(B, a, piv)
+        x = simplex._lu_solve(a, piv, v, np.zeros(n))
+        y = simplex._lu_solve_t(a, piv, v, np.zeros(n))
+        # backward-stable solves: relative error below cond(B) * eps, with margin
+        tol = 1e-12 * np.linalg.cond(B)
+        assert np.linalg.norm(x - np.linalg.solve(B, v)) <= tol * np.linalg.norm(x)
+        assert np.linalg.norm(y - np.linalg.solve(B.T, v)) <= tol * np.linalg.norm(y)
+        checked += 1
+    assert checked >= 5  # the comparison ran
+
+
+def test_lu_refuses_singular_basis():
+    B = np.eye(5)
+    B[:, 3] = B[:, 1]  # the same unit column twice
+    assert not simplex._lu(B, np.zeros((5, 5)), np.zeros(5, dtype=np.int64))
