@@ -9,10 +9,13 @@ boundary of a region. :mod:`stance3d.silhouette` derives the exact section's sil
 system with sympy (its degrees and, where sympy can, its eliminated boundary curves), and
 :func:`exact_boundary` traces a 3-contact exact section's boundary as arcs labelled by contact
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
+:func:`conservative_polygon` is a subset of the section under gravity computed without an LP:
+a support polygon that is always safe.
 """
 
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
+from .conservative import conservative_polygon
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact.section import ExactSection
 from .friction import FrictionComparison, compare_friction
@@ -38,6 +41,7 @@ __all__ = [
     "balancing_forces",
     "compare_friction",
     "cone_edges",
+    "conservative_polygon",
     "cross_section",
     "cross_sections",
     "exact_boundary",
