@@ -18,6 +18,7 @@ the robot files ship with ``example-robot-data``. Nothing is downloaded.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,8 +88,14 @@ def entry(name: str) -> RobotEntry:
     raise RobotError(f"unknown robot {name!r}; the catalog has: {', '.join(NAMES)}")
 
 
+@functools.cache
 def load(name: str):
-    """The example-robot-data ``RobotWrapper`` of catalog robot ``name`` (model, collision model, q0)."""
+    """The example-robot-data ``RobotWrapper`` of catalog robot ``name`` (model, collision model, q0).
+
+    Parsing a URDF and its meshes takes 0.1 to 10 s, and :func:`robots.lump` is pure given the
+    model, so each process loads a robot once (a study lumps the same robots thousands of
+    times); the wrapper is shared and must not be modified (lumping only reads it and makes its
+    own ``Data``)."""
     entry(name)
     import example_robot_data
 

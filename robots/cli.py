@@ -1,4 +1,5 @@
-"""The ``stancelab`` command: ``stancelab analyse ROBOT ...`` and ``stancelab robots``.
+"""The ``stancelab`` command: ``stancelab analyse ROBOT ...``, ``stancelab robots`` and
+``stancelab study run|report`` (:mod:`robots.study.cli`).
 
 Bad input (an unknown robot, a terrain string or configuration file that cannot be used) ends
 with a one-line error on stderr and exit status 2, never a traceback.
@@ -119,6 +120,9 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("robots", help="list the catalog")
     r.add_argument("--json", action="store_true")
     r.set_defaults(run=cmd_robots)
+    from .study.cli import add_commands as add_study
+
+    add_study(sub, _Parser)
     return parser
 
 

@@ -172,7 +172,8 @@ def conservative_polygon(stance: Stance, friction: str = "exact", edges: int | N
     ex = np.array([1.0, 0.0])
     for i in range(k):
         sl = slice_(i, ex)
-        if sl is not None and np.isfinite(_interval([(0.0, z[i], sl[0], sl[1])])[0]):
+        # the 2D cone (normal n, mu') contains (0, 1) when n_y >= cos(atan mu') = 1 / sqrt(1 + mu'^2)
+        if sl is not None and sl[0][1] * np.sqrt(1.0 + sl[1] ** 2) >= 1.0:
             points.append(xy[i])
     chosen = _hull_pairs(xy) if pairs == "hull" else [(i, j) for i in range(k) for j in range(i + 1, k)]
     for i, j in chosen:

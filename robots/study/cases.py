@@ -1,0 +1,286 @@
+"""One study case: a pure function of (spec, case index) -- the spec carries the seed -- giving
+one row of the study's table.
+
+A case draws its stance and CoM from ``numpy.random.default_rng((seed, group, sample))``, so
+the friction models of one sample see the same stance, and computes with the public API only:
+the cross-section (:func:`stance3d.cross_section`), the support polygon, the CoM's margins
+(:func:`stance3d.margin_bounds`, :func:`stance3d.polygon_margin`), the conservative polygon
+(:func:`stance3d.conservative_polygon`) checked against the section and, every
+``oracle_every``-th sample, against the direct oracles (:func:`stance3d.is_feasible`, and
+:func:`stance3d.exact.socp.is_feasible_exact` for exact cones). Anything a case raises goes to
+its row's ``error`` column (``status = "error"``, the numbers NaN) and the study goes on.
+
+Columns (:data:`SCHEMA`; areas m², lengths m, angles degrees):
+
+* ``case, group, sample, friction, robot, terrain, k, slope, roughness, mu``: what was drawn;
+* ``status`` (empty / point / segment / polygon / unbounded / error), ``region_area`` and
+  ``region_area_outer`` (equal for polyhedral cones; the certified inner and outer areas for
+  exact ones; inf when unbounded), ``region_bounded``;
+* ``sp_area`` the support polygon's area, ``sp_in_region`` the area of its part inside the
+  region (the inner polygon for exact cones), ``sp_unsafe_fraction = 1 - sp_in_region / sp_area``
+  (NaN when the support polygon has no area);
+* ``com_x, com_y``, ``in_sp``, ``in_region`` (1 in, 0 undecided, -1 out), ``margin`` and
+  ``margin_upper`` (the CoM's signed distance to the region's boundary: certified lower and upper
+  bounds), ``margin_sp`` (to the support polygon's), ``unsafe`` (in the support polygon, out of
+  the region), ``overcautious`` (out of the support polygon, in the region);
+* ``cons_area``, ``cons_status``, ``cons_kept = cons_area / region_area``, ``cons_violation`` (m:
+  the largest distance of a vertex of the conservative polygon outside the region; the outer
+  polygon for exact cones), ``cons_oracle_points`` and ``cons_oracle_failures`` (vertices put to
+  the direct oracle and rejected by it), ``margin_cons``;
+* ``support``: the region's support values in ``support_directions`` directions
+  ``2 pi (j + 1/2) / n`` (inner polygon for exact cones);
+* ``seconds`` (the whole case) and ``seconds_region`` (the cross-section), the only columns
+  that differ between runs; ``error``: empty, or the exception's type and message.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pyarrow as pa
+
+import stance3d as s3
+from stance2d import ConvexPolygon
+from stance3d.exact.socp import is_feasible_exact
+
+from .spec import Group, Spec
+
+# the bumps of random ground: wavelength (m) of its two sinusoids
+BUMP_WAVELENGTH = 0.25
+# a CoM of a random stance is drawn uniformly in the support polygon's bounding box, grown by
+# this fraction of its size on each side (at least MIN_PAD m), so that both verdicts occur
+PAD = 0.25
+MIN_PAD = 0.05
+# a vertex of the conservative polygon this far (m) outside the region is a violation
+VIOLATION_TOL = 1e-9
+TIMING = ("seconds", "seconds_region")
+
+SCHEMA = pa.schema([
+    ("case", pa.int64()), ("group", pa.string()), ("sample", pa.int64()), ("friction", pa.string()),
+    ("robot", pa.string()), ("terrain", pa.string()), ("k", pa.int32()), ("slope", pa.float64()),
+    ("roughness", pa.float64()), ("mu", pa.float64()),
+    ("status", pa.string()), ("region_area", pa.float64()), ("region_area_outer", pa.float64()),
+    ("region_bounded", pa.bool_()), ("sp_area", pa.float64()), ("sp_in_region", pa.float64()),
+    ("sp_unsafe_fraction", pa.float64()),
+    ("com_x", pa.float64()), ("com_y", pa.float64()), ("in_sp", pa.bool_()), ("in_region", pa.int8()),
+    ("margin", pa.float64()), ("margin_upper", pa.float64()), ("margin_sp", pa.float64()),
+    ("unsafe", pa.bool_()), ("overcautious", pa.bool_()),
+    ("cons_area", pa.float64()), ("cons_status", pa.string()), ("cons_kept", pa.float64()),
+    ("cons_violation", pa.float64()), ("cons_oracle_points", pa.int32()),
+    ("cons_oracle_failures", pa.int32()), ("margin_cons", pa.float64()),
+    ("support", pa.list_(pa.float64())),
+    ("seconds", pa.float64()), ("seconds_region", pa.float64()), ("error", pa.string()),
+])
+NAN = float("nan")
+
+
+# ------------------------------------------------------------------------ stances
+
+
+def rough_ground(rng: np.random.Generator, xy: np.ndarray, slope_deg: float, roughness: float):
+    """Heights ``(n,)`` and unit normals ``(n, 3)`` of a plane of slope ``slope_deg`` (random
+    azimuth) with two sinusoidal bumps of amplitude ``roughness / 2`` each (random directions
+    and phases, wavelength :data:`BUMP_WAVELENGTH`) at the points ``xy`` ``(n, 2)``."""
+    az = rng.uniform(0.0, 2 * np.pi)
+    down = math.tan(math.radians(slope_deg)) * np.array([math.cos(az), math.sin(az)])
+    ang = rng.uniform(0.0, 2 * np.pi, 2)
+    dirs = np.stack([np.cos(ang), np.sin(ang)], axis=1) * (2 * np.pi / BUMP_WAVELENGTH)  # (2, 2)
+    phase = rng.uniform(0.0, 2 * np.pi, 2)
+    arg = xy @ dirs.T + phase  # (n, 2)
+    z = xy @ down + 0.5 * roughness * np.sin(arg).sum(axis=1)
+    grad = down + 0.5 * roughness * np.cos(arg) @ dirs
+    n = np.column_stack([-grad, np.ones(len(xy))])
+    return z, n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def random_stance(rng: np.random.Generator, group: Group) -> tuple[s3.Stance, np.ndarray, dict]:
+    """A random stance of ``group`` (source ``"random"``) and a CoM ``(2,)`` drawn around its
+    support polygon; the dict holds what was drawn."""
+    k = int(rng.integers(group.k[0], group.k[1] + 1))
+    slope, rough, mu = group.slope.draw(rng), group.roughness.draw(rng), group.mu.draw(rng)
+    w = group.half_width
+    xy = rng.uniform(-w, w, (k, 2))
+    z, normals = rough_ground(rng, xy, slope, rough)
+    stance = s3.Stance.from_arrays(np.column_stack([xy, z]), normals, np.full(k, mu))
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    pad = np.maximum(PAD * (hi - lo), MIN_PAD)
+    com = rng.uniform(lo - pad, hi + pad)
+    return stance, com, {"k": k, "slope": slope, "roughness": rough, "mu": mu, "robot": "", "terrain": ""}
+
+
+def robot_stance(rng: np.random.Generator, group: Group, sample: int) -> tuple[s3.Stance, np.ndarray, dict]:
+    """A catalog robot (taken in turn by ``sample``) on a drawn terrain, its standing posture
+    perturbed by ``group.posture`` rad per joint (then placed on the terrain again), with its
+    own CoM."""
+    from ..lump import lump
+
+    robot = group.robots[sample % len(group.robots)]
+    kind = group.terrains[int(rng.integers(len(group.terrains)))]
+    slope, rough, mu = group.slope.draw(rng), group.roughness.draw(rng), group.mu.draw(rng)
+    az = float(rng.uniform(0.0, 360.0))
+    seed = int(rng.integers(0, 2**31 - 1))
+    if kind == "random":
+        terrain = f"random:{seed}:{rough!r}"
+    else:
+        terrain = f"{kind}:{slope!r}:{az!r}"
+    body = lump(robot, terrain=terrain, mu=mu)
+    if group.posture > 0:
+        model = body.model
+        q = body.q.copy()
+        first = 7 if model.nq - model.nv == 1 else 0  # free-flyer base: 7 numbers, not perturbed
+        q[first:] += rng.normal(0.0, group.posture, model.nq - first)
+        q[first:] = np.clip(q[first:], model.lowerPositionLimit[first:], model.upperPositionLimit[first:])
+        body = lump(robot, q=q, terrain=terrain, mu=mu, place=True)
+    return body.stance, body.com[:2].copy(), {"k": len(body.stance), "slope": slope, "roughness": rough,
+                                               "mu": mu, "robot": robot, "terrain": terrain}
+
+
+def draw(spec: Spec, group: int, sample: int) -> tuple[s3.Stance, np.ndarray, dict]:
+    """The stance, CoM and drawn parameters of one sample (the same for every friction model)."""
+    g = spec.groups[group]
+    rng = np.random.default_rng((spec.seed, group, sample))
+    if g.source == "random":
+        return random_stance(rng, g)
+    return robot_stance(rng, g, sample)
+
+
+# ------------------------------------------------------------------------ one case
+
+
+def _status(poly: ConvexPolygon) -> str:
+    if poly.is_empty:
+        return "empty"
+    if not poly.is_bounded:
+        return "unbounded"
+    return ("point", "segment", "polygon")[poly.dimension]
+
+
+def _outside(region: ConvexPolygon, poly: ConvexPolygon) -> float:
+    """How far (m) the vertices (or anchors) of ``poly`` reach outside ``region``: 0 inside;
+    ``inf`` for a nonempty ``poly`` and empty ``region`` or a ray of ``poly`` leaving it."""
+    if poly.is_empty:
+        return 0.0
+    if region.is_empty:
+        return math.inf
+    pts = poly.vertices if len(poly.vertices) else poly.anchors
+    d = float(np.max(np.atleast_1d(region.distance(pts)), initial=0.0))
+    for r in poly.rays:  # a ray of poly must be a recession direction of region
+        if region.is_bounded or (len(region.normals) and np.max(region.normals @ r) > 1e-9):
+            return math.inf
+    return d
+
+
+def _area_ratio(a: float, b: float) -> float:
+    if not (math.isfinite(a) and math.isfinite(b)) or b <= 0:
+        return NAN
+    return a / b
+
+
+def _region(stance: s3.Stance, spec: Spec, f: int):
+    t = time.perf_counter()
+    region = s3.cross_section(stance, **spec.frictions[f].section_options())
+    return region, time.perf_counter() - t
+
+
+def _oracle(stance: s3.Stance, friction, pts: np.ndarray) -> int:
+    """How many of the points the direct oracle of ``friction`` rejects."""
+    if len(pts) == 0:
+        return 0
+    if friction.model == "exact":
+        ok = is_feasible_exact(stance, pts)
+    else:
+        ok = s3.is_feasible(stance, pts, edges=friction.edges, cone=friction.cone)
+    return int(np.sum(~np.atleast_1d(ok)))
+
+
+def run_case(spec: Spec, index: int) -> dict:
+    """The row of case ``index`` (see the module docstring); never raises for a bad case."""
+    t0 = time.perf_counter()
+    g, sample, f = spec.locate(index)
+    friction = spec.frictions[f]
+    row = {"case": index, "group": spec.groups[g].name, "sample": sample, "friction": friction.label,
+           "robot": "", "terrain": "", "k": 0, "slope": NAN, "roughness": NAN, "mu": NAN}
+    try:
+        stance, com, drawn = draw(spec, g, sample)
+        row.update(drawn)
+        row.update(_measure(spec, f, stance, com, sample))
+        row["error"] = ""
+    except Exception as exc:  # recorded, not raised: one bad case must not stop a study
+        row.update(_failed(f"{type(exc).__name__}: {exc}".splitlines()[0][:500]))
+    row["seconds"] = time.perf_counter() - t0
+    return row
+
+
+def _failed(message: str) -> dict:
+    out = {name: None for name in SCHEMA.names}
+    for field in SCHEMA:
+        if pa.types.is_floating(field.type):
+            out[field.name] = NAN
+        elif pa.types.is_boolean(field.type):
+            out[field.name] = False
+        elif pa.types.is_integer(field.type):
+            out[field.name] = 0
+    for key in ("case", "group", "sample", "friction", "robot", "terrain", "k", "slope", "roughness", "mu",
+                "seconds"):
+        out.pop(key)
+    out.update(status="error", cons_status="", support=[], error=message)
+    return out
+
+
+def _measure(spec: Spec, f: int, stance: s3.Stance, com: np.ndarray, sample: int) -> dict:
+    friction = spec.frictions[f]
+    region, t_region = _region(stance, spec, f)
+    exact = isinstance(region, s3.ExactSection)
+    inner, outer = (region.inner, region.outer) if exact else (region, region)
+    sp = s3.support_polygon(stance)
+    sp_area = sp.area
+    sp_in = sp.intersection(inner).area if not inner.is_empty else 0.0
+    lo, hi = s3.margin_bounds(region, com)
+    # exact: 1 / 0 / -1 (in, within the certified band, out); polyhedral: in or out
+    in_region = int(region.contains(com)) if exact else (1 if region.contains(com) else -1)
+    in_sp = bool(sp.contains(com))
+    out = {
+        "status": region.status, "region_area": inner.area, "region_area_outer": outer.area,
+        "region_bounded": bool(outer.is_bounded), "sp_area": sp_area, "sp_in_region": sp_in,
+        "sp_unsafe_fraction": 1.0 - sp_in / sp_area if sp_area > 0 else NAN,
+        "com_x": float(com[0]), "com_y": float(com[1]), "in_sp": in_sp, "in_region": in_region,
+        "margin": float(lo), "margin_upper": float(hi), "margin_sp": float(s3.polygon_margin(sp, com)),
+        "unsafe": in_sp and in_region == -1, "overcautious": (not in_sp) and in_region == 1,
+        "seconds_region": t_region,
+    }
+    if spec.conservative:
+        opts = {} if exact else {"edges": friction.edges, "cone": friction.cone}
+        cons = s3.conservative_polygon(stance, friction=friction.model, **opts)
+        pts = cons.vertices if len(cons.vertices) else cons.anchors
+        checked = spec.oracle_every > 0 and sample % spec.oracle_every == 0 and not cons.is_empty
+        out.update({
+            "cons_area": cons.area, "cons_status": _status(cons),
+            "cons_kept": _area_ratio(cons.area, inner.area),
+            "cons_violation": _outside(outer, cons),
+            "cons_oracle_points": len(pts) if checked else 0,
+            "cons_oracle_failures": _oracle(stance, friction, pts) if checked else 0,
+            "margin_cons": float(s3.polygon_margin(cons, com)),
+        })
+    else:
+        out.update({"cons_area": NAN, "cons_status": "", "cons_kept": NAN, "cons_violation": NAN,
+                    "cons_oracle_points": 0, "cons_oracle_failures": 0, "margin_cons": NAN})
+    n = spec.support_directions
+    if n:
+        ang = 2 * np.pi * (np.arange(n) + 0.5) / n
+        out["support"] = [float(inner.support(d)) if not inner.is_empty else -math.inf
+                          for d in np.stack([np.cos(ang), np.sin(ang)], axis=1)]
+    else:
+        out["support"] = []
+    return out
+
+
+def run_chunk(spec: Spec, chunk: int) -> pa.Table:
+    """The rows of chunk ``chunk`` as a table of :data:`SCHEMA`."""
+    rows = [run_case(spec, i) for i in spec.chunk_range(chunk)]
+    return pa.Table.from_pylist(rows, schema=SCHEMA)
+
+
+__all__ = ["SCHEMA", "TIMING", "draw", "random_stance", "robot_stance", "rough_ground", "run_case",
+           "run_chunk"]

@@ -1,0 +1,256 @@
+"""The standard summary and figures of a finished study (``stancelab study report DIR``).
+
+The summary has one row per (group, friction model): cases, errors, region status counts, the
+support polygon's unsafe rate (CoM inside it yet not balanced, among the CoMs inside it), its
+over-cautious rate (balanced CoM outside it, among the balanced ones), the mean and median
+fraction of its area that is unsafe and how often more than :data:`ANY_UNSAFE` of it is,
+the conservative polygon's violations and the area it
+keeps, and the mean case time. Figures (matplotlib, PNG):
+
+* ``area_ratios.png``: distributions of region area / support polygon area, and of the
+  conservative polygon's area / region area;
+* ``margins.png``: distributions of the CoM's margin in the region, the support polygon and the
+  conservative polygon;
+* ``unsafe_rates.png``: the support polygon's unsafe rate and unsafe area fraction against
+  slope and against mu;
+* ``friction_errors.png`` (studies with an exact model and polyhedral ones on the same samples):
+  polyhedral area and margin errors against the exact model by number of edges.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .engine import read
+
+REPORT = "report"
+# a support polygon counts as unsafe somewhere when more than this fraction of its area is
+# outside the region: above the exact inner polygon's certified band (tol times the perimeter,
+# ~1e-5 of the area at tol = 1e-6 m for feet 0.1 m apart) and far below any real failure
+ANY_UNSAFE = 1e-3
+
+
+@dataclass(frozen=True)
+class StudyReport:
+    """``summary`` a pandas DataFrame, ``friction`` the friction-error table (or ``None``),
+    ``text`` both as plain text, ``figures`` the PNG paths written."""
+
+    summary: object
+    friction: object
+    text: str
+    figures: tuple[Path, ...] = field(default_factory=tuple)
+
+
+def summary(df):
+    """One row per (group, friction): see the module docstring."""
+    import pandas as pd
+
+    rows = []
+    for (group, friction), d in df.groupby(["group", "friction"], sort=False):
+        ok = d[d.error == ""]
+        in_sp = ok[ok.in_sp]
+        held = ok[ok.in_region == 1]
+        cons = ok[ok.cons_status != ""]
+        rows.append({
+            "group": group, "friction": friction, "cases": len(d), "errors": int((d.error != "").sum()),
+            "empty": int((ok.status == "empty").sum()), "unbounded": int((ok.status == "unbounded").sum()),
+            "com_in_sp": len(in_sp),
+            "unsafe_rate": float(in_sp.unsafe.mean()) if len(in_sp) else math.nan,
+            "overcautious_rate": float(held.overcautious.mean()) if len(held) else math.nan,
+            "sp_unsafe_fraction_mean": float(ok.sp_unsafe_fraction.mean()),
+            "sp_unsafe_fraction_median": float(ok.sp_unsafe_fraction.median()),
+            "sp_any_unsafe": float((ok.sp_unsafe_fraction > ANY_UNSAFE).mean()) if len(ok) else math.nan,
+            "cons_violations": int((cons.cons_violation > 1e-9).sum()),
+            "cons_violation_max": float(cons.cons_violation.max()) if len(cons) else math.nan,
+            "cons_oracle_points": int(cons.cons_oracle_points.sum()),
+            "cons_oracle_failures": int(cons.cons_oracle_failures.sum()),
+            "cons_kept_mean": float(cons.cons_kept.mean()),
+            "cons_kept_median": float(cons.cons_kept.median()),
+            "cons_empty": int((cons.cons_status == "empty").sum()),
+            "ms_per_case": 1e3 * float(d.seconds.mean()),
+        })
+    return pd.DataFrame(rows)
+
+
+def friction_errors(df):
+    """Polyhedral models against the exact one on the same samples (``None`` without both):
+    per model, the area error ``area / exact_area - 1`` (mean and range of the relative error
+    over bounded, nonempty exact regions), the CoM margin error ``margin - exact_margin``
+    (m) and, with support columns, the support-function error ``max_d |h - h_exact|``
+    (a lower bound on the Hausdorff distance)."""
+    import pandas as pd
+
+    ok = df[df.error == ""]
+    exact = ok[ok.friction.str.startswith("exact")]
+    poly = ok[ok.friction.str.startswith("polyhedral")]
+    if exact.empty or poly.empty:
+        return None
+    ref = exact.set_index(["group", "sample"])
+    keep = ref[np.isfinite(ref.region_area) & (ref.region_area > 0)]
+    rows = []
+    for friction, d in poly.groupby("friction", sort=False):
+        j = d.merge(keep[["region_area", "margin", "support"]].reset_index(), on=["group", "sample"],
+                    suffixes=("", "_exact"), how="inner")
+        j = j[np.isfinite(j.region_area)]
+        rel = j.region_area / j.region_area_exact - 1.0
+        dm = j.margin - j.margin_exact
+        dm = dm[np.isfinite(dm)]
+        row = {"friction": friction, "edges": int(friction.split(":")[1]), "cone": friction.split(":")[2],
+               "samples": len(j), "area_error_mean": float(rel.mean()), "area_error_min": float(rel.min()),
+               "area_error_max": float(rel.max()), "margin_error_mean": float(dm.mean()),
+               "margin_error_max_abs": float(dm.abs().max()) if len(dm) else math.nan}
+        pairs = zip(j.support, j.support_exact, strict=True)
+        sup = [np.max(np.abs(np.asarray(a) - np.asarray(b))) for a, b in pairs if len(a) and len(b)]
+        sup = [s for s in sup if np.isfinite(s)]
+        row["support_error_mean"] = float(np.mean(sup)) if sup else math.nan
+        row["support_error_max"] = float(np.max(sup)) if sup else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["cone", "edges"]).reset_index(drop=True)
+
+
+def _hist(ax, values, label, bins):
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v) & (v >= bins[0]) & (v <= bins[-1])]
+    if len(v):
+        ax.hist(v, bins=bins, histtype="step", density=True, label=f"{label} (n={len(v)})")
+
+
+def figures(df, folder: Path) -> list[Path]:
+    """Write the standard figures into ``folder``; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(parents=True, exist_ok=True)
+    ok = df[df.error == ""]
+    keys = list(ok.groupby(["group", "friction"], sort=False).groups)
+    paths = []
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for g, f in keys:
+        d = ok[(ok.group == g) & (ok.friction == f)]
+        ratio = d.region_area / d.sp_area.where(d.sp_area > 0)
+        _hist(axes[0], np.clip(ratio, 0, 3), f"{g}, {f}", np.linspace(0, 3, 61))
+        _hist(axes[1], d.cons_kept, f"{g}, {f}", np.linspace(0, 1, 51))
+    axes[0].set(xlabel="region area / support polygon area (clipped at 3)", ylabel="density",
+                title="Equilibrium region against the support polygon")
+    axes[1].set(xlabel="conservative polygon area / region area", title="Area the conservative polygon keeps")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    paths.append(_save(fig, folder / "area_ratios.png"))
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), sharey=True)
+    bins = np.linspace(-0.3, 0.3, 61)
+    for g, f in keys:
+        d = ok[(ok.group == g) & (ok.friction == f)]
+        for ax, col in zip(axes, ("margin", "margin_sp", "margin_cons"), strict=True):
+            _hist(ax, np.clip(d[col], -0.3, 0.3), f"{g}, {f}", bins)
+    for ax, what in zip(axes, ("the region (certified lower bound)", "the support polygon",
+                               "the conservative polygon"), strict=True):
+        ax.set(xlabel="CoM margin (m, clipped at ±0.3)", title=f"Margin in {what}")
+        ax.axvline(0, color="k", lw=0.5)
+    axes[0].set_ylabel("density")
+    axes[0].legend(fontsize=7)
+    paths.append(_save(fig, folder / "margins.png"))
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for g, f in keys:
+        d = ok[(ok.group == g) & (ok.friction == f)]
+        bins = (("slope", np.linspace(0, max(1.0, float(ok.slope.max())), 9)),
+                ("mu", np.linspace(float(ok.mu.min()), float(ok.mu.max()) + 1e-9, 9)))
+        for col, (by, edges) in enumerate(bins):
+            mid, rate, frac = _binned(d, by, edges)
+            axes[0, col].plot(mid, rate, "o-", label=f"{g}, {f}")
+            axes[1, col].plot(mid, frac, "o-", label=f"{g}, {f}")
+            axes[1, col].set_xlabel("slope (deg)" if by == "slope" else "mu")
+    axes[0, 0].set_ylabel("unsafe rate: P(not balanced | CoM in support polygon)")
+    axes[1, 0].set_ylabel("mean unsafe fraction of the support polygon's area")
+    for ax in axes.ravel():
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("How often the support-polygon rule is unsafe")
+    paths.append(_save(fig, folder / "unsafe_rates.png"))
+
+    fe = friction_errors(df)
+    if fe is not None:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        for cone, d in fe.groupby("cone"):
+            axes[0].plot(d.edges, 100 * d.area_error_mean.abs(), "o-", label=cone)
+            axes[1].plot(d.edges, 1e3 * d.margin_error_mean.abs(), "o-", label=cone)
+        for ax, what in zip(axes, ("|mean area error| (%)", "|mean CoM margin error| (mm)"), strict=True):
+            ax.set(xscale="log", yscale="log", xlabel="edges N", ylabel=what)
+            ax.set_xticks(sorted(fe.edges.unique()), [str(n) for n in sorted(fe.edges.unique())])
+            ax.grid(alpha=0.3, which="both")
+            ax.legend()
+        fig.suptitle("Polyhedral cones against exact ones")
+        paths.append(_save(fig, folder / "friction_errors.png"))
+    return paths
+
+
+def _binned(d, by: str, edges: np.ndarray):
+    idx = np.clip(np.digitize(d[by], edges) - 1, 0, len(edges) - 2)
+    mid, rate, frac = [], [], []
+    for b in range(len(edges) - 1):
+        sel = d[idx == b]
+        if sel.empty:
+            continue
+        inside = sel[sel.in_sp]
+        mid.append(0.5 * (edges[b] + edges[b + 1]))
+        rate.append(float(inside.unsafe.mean()) if len(inside) else math.nan)
+        frac.append(float(sel.sp_unsafe_fraction.mean()))
+    return mid, rate, frac
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _text(table) -> str:
+    import pandas as pd
+
+    with pd.option_context("display.max_columns", None, "display.width", 200, "display.float_format",
+                           lambda v: f"{v:.4g}"):
+        return table.to_string(index=False)
+
+
+def report(out: str | Path, draw: bool = True) -> StudyReport:
+    """Summary (also written to ``DIR/report/summary.csv`` and ``.md``), the friction-error
+    table when the study has one, and the figures in ``DIR/report/``."""
+    out = Path(out)
+    df = read(out)
+    s = summary(df)
+    fe = friction_errors(df)
+    folder = out / REPORT
+    folder.mkdir(parents=True, exist_ok=True)
+    s.to_csv(folder / "summary.csv", index=False)
+    parts = [_text(s)]
+    md = [s.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else _text(s)]
+    if fe is not None:
+        fe.to_csv(folder / "friction_errors.csv", index=False)
+        parts.append(_text(fe))
+        md.append(fe.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else _text(fe))
+    (folder / "summary.md").write_text("\n\n".join(md) + "\n")
+    paths = tuple(figures(df, folder)) if draw else ()
+    return StudyReport(s, fe, "\n\n".join(parts), paths)
+
+
+def _has_tabulate() -> bool:
+    try:
+        import tabulate  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+__all__ = ["StudyReport", "figures", "friction_errors", "report", "summary"]

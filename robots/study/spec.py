@@ -1,0 +1,362 @@
+"""A study spec: what to sample, with which friction models, read from TOML and checked.
+
+A spec is a frozen :class:`Spec`. Its cases are the product, per stance group, of the group's
+samples and the friction models, numbered ``0 .. n_cases - 1`` in the order
+``(group, sample, friction)``, so that the models of one sample are neighbours (one chunk).
+Every field is checked on reading, and a bad one raises :class:`SpecError` (a
+:class:`stance2d.StanceError`) whose one-line message names the key (``stances[1].mu``).
+
+The TOML layout (numbers are SI; angles in degrees; a range is ``[low, high]`` sampled
+uniformly, or one number for a constant)::
+
+    [study]
+    name = "support_polygon"
+    seed = 2026                  # the study's seed: case i draws from (seed, group, sample)
+    chunk_size = 1000            # cases per Parquet file (optional, default 1000)
+
+    [[stances]]                  # one or more groups
+    name = "random"
+    source = "random"            # random stances on rough sloped ground
+    count = 90000                # samples
+    k = [3, 6]                   # contacts (integers, inclusive)
+    slope = [0, 40]              # deg: slope of the ground plane (random azimuth)
+    roughness = [0, 0.03]        # m: amplitude of the bumps on it (wavelength 0.25 m)
+    mu = [0.2, 1.0]
+    half_width = 0.4             # m: feet (x, y) uniform in [-w, w]^2 (optional, default 0.4)
+
+    [[stances]]
+    name = "robots"
+    source = "robots"            # catalog robots
+    robots = "all"               # or a list of catalog names
+    count = 5500                 # samples, robots taken in turn
+    terrains = ["slope", "random", "trough"]   # drawn uniformly (optional; default all three)
+    slope = [0, 30]              # deg, slope and trough angles
+    roughness = [0, 0.03]        # m, amplitude of the "random" terrain
+    mu = [0.3, 1.0]
+    posture = 0.05               # rad: std of the joint perturbation of the standing posture
+
+    [friction]
+    models = ["polyhedral:16", "polyhedral:16:circumscribed", "exact:1e-6"]
+
+    [checks]                     # optional
+    conservative = true          # the conservative polygon of each case's friction model
+    oracle_every = 20            # direct oracle on its vertices every n-th sample (0: never)
+    support_directions = 0       # support values of the region in n directions (a list column)
+
+Reserved, optional sections for the disturbance sets of issue 12 and the torque limits of
+issue 14 (``[disturbance]``, ``[torque_limits]``) are recognised and refused with a message
+saying so until those exist: a spec that asks for them cannot be silently run without them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from stance2d.errors import StanceError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+SOURCES = ("random", "robots")
+TERRAINS = ("slope", "random", "trough")
+CONES = ("inscribed", "circumscribed")
+RESERVED = {"disturbance": "disturbance sets (issue 12)", "torque_limits": "torque limits (issue 14)"}
+DEFAULT_CHUNK = 1000
+
+
+class SpecError(StanceError):
+    """A study spec that cannot be run; the message names the key."""
+
+
+@dataclass(frozen=True)
+class Range:
+    """A uniform range ``[lo, hi]`` (``lo == hi``: a constant)."""
+
+    lo: float
+    hi: float
+
+    def draw(self, rng) -> float:
+        return self.lo if self.lo == self.hi else float(rng.uniform(self.lo, self.hi))
+
+
+@dataclass(frozen=True)
+class Friction:
+    """One friction model: ``"exact"`` with ``tol`` (m), or ``"polyhedral"`` with ``edges`` and
+    ``cone``. ``label`` is its text form (``"exact:1e-06"``, ``"polyhedral:16:inscribed"``)."""
+
+    model: str
+    edges: int = 0
+    cone: str = ""
+    tol: float = 0.0
+
+    @property
+    def label(self) -> str:
+        return f"exact:{self.tol:g}" if self.model == "exact" else f"polyhedral:{self.edges}:{self.cone}"
+
+    def section_options(self) -> dict:
+        """The keyword arguments of :func:`stance3d.cross_section` for this model."""
+        if self.model == "exact":
+            return {"friction": "exact", "tol": self.tol}
+        return {"friction": "polyhedral", "edges": self.edges, "cone": self.cone}
+
+
+@dataclass(frozen=True)
+class Group:
+    """One group of stances (see the module docstring for the fields)."""
+
+    name: str
+    source: str
+    count: int
+    mu: Range
+    slope: Range
+    roughness: Range
+    k: tuple[int, int] = (4, 4)
+    half_width: float = 0.4
+    robots: tuple[str, ...] = ()
+    terrains: tuple[str, ...] = TERRAINS
+    posture: float = 0.0
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A checked study spec. ``cases`` counts every (sample, friction model) pair."""
+
+    name: str
+    seed: int
+    chunk_size: int
+    groups: tuple[Group, ...]
+    frictions: tuple[Friction, ...]
+    conservative: bool = True
+    oracle_every: int = 0
+    support_directions: int = 0
+
+    @property
+    def cases(self) -> int:
+        return sum(g.count for g in self.groups) * len(self.frictions)
+
+    @property
+    def chunks(self) -> int:
+        return -(-self.cases // self.chunk_size)
+
+    def chunk_range(self, c: int) -> range:
+        return range(c * self.chunk_size, min(self.cases, (c + 1) * self.chunk_size))
+
+    def locate(self, index: int) -> tuple[int, int, int]:
+        """``(group, sample, friction)`` indices of case ``index``."""
+        if not 0 <= index < self.cases:
+            raise SpecError(f"case {index} is not in 0..{self.cases - 1}")
+        nf = len(self.frictions)
+        for g, group in enumerate(self.groups):
+            n = group.count * nf
+            if index < n:
+                return g, index // nf, index % nf
+            index -= n
+        raise AssertionError("unreachable")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @property
+    def hash(self) -> str:
+        """SHA-256 of the checked spec (canonical JSON): equal for specs that mean the same."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+# ------------------------------------------------------------------------ reading
+
+
+def _take(table: dict, key: str, where: str, kinds: tuple, default=...):
+    if key not in table:
+        if default is ...:
+            raise SpecError(f"{where}.{key}: missing")
+        return default
+    value = table[key]
+    if isinstance(value, bool) and bool not in kinds:
+        raise SpecError(f"{where}.{key}: expected {_kind_names(kinds)}, got {value!r}")
+    if not isinstance(value, kinds):
+        raise SpecError(f"{where}.{key}: expected {_kind_names(kinds)}, got {value!r}")
+    return value
+
+
+def _kind_names(kinds: tuple) -> str:
+    names = {int: "an integer", float: "a number", str: "a string", list: "a list", bool: "true or false",
+             dict: "a table"}
+    return " or ".join(names[k] for k in kinds)
+
+
+def _unknown(table: dict, allowed: set, where: str) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise SpecError(f"{where}.{extra[0]}: unknown key (expected one of {', '.join(sorted(allowed))})")
+
+
+def _number(x, key: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        raise SpecError(f"{key}: expected a number, got {x!r}")
+    x = float(x)
+    if not math.isfinite(x):
+        raise SpecError(f"{key}: must be finite, got {x}")
+    return x
+
+
+def _range(table: dict, key: str, where: str, low: float, high: float, default=...) -> Range:
+    """A number or ``[lo, hi]`` within ``[low, high]``."""
+    name = f"{where}.{key}"
+    raw = _take(table, key, where, (int, float, list), default)
+    if isinstance(raw, Range):
+        return raw
+    if isinstance(raw, list):
+        if len(raw) != 2:
+            raise SpecError(f"{name}: a range is [low, high], got {raw!r}")
+        lo, hi = (_number(v, name) for v in raw)
+    else:
+        lo = hi = _number(raw, name)
+    if lo > hi:
+        raise SpecError(f"{name}: low {lo:g} is above high {hi:g}")
+    if lo < low or hi > high:
+        raise SpecError(f"{name}: must lie in [{low:g}, {high:g}], got [{lo:g}, {hi:g}]")
+    return Range(lo, hi)
+
+
+def _count(table: dict, key: str, where: str, minimum: int, default=...) -> int:
+    v = _take(table, key, where, (int,), default)
+    if v < minimum:
+        raise SpecError(f"{where}.{key}: must be an integer >= {minimum}, got {v}")
+    return int(v)
+
+
+def parse_friction(text: object, where: str) -> Friction:
+    """``"exact"``, ``"exact:TOL"``, ``"polyhedral"``, ``"polyhedral:N"`` or
+    ``"polyhedral:N:inscribed|circumscribed"``."""
+    if not isinstance(text, str):
+        raise SpecError(f"{where}: expected a friction model string, got {text!r}")
+    parts = text.strip().lower().split(":")
+    if parts[0] == "exact" and len(parts) <= 2:
+        try:
+            tol = float(parts[1]) if len(parts) == 2 else 1e-6
+        except ValueError:
+            raise SpecError(f"{where}: exact:TOL needs a number, got {text!r}") from None
+        if not (math.isfinite(tol) and tol > 0):
+            raise SpecError(f"{where}: the exact tolerance must be > 0, got {text!r}")
+        return Friction("exact", tol=tol)
+    if parts[0] == "polyhedral" and len(parts) <= 3:
+        edges = parts[1] if len(parts) >= 2 else "8"
+        if not edges.isdigit() or int(edges) < 3:
+            raise SpecError(f"{where}: the number of edges must be an integer >= 3, got {text!r}")
+        cone = parts[2] if len(parts) == 3 else "inscribed"
+        if cone not in CONES:
+            raise SpecError(f"{where}: the cone must be inscribed or circumscribed, got {text!r}")
+        return Friction("polyhedral", edges=int(edges), cone=cone)
+    raise SpecError(f"{where}: expected exact[:TOL] or polyhedral[:N[:inscribed|circumscribed]], "
+                    f"got {text!r}")
+
+
+def _group(table: object, where: str) -> Group:
+    if not isinstance(table, dict):
+        raise SpecError(f"{where}: expected a table")
+    source = _take(table, "source", where, (str,))
+    if source not in SOURCES:
+        raise SpecError(f"{where}.source: expected random or robots, got {source!r}")
+    common = {"name", "source", "count", "mu", "slope", "roughness"}
+    name = _take(table, "name", where, (str,), source)
+    count = _count(table, "count", where, 1)
+    mu = _range(table, "mu", where, 0.0, 10.0)
+    if source == "random":
+        _unknown(table, common | {"k", "half_width"}, where)
+        slope = _range(table, "slope", where, 0.0, 89.0)
+        rough = _range(table, "roughness", where, 0.0, 1.0, Range(0.0, 0.0))
+        k = _range(table, "k", where, 1, 64)
+        if k.lo != int(k.lo) or k.hi != int(k.hi):
+            raise SpecError(f"{where}.k: contacts must be whole numbers, got [{k.lo:g}, {k.hi:g}]")
+        hw = _range(table, "half_width", where, 1e-3, 100.0, Range(0.4, 0.4))
+        if hw.lo != hw.hi:
+            raise SpecError(f"{where}.half_width: must be one number (m)")
+        return Group(name, source, count, mu, slope, rough, (int(k.lo), int(k.hi)), hw.lo)
+    from ..catalog import NAMES
+
+    _unknown(table, common | {"robots", "terrains", "posture"}, where)
+    robots = _take(table, "robots", where, (str, list), "all")
+    robots = list(NAMES) if robots == "all" else ([robots] if isinstance(robots, str) else robots)
+    if not robots:
+        raise SpecError(f"{where}.robots: the list is empty")
+    for r in robots:
+        if r not in NAMES:
+            raise SpecError(f"{where}.robots: unknown robot {r!r} (the catalog has {', '.join(NAMES)})")
+    terrains = _take(table, "terrains", where, (list,), list(TERRAINS))
+    for t in terrains:
+        if t not in TERRAINS:
+            raise SpecError(f"{where}.terrains: unknown terrain {t!r} (expected {', '.join(TERRAINS)})")
+    if not terrains:
+        raise SpecError(f"{where}.terrains: the list is empty")
+    slope = _range(table, "slope", where, 0.0, 60.0)
+    rough = _range(table, "roughness", where, 0.0, 0.2, Range(0.0, 0.0))
+    posture = _range(table, "posture", where, 0.0, 1.0, Range(0.0, 0.0))
+    if posture.lo != posture.hi:
+        raise SpecError(f"{where}.posture: must be one number (rad)")
+    return Group(name, source, count, mu, slope, rough, robots=tuple(robots), terrains=tuple(terrains),
+                 posture=posture.lo)
+
+
+def parse(data: dict) -> Spec:
+    """Check a spec given as the dict TOML reads into."""
+    for key, what in RESERVED.items():
+        if key in data:
+            raise SpecError(f"{key}: {what} are not available in this version of stancelab yet")
+    _unknown(data, {"study", "stances", "friction", "checks"}, "spec")
+    study = _take(data, "study", "spec", (dict,))
+    _unknown(study, {"name", "seed", "chunk_size"}, "study")
+    name = _take(study, "name", "study", (str,))
+    seed = _count(study, "seed", "study", 0)
+    chunk = _count(study, "chunk_size", "study", 1, DEFAULT_CHUNK)
+    raw = _take(data, "stances", "spec", (list,))
+    if not raw:
+        raise SpecError("stances: at least one [[stances]] group is needed")
+    groups = tuple(_group(t, f"stances[{i}]") for i, t in enumerate(raw))
+    names = [g.name for g in groups]
+    if len(set(names)) != len(names):
+        raise SpecError(f"stances: group names must differ, got {names}")
+    fr = _take(data, "friction", "spec", (dict,))
+    _unknown(fr, {"models"}, "friction")
+    models = _take(fr, "models", "friction", (list,))
+    if not models:
+        raise SpecError("friction.models: at least one model is needed")
+    frictions = tuple(parse_friction(m, f"friction.models[{i}]") for i, m in enumerate(models))
+    if len({f.label for f in frictions}) != len(frictions):
+        raise SpecError("friction.models: a model is listed twice")
+    checks = _take(data, "checks", "spec", (dict,), {})
+    _unknown(checks, {"conservative", "oracle_every", "support_directions"}, "checks")
+    return Spec(name, seed, chunk, groups, frictions,
+                conservative=_take(checks, "conservative", "checks", (bool,), True),
+                oracle_every=_count(checks, "oracle_every", "checks", 0, 0),
+                support_directions=_count(checks, "support_directions", "checks", 0, 0))
+
+
+def loads(text: str, where: str = "spec") -> Spec:
+    """A :class:`Spec` from TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{where}: not valid TOML ({exc})") from None
+    try:
+        return parse(data)
+    except SpecError as exc:
+        raise SpecError(f"{where}: {exc}") from None
+
+
+def load(path: str | Path) -> Spec:
+    """A :class:`Spec` from a TOML file."""
+    p = Path(path)
+    if not p.is_file():
+        raise SpecError(f"{path}: no such spec file")
+    return loads(p.read_text(), str(path))
+
+
+__all__ = ["Friction", "Group", "Range", "Spec", "SpecError", "load", "loads", "parse", "parse_friction"]
