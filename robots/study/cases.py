@@ -121,10 +121,11 @@ def robot_stance(rng: np.random.Generator, group: Group, sample: int) -> tuple[s
     slope, rough, mu = group.slope.draw(rng), group.roughness.draw(rng), group.mu.draw(rng)
     az = float(rng.uniform(0.0, 360.0))
     seed = int(rng.integers(0, 2**31 - 1))
+    # each terrain uses one of the two drawn parameters; the row records 0 for the other
     if kind == "random":
-        terrain = f"random:{seed}:{rough!r}"
+        terrain, slope = f"random:{seed}:{rough!r}", 0.0
     else:
-        terrain = f"{kind}:{slope!r}:{az!r}"
+        terrain, rough = f"{kind}:{slope!r}:{az!r}", 0.0
     body = lump(robot, terrain=terrain, mu=mu)
     if group.posture > 0:
         model = body.model
@@ -195,15 +196,23 @@ def _oracle(stance: s3.Stance, friction, pts: np.ndarray) -> int:
     return int(np.sum(~np.atleast_1d(ok)))
 
 
-def run_case(spec: Spec, index: int) -> dict:
-    """The row of case ``index`` (see the module docstring); never raises for a bad case."""
+def run_case(spec: Spec, index: int, drawn_samples: dict | None = None) -> dict:
+    """The row of case ``index`` (see the module docstring); never raises for a bad case.
+    ``drawn_samples``: a dict in which the draws of samples are kept for the next cases of the
+    same sample (the friction models of a sample are consecutive cases)."""
     t0 = time.perf_counter()
     g, sample, f = spec.locate(index)
     friction = spec.frictions[f]
     row = {"case": index, "group": spec.groups[g].name, "sample": sample, "friction": friction.label,
            "robot": "", "terrain": "", "k": 0, "slope": NAN, "roughness": NAN, "mu": NAN}
     try:
-        stance, com, drawn = draw(spec, g, sample)
+        if drawn_samples is None:
+            stance, com, drawn = draw(spec, g, sample)
+        else:
+            if (g, sample) not in drawn_samples:
+                drawn_samples.clear()  # only the current sample is needed
+                drawn_samples[(g, sample)] = draw(spec, g, sample)
+            stance, com, drawn = drawn_samples[(g, sample)]
         row.update(drawn)
         row.update(_measure(spec, f, stance, com, sample))
         row["error"] = ""
@@ -278,7 +287,8 @@ def _measure(spec: Spec, f: int, stance: s3.Stance, com: np.ndarray, sample: int
 
 def run_chunk(spec: Spec, chunk: int) -> pa.Table:
     """The rows of chunk ``chunk`` as a table of :data:`SCHEMA`."""
-    rows = [run_case(spec, i) for i in spec.chunk_range(chunk)]
+    drawn: dict = {}
+    rows = [run_case(spec, i, drawn) for i in spec.chunk_range(chunk)]
     return pa.Table.from_pylist(rows, schema=SCHEMA)
 
 

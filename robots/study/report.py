@@ -12,7 +12,7 @@ keeps, and the mean case time. Figures (matplotlib, PNG):
 * ``margins.png``: distributions of the CoM's margin in the region, the support polygon and the
   conservative polygon;
 * ``unsafe_rates.png``: the support polygon's unsafe rate and unsafe area fraction against
-  slope and against mu;
+  slope, roughness and mu;
 * ``friction_errors.png`` (studies with an exact model and polyhedral ones on the same samples):
   polyhedral area and margin errors against the exact model by number of edges.
 """
@@ -76,10 +76,33 @@ def summary(df):
     return pd.DataFrame(rows)
 
 
+def robot_summary(df):
+    """One row per (robot, friction) of the cases drawn from catalog robots (``None`` without
+    any): cases, the unsafe rate, how often and how much of the support polygon is unsafe, and
+    the area the conservative polygon keeps."""
+    import pandas as pd
+
+    ok = df[(df.error == "") & (df.robot != "")]
+    if ok.empty:
+        return None
+    rows = []
+    for (robot, friction), d in ok.groupby(["robot", "friction"], sort=True):
+        inside = d[d.in_sp]
+        rows.append({"robot": robot, "friction": friction, "cases": len(d),
+                     "empty": int((d.status == "empty").sum()),
+                     "unsafe_rate": float(inside.unsafe.mean()) if len(inside) else math.nan,
+                     "sp_any_unsafe": float((d.sp_unsafe_fraction > ANY_UNSAFE).mean()),
+                     "sp_unsafe_fraction_mean": float(d.sp_unsafe_fraction.mean()),
+                     "cons_kept_mean": float(d.cons_kept.mean()),
+                     "cons_violations": int((d.cons_violation > 1e-9).sum())})
+    return pd.DataFrame(rows)
+
+
 def friction_errors(df):
     """Polyhedral models against the exact one on the same samples (``None`` without both):
     per model, the area error ``area / exact_area - 1`` (mean and range of the relative error
-    over bounded, nonempty exact regions), the CoM margin error ``margin - exact_margin``
+    over bounded, nonempty exact regions; ``exact_area`` the mean of the certified inner and
+    outer areas), the CoM margin error ``margin - exact_margin``
     (m) and, with support columns, the support-function error ``max_d |h - h_exact|``
     (a lower bound on the Hausdorff distance)."""
     import pandas as pd
@@ -89,7 +112,10 @@ def friction_errors(df):
     poly = ok[ok.friction.str.startswith("polyhedral")]
     if exact.empty or poly.empty:
         return None
-    ref = exact.set_index(["group", "sample"])
+    ref = exact.set_index(["group", "sample"]).copy()
+    # the exact area lies between the certified inner and outer areas: their mean is within half
+    # their gap (~tol times the perimeter) of it
+    ref["region_area"] = 0.5 * (ref.region_area + ref.region_area_outer)
     keep = ref[np.isfinite(ref.region_area) & (ref.region_area > 0)]
     rows = []
     for friction, d in poly.groupby("friction", sort=False):
@@ -158,18 +184,19 @@ def figures(df, folder: Path) -> list[Path]:
     axes[0].legend(fontsize=7)
     paths.append(_save(fig, folder / "margins.png"))
 
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    bins = (("slope", "slope (deg)", np.linspace(0, max(1.0, float(ok.slope.max())), 9)),
+            ("roughness", "roughness (m)", np.linspace(0, max(1e-3, float(ok.roughness.max())), 9)),
+            ("mu", "mu", np.linspace(float(ok.mu.min()), float(ok.mu.max()) + 1e-9, 9)))
     for g, f in keys:
         d = ok[(ok.group == g) & (ok.friction == f)]
-        bins = (("slope", np.linspace(0, max(1.0, float(ok.slope.max())), 9)),
-                ("mu", np.linspace(float(ok.mu.min()), float(ok.mu.max()) + 1e-9, 9)))
-        for col, (by, edges) in enumerate(bins):
+        for col, (by, label, edges) in enumerate(bins):
             mid, rate, frac = _binned(d, by, edges)
             axes[0, col].plot(mid, rate, "o-", label=f"{g}, {f}")
             axes[1, col].plot(mid, frac, "o-", label=f"{g}, {f}")
-            axes[1, col].set_xlabel("slope (deg)" if by == "slope" else "mu")
-    axes[0, 0].set_ylabel("unsafe rate: P(not balanced | CoM in support polygon)")
-    axes[1, 0].set_ylabel("mean unsafe fraction of the support polygon's area")
+            axes[1, col].set_xlabel(label)
+    axes[0, 0].set_ylabel("unsafe rate\nP(not balanced | CoM in support polygon)")
+    axes[1, 0].set_ylabel("unsafe area\n(mean fraction of the support polygon)")
     for ax in axes.ravel():
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
@@ -235,22 +262,29 @@ def report(out: str | Path, draw: bool = True) -> StudyReport:
     folder.mkdir(parents=True, exist_ok=True)
     s.to_csv(folder / "summary.csv", index=False)
     parts = [_text(s)]
-    md = [s.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else _text(s)]
-    if fe is not None:
-        fe.to_csv(folder / "friction_errors.csv", index=False)
-        parts.append(_text(fe))
-        md.append(fe.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else _text(fe))
+    md = [_markdown(s)]
+    rs = robot_summary(df)
+    for name, extra in (("friction_errors", fe), ("robots", rs)):
+        if extra is not None:
+            extra.to_csv(folder / f"{name}.csv", index=False)
+            parts.append(_text(extra))
+            md.append(_markdown(extra))
     (folder / "summary.md").write_text("\n\n".join(md) + "\n")
     paths = tuple(figures(df, folder)) if draw else ()
     return StudyReport(s, fe, "\n\n".join(parts), paths)
 
 
-def _has_tabulate() -> bool:
-    try:
-        import tabulate  # noqa: F401
-    except ImportError:
-        return False
-    return True
+def _cell(v) -> str:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
 
 
-__all__ = ["StudyReport", "figures", "friction_errors", "report", "summary"]
+def _markdown(table) -> str:
+    """A DataFrame as a Markdown table (numbers to 4 significant digits)."""
+    lines = ["| " + " | ".join(map(str, table.columns)) + " |", "|" + "---|" * len(table.columns)]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+__all__ = ["StudyReport", "figures", "friction_errors", "report", "robot_summary", "summary"]
