@@ -94,7 +94,8 @@ def _polyhedral_slice(g: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, float] 
 def _interval(contacts: list[tuple[float, float, np.ndarray, float]]) -> tuple[float, float]:
     """The interval of ``s`` over which the planar contacts ``[(s, z, normal, mu'), ...]`` (one
     or two) balance gravity: ``(inf, -inf)`` when empty."""
-    st2 = stance2d.Stance([stance2d.Contact((s, z), n, mp) for s, z, n, mp in contacts])
+    st2 = stance2d.Stance.from_arrays([(c[0], c[1]) for c in contacts], [c[2] for c in contacts],
+                                      [c[3] for c in contacts])
     j = 1 if len(contacts) == 2 else 0
     strip = stance2d.pairwise_strip(st2, 0, j, method="hull").strip
     return strip.x_interval()
