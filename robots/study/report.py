@@ -3,7 +3,9 @@
 The summary has one row per (group, friction model): cases, errors, region status counts, the
 support polygon's unsafe rate (CoM inside it yet not balanced, among the CoMs inside it), its
 over-cautious rate (balanced CoM outside it, among the balanced ones), the mean and median
-fraction of its area that is unsafe and how often more than :data:`ANY_UNSAFE` of it is,
+fraction of its area that is unsafe and how often more than :data:`ANY_UNSAFE` of it is, the
+balanced area outside it (per unit of its area, bounded regions: how often it exceeds
+:data:`ANY_UNSAFE` and its mean),
 the conservative polygon's violations and the area it
 keeps, and the mean case time. Figures (matplotlib, PNG):
 
@@ -55,6 +57,8 @@ def summary(df):
         in_sp = ok[ok.in_sp]
         held = ok[ok.in_region == 1]
         cons = ok[ok.cons_status != ""]
+        bounded = ok[np.isfinite(ok.region_area) & (ok.sp_area > 0)]
+        beyond = (bounded.region_area - bounded.sp_in_region) / bounded.sp_area
         rows.append({
             "group": group, "friction": friction, "cases": len(d), "errors": int((d.error != "").sum()),
             "empty": int((ok.status == "empty").sum()), "unbounded": int((ok.status == "unbounded").sum()),
@@ -64,6 +68,9 @@ def summary(df):
             "sp_unsafe_fraction_mean": float(ok.sp_unsafe_fraction.mean()),
             "sp_unsafe_fraction_median": float(ok.sp_unsafe_fraction.median()),
             "sp_any_unsafe": float((ok.sp_unsafe_fraction > ANY_UNSAFE).mean()) if len(ok) else math.nan,
+            # balanced area the rule forbids, per unit support-polygon area (bounded regions)
+            "beyond_sp_any": float((beyond > ANY_UNSAFE).mean()) if len(beyond) else math.nan,
+            "beyond_sp_mean": float(beyond.mean()) if len(beyond) else math.nan,
             "cons_violations": int((cons.cons_violation > 1e-9).sum()),
             "cons_violation_max": float(cons.cons_violation.max()) if len(cons) else math.nan,
             "cons_oracle_points": int(cons.cons_oracle_points.sum()),
