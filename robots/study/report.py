@@ -34,6 +34,9 @@ REPORT = "report"
 # outside the region: above the exact inner polygon's certified band (tol times the perimeter,
 # ~1e-5 of the area at tol = 1e-6 m for feet 0.1 m apart) and far below any real failure
 ANY_UNSAFE = 1e-3
+# a polyhedral model changes a region's area when it differs from the exact one by more than
+# this fraction: ten times the exact reference's own band at tol = 1e-6 m
+AFFECTED = 1e-4
 
 
 @dataclass(frozen=True)
@@ -107,10 +110,12 @@ def robot_summary(df):
 
 def friction_errors(df):
     """Polyhedral models against the exact one on the same samples (``None`` without both):
-    per model, the area error ``area / exact_area - 1`` (mean and range of the relative error
-    over bounded, nonempty exact regions; ``exact_area`` the mean of the certified inner and
+    per model, the fraction of samples whose area it changes (by more than :data:`AFFECTED`), the
+    area error ``area / exact_area - 1`` (median, 90th percentile of its size, range
+    over exact regions that are bounded polygons; ``exact_area`` the mean of the certified inner and
     outer areas), the CoM margin error ``margin - exact_margin``
-    (m) and, with support columns, the support-function error ``max_d |h - h_exact|``
+    (m; median, 90th percentile and largest size) and, with support columns, the
+    support-function error ``max_d |h - h_exact|`` (median and largest)
     (a lower bound on the Hausdorff distance)."""
     import pandas as pd
 
@@ -123,7 +128,7 @@ def friction_errors(df):
     # the exact area lies between the certified inner and outer areas: their mean is within half
     # their gap (~tol times the perimeter) of it
     ref["region_area"] = 0.5 * (ref.region_area + ref.region_area_outer)
-    keep = ref[np.isfinite(ref.region_area) & (ref.region_area > 0)]
+    keep = ref[(ref.status == "polygon") & (ref.region_area > 0)]  # bounded, with interior
     rows = []
     for friction, d in poly.groupby("friction", sort=False):
         j = d.merge(keep[["region_area", "margin", "support"]].reset_index(), on=["group", "sample"],
@@ -133,13 +138,16 @@ def friction_errors(df):
         dm = j.margin - j.margin_exact
         dm = dm[np.isfinite(dm)]
         row = {"friction": friction, "edges": int(friction.split(":")[1]), "cone": friction.split(":")[2],
-               "samples": len(j), "area_error_mean": float(rel.mean()), "area_error_min": float(rel.min()),
-               "area_error_max": float(rel.max()), "margin_error_mean": float(dm.mean()),
+               "samples": len(j), "area_affected": float((rel.abs() > AFFECTED).mean()),
+               "area_error_median": float(rel.median()),
+               "area_error_p90_abs": float(rel.abs().quantile(0.9)), "area_error_min": float(rel.min()),
+               "area_error_max": float(rel.max()), "margin_error_median": float(dm.median()),
+               "margin_error_p90_abs": float(dm.abs().quantile(0.9)) if len(dm) else math.nan,
                "margin_error_max_abs": float(dm.abs().max()) if len(dm) else math.nan}
         pairs = zip(j.support, j.support_exact, strict=True)
         sup = [np.max(np.abs(np.asarray(a) - np.asarray(b))) for a, b in pairs if len(a) and len(b)]
         sup = [s for s in sup if np.isfinite(s)]
-        row["support_error_mean"] = float(np.mean(sup)) if sup else math.nan
+        row["support_error_median"] = float(np.median(sup)) if sup else math.nan
         row["support_error_max"] = float(np.max(sup)) if sup else math.nan
         rows.append(row)
     return pd.DataFrame(rows).sort_values(["cone", "edges"]).reset_index(drop=True)
@@ -169,7 +177,8 @@ def figures(df, folder: Path) -> list[Path]:
         d = ok[(ok.group == g) & (ok.friction == f)]
         ratio = d.region_area / d.sp_area.where(d.sp_area > 0)
         _hist(axes[0], np.clip(ratio, 0, 3), f"{g}, {f}", np.linspace(0, 3, 61))
-        _hist(axes[1], d.cons_kept, f"{g}, {f}", np.linspace(0, 1, 51))
+        # clipped at 1: an exact region's area is its certified inner polygon's, slightly smaller
+        _hist(axes[1], np.clip(d.cons_kept, 0, 1), f"{g}, {f}", np.linspace(0, 1, 51))
     axes[0].set(xlabel="region area / support polygon area (clipped at 3)", ylabel="density",
                 title="Equilibrium region against the support polygon")
     axes[1].set(xlabel="conservative polygon area / region area", title="Area the conservative polygon keeps")
@@ -213,13 +222,18 @@ def figures(df, folder: Path) -> list[Path]:
 
     fe = friction_errors(df)
     if fe is not None:
+        from matplotlib.ticker import NullFormatter
+
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-        for cone, d in fe.groupby("cone"):
-            axes[0].plot(d.edges, 100 * d.area_error_mean.abs(), "o-", label=cone)
-            axes[1].plot(d.edges, 1e3 * d.margin_error_mean.abs(), "o-", label=cone)
-        for ax, what in zip(axes, ("|mean area error| (%)", "|mean CoM margin error| (mm)"), strict=True):
+        for (cone, d), c in zip(fe.groupby("cone"), ("C0", "C1"), strict=False):
+            axes[0].plot(d.edges, 100 * d.area_error_median.abs(), "o-", color=c, label=f"{cone}, median")
+            axes[0].plot(d.edges, 100 * d.area_error_p90_abs, "s--", color=c, label=f"{cone}, 90th pct")
+            axes[1].plot(d.edges, 1e3 * d.margin_error_median.abs(), "o-", color=c, label=f"{cone}, median")
+            axes[1].plot(d.edges, 1e3 * d.margin_error_p90_abs, "s--", color=c, label=f"{cone}, 90th pct")
+        for ax, what in zip(axes, ("|area error| (%)", "|CoM margin error| (mm)"), strict=True):
             ax.set(xscale="log", yscale="log", xlabel="edges N", ylabel=what)
             ax.set_xticks(sorted(fe.edges.unique()), [str(n) for n in sorted(fe.edges.unique())])
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.grid(alpha=0.3, which="both")
             ax.legend()
         fig.suptitle("Polyhedral cones against exact ones")

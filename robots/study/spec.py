@@ -46,6 +46,17 @@ uniformly, or one number for a constant)::
 Reserved, optional sections for the disturbance sets of issue 12 and the torque limits of
 issue 14 (``[disturbance]``, ``[torque_limits]``) are recognised and refused with a message
 saying so until those exist: a spec that asks for them cannot be silently run without them.
+They are meant to slot in as one more factor of the case product, each entry of their list a
+model like the friction ones, e.g.::
+
+    [disturbance]                # each case's robust region under a wrench box about gravity
+    boxes = [{p = [[-0.1, 0.1], [-0.1, 0.1]], q = [[-0.02, 0.02], [-0.02, 0.02], [-0.01, 0.01]]}]
+
+    [torque_limits]              # robots only: the region with actuation
+    scales = [1.0, 0.5]          # fractions of the model's effortLimit
+
+adding columns (robust area and margin, disturbance scale; region and binding joints with
+torque limits) to :data:`robots.study.cases.SCHEMA` and leaving the existing ones unchanged.
 """
 
 from __future__ import annotations
