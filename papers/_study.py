@@ -69,6 +69,23 @@ def _git(root: Path) -> str:
         return "unknown"
 
 
+def _cpu_seconds() -> float:
+    """CPU time (user + system, s) of this process and its live children (loky keeps its
+    workers alive after a run, so their time is still readable): the load-independent cost."""
+    import psutil
+
+    me = psutil.Process()
+    procs = [me, *me.children(recursive=True)]
+    total = 0.0
+    for p in procs:
+        try:
+            t = p.cpu_times()
+            total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
 def main(here: Path, argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="the whole spec (default: a 1/50 slice)")
@@ -83,9 +100,12 @@ def main(here: Path, argv: list[str] | None = None) -> int:
     data = args.data or here / ("data" if args.full else "data-quick")
     results = here / ("results" if args.full else "results-quick")
     load0 = os.getloadavg()
+    cpu0 = _cpu_seconds()
     res = study.run(spec, data, n_jobs=args.n_jobs)
+    cpu = _cpu_seconds() - cpu0
     timing = {"command": " ".join([Path(sys.executable).name, *sys.argv]), "cases": res.cases,
               "chunks computed": res.computed, "chunks already done": res.skipped, "seconds": res.seconds,
+              "cpu_seconds": cpu, "ideal_seconds_on_free_cores": cpu / max(1, args.n_jobs),
               "backend": res.backend, "n_jobs": args.n_jobs, "cpu_count": os.cpu_count(),
               "nice": os.nice(0), "loadavg_start": load0, "loadavg_end": os.getloadavg(),
               "stancelab_commit": _git(here)}
