@@ -98,6 +98,7 @@ def reference(tmp_path_factory):
     (('models = ["polyhedral:4", "exact:1e-3"]', 'models = ["polyhedral:two"]'), "friction.models[0]"),
     (("chunk_size = 4", "chunk_size = 4\ncolour = 3"), "study.colour"),
     (("[checks]", "[disturbance]\nbox = 1\n[checks]"), "disturbance"),
+    (("[checks]", '[checks]\nconservative = ["polyhedral:5"]'), "checks.conservative[0]"),
 ])
 def test_bad_spec_names_the_key(tmp_path, capsys, edit, key):
     text = SPEC.replace(*edit)
@@ -116,6 +117,9 @@ def test_spec_cases_are_numbered_sample_major():
     assert spec.cases == (9 + 2) * 2 and spec.chunks == 6
     assert spec.locate(0) == (0, 0, 0) and spec.locate(1) == (0, 0, 1) and spec.locate(18) == (1, 0, 0)
     assert study.loads(SPEC + "\n# a comment\n").hash == spec.hash
+    assert spec.conservative == ("polyhedral:4:inscribed", "exact:0.001")
+    some = study.loads(SPEC.replace("[checks]", '[checks]\nconservative = ["exact:1e-3"]'))
+    assert some.conservative == ("exact:0.001",) and some.hash != spec.hash
 
 
 # ------------------------------------------------------------------------ the engine

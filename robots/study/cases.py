@@ -259,7 +259,7 @@ def _measure(spec: Spec, f: int, stance: s3.Stance, com: np.ndarray, sample: int
         "unsafe": in_sp and in_region == -1, "overcautious": (not in_sp) and in_region == 1,
         "seconds_region": t_region,
     }
-    if spec.conservative:
+    if friction.label in spec.conservative:
         opts = {} if exact else {"edges": friction.edges, "cone": friction.cone}
         cons = s3.conservative_polygon(stance, friction=friction.model, **opts)
         pts = cons.vertices if len(cons.vertices) else cons.anchors

@@ -40,6 +40,7 @@ uniformly, or one number for a constant)::
 
     [checks]                     # optional
     conservative = true          # the conservative polygon of each case's friction model
+                                 # (or a list of the models to compute it for)
     oracle_every = 20            # direct oracle on its vertices every n-th sample (0: never)
     support_directions = 0       # support values of the region in n directions (a list column)
 
@@ -144,7 +145,7 @@ class Spec:
     chunk_size: int
     groups: tuple[Group, ...]
     frictions: tuple[Friction, ...]
-    conservative: bool = True
+    conservative: tuple[str, ...] = ()
     oracle_every: int = 0
     support_directions: int = 0
 
@@ -344,8 +345,16 @@ def parse(data: dict) -> Spec:
         raise SpecError("friction.models: a model is listed twice")
     checks = _take(data, "checks", "spec", (dict,), {})
     _unknown(checks, {"conservative", "oracle_every", "support_directions"}, "checks")
-    return Spec(name, seed, chunk, groups, frictions,
-                conservative=_take(checks, "conservative", "checks", (bool,), True),
+    cons = _take(checks, "conservative", "checks", (bool, list), True)
+    if isinstance(cons, bool):
+        cons = [f.label for f in frictions] if cons else []
+    else:
+        labels = [f.label for f in frictions]
+        cons = [parse_friction(m, f"checks.conservative[{i}]").label for i, m in enumerate(cons)]
+        for i, c in enumerate(cons):
+            if c not in labels:
+                raise SpecError(f"checks.conservative[{i}]: {c} is not one of friction.models")
+    return Spec(name, seed, chunk, groups, frictions, conservative=tuple(cons),
                 oracle_every=_count(checks, "oracle_every", "checks", 0, 0),
                 support_directions=_count(checks, "support_directions", "checks", 0, 0))
 
