@@ -148,7 +148,7 @@ def _numbered(spec: Spec, c: int) -> tuple[int, pa.Table]:
 def _dask(spec: Spec, todo: list[int], scheduler):
     from distributed import Client, as_completed
 
-    client = scheduler if isinstance(scheduler, Client) else Client(scheduler, set_as_default=False)
+    client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
     try:
         spec_f = client.scatter(spec, broadcast=True)
         futures = client.map(_numbered, [spec_f] * len(todo), todo, pure=False)
