@@ -314,3 +314,18 @@ def test_conservative_polygon_bad_input():
         s3.conservative_polygon(stance, edges=8)
     with pytest.raises(s3.StanceError, match="friction"):
         s3.conservative_polygon(stance, friction="quadratic")
+
+
+def test_conservative_polygon_is_the_region_on_a_plane_within_friction():
+    # coplanar feet on a 20-degree slope, mu 0.6: the net force crosses the plane inside the
+    # feet's hull, so the region is the support polygon, and so is the conservative polygon
+    rng = np.random.default_rng(1)
+    xy = rng.uniform(-0.4, 0.4, (5, 2))
+    down = math.tan(math.radians(20.0)) * np.array([math.cos(1.0), math.sin(1.0)])
+    n = np.array([-down[0], -down[1], 1.0]) / math.hypot(1.0, *down)
+    stance = s3.Stance.from_arrays(np.column_stack([xy, xy @ down]), np.tile(n, (5, 1)), [0.6] * 5)
+    H = s3.support_polygon(stance)
+    for C, R in ((s3.conservative_polygon(stance, friction="polyhedral", edges=16),
+                  s3.cross_section(stance, edges=16)),
+                 (s3.conservative_polygon(stance), s3.support_polygon(stance))):
+        assert C.hausdorff(H) <= 1e-12 and R.hausdorff(H) <= 1e-12
