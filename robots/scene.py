@@ -2,7 +2,7 @@
 
 The scene holds the terrain, each contact as a sphere with its Coulomb cone (apex at the contact,
 opening along the normal with half-angle ``atan(mu)``), the CoM as a sphere coloured by whether it
-lies in the region (see :func:`robots.plot.com_verdict`), and the equilibrium prism: the region of
+lies in the region (see :func:`robots.analyse.com_verdict`), and the equilibrium prism: the region of
 horizontal CoM positions extruded vertically. Geometry is stored in world coordinates (every node
 transform is the identity), so a mesh's vertices are where it is drawn -- except the robot's parts
 (:func:`add_robot`), which keep their own frames and carry their placement ``oMg`` as the node
@@ -19,15 +19,17 @@ from trimesh.visual import TextureVisuals
 from trimesh.visual.material import PBRMaterial
 
 from stance2d import ConvexPolygon
-from stance3d import ExactSection, Stance, tangent_frame
+from stance3d import Stance, tangent_frame
 
-from .plot import Region, as_window, box_polygon, com_verdict, region_is_unbounded
+from .analyse import com_verdict
+from .plot import Region, as_window, box_polygon, region_is_unbounded
 
 # RGBA, 0-255; translucent ones are blended by glTF viewers (alphaMode BLEND)
 TERRAIN_RGBA = (165, 165, 165, 255)
 CONTACT_RGBA = (30, 90, 220, 255)
 CONE_RGBA = (255, 140, 0, 90)
 PRISM_RGBA = (70, 130, 230, 70)
+ROBUST_RGBA = (240, 140, 30, 110)  # the robust polytope, apart from the prism
 COM_RGBA = {1: (40, 170, 60, 255), 0: (255, 165, 0, 255), -1: (220, 40, 40, 255)}
 MIN_CONE_MU = 0.01  # a frictionless contact's cone would have no volume: drawn as a needle instead
 
@@ -85,11 +87,12 @@ def convex_prism(vertices: np.ndarray, z_low: float, z_high: float) -> trimesh.T
 
 
 def prism_polygon(region: Region, window: tuple[float, float, float, float]) -> ConvexPolygon | None:
-    """The set to extrude: the region (``inner`` for an ExactSection: certainly balanced), clipped
-    to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when empty."""
+    """The set to extrude: the region's ``inner`` set (certainly balanced; a polyhedral section is
+    its own), clipped to ``window`` ``(xmin, xmax, ymin, ymax)`` (m) when unbounded; ``None`` when
+    empty."""
     if region.is_empty:
         return None
-    poly = region.inner if isinstance(region, ExactSection) else region
+    poly = region.inner
     if region_is_unbounded(region) or not poly.is_bounded:
         poly = poly.intersection(box_polygon(window))
     return None if poly.is_empty or not len(poly.vertices) else poly
@@ -183,9 +186,14 @@ def add_robot(out: trimesh.Scene, drawing) -> trimesh.Scene:
 def export_glb(path: str | pathlib.Path, terrain_mesh: trimesh.Trimesh | None, stance: Stance, com: object,
                region: Region, robot=None, **kw) -> pathlib.Path:
     """:func:`scene` written as binary glTF (``.glb``), with the robot's parts when ``robot`` (a
-    :class:`robots.visual.RobotDrawing`) is given; ``kw`` go to :func:`scene`. Returns the path."""
+    :class:`robots.visual.RobotDrawing`) is given, and node ``"robust region"`` when ``robust`` (a
+    bounded :class:`stance3d.ConvexPolyhedron`) is; other ``kw`` go to :func:`scene`. Returns the path."""
     path = pathlib.Path(path)
+    robust = kw.pop("robust", None)
     out = scene(terrain_mesh, stance, com, region, **kw)
+    if robust is not None and robust.dimension == 3 and robust.is_bounded:
+        out.add_geometry(paint(robust.to_trimesh(), ROBUST_RGBA, "robust region"), node_name="robust region",
+                         geom_name="robust region")
     if robot is not None:
         add_robot(out, robot)
     out.export(file_obj=str(path), file_type="glb")

@@ -10,11 +10,21 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from .errors import StanceError
-from .validate import contact_list, scalar, unit, vector
+from .frozen import Value, readonly
+from .validate import array, contact_list, instance, scalar, unit, unit_rows, vector
+
+MU_MAX = 1e4
+"""The largest friction coefficient accepted (2D and 3D). A cone of half-angle atan(mu) differs
+from the whole half-plane (half-space) by ~1/mu rad, and beyond ~1e4 the unit generators'
+normal components (~1/mu) fall to the level where the solvers' 1e-9 feasibility tolerances no
+longer tell a cone from its tangent plane: a larger mu is refused rather than answered wrongly.
+Friction that high is effectively a bonded contact."""
+MU_WHY = " (MU_MAX: beyond it the cone is a half-space to the solvers' tolerance)"
 
 
 def rotate(v: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
@@ -30,17 +40,16 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def as_stance(stance: object) -> Stance:
     """``stance`` itself, or a clear error when it is not a :class:`Stance`."""
-    if not isinstance(stance, Stance):
-        raise StanceError(f"stance must be a Stance, got {type(stance).__name__}; build one with "
-                          "Stance([...]) or Stance.from_arrays(positions, normals, mu)")
-    return stance
+    return instance(stance, Stance, "stance", "Stance",
+                    "build one with Stance([...]) or Stance.from_arrays(positions, normals, mu)")
 
 
-@dataclass(frozen=True)
-class Contact:
+@dataclass(frozen=True, eq=False)
+class Contact(Value):
     """A frictional point contact in the plane.
 
     ``position`` in metres, ``normal`` inward (normalised on construction), ``mu`` dimensionless.
+    An immutable value: ``==`` and ``hash`` compare the fields exactly (:mod:`stance2d.frozen`).
     """
 
     position: np.ndarray
@@ -49,9 +58,9 @@ class Contact:
 
     def __init__(self, position: Sequence[float], normal: Sequence[float], mu: float = 0.0,
                  *, name: str = "contact"):
-        object.__setattr__(self, "position", vector(position, 2, "position", name))
-        object.__setattr__(self, "normal", unit(normal, 2, "normal", name))
-        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0))
+        object.__setattr__(self, "position", readonly(vector(position, 2, "position", name)))
+        object.__setattr__(self, "normal", readonly(unit(normal, 2, "normal", name)))
+        object.__setattr__(self, "mu", scalar(mu, "mu", name, minimum=0.0, maximum=MU_MAX, why=MU_WHY))
 
     @property
     def edges(self) -> tuple[np.ndarray, np.ndarray]:
@@ -60,12 +69,13 @@ class Contact:
         return rotate(self.normal, g), rotate(self.normal, -g)
 
 
-@dataclass(frozen=True)
-class Stance:
+@dataclass(frozen=True, eq=False)
+class Stance(Value):
     """``k`` planar contacts, stored as arrays for vectorised computation.
 
     Attributes: ``positions`` ``(k, 2)`` m, ``normals`` ``(k, 2)`` unit, ``mu`` ``(k,)``,
-    ``left`` and ``right`` ``(k, 2)`` the unit cone edges ``C_l``, ``C_r``.
+    ``left`` and ``right`` ``(k, 2)`` the unit cone edges ``C_l``, ``C_r`` (all read-only).
+    An immutable value: ``==`` and ``hash`` compare the arrays exactly (:mod:`stance2d.frozen`).
     """
 
     positions: np.ndarray
@@ -95,35 +105,31 @@ class Stance:
 
         Validated row by row, vectorised: the error names the first offending contact.
         """
-        try:
-            pos = np.array(positions, dtype=float)
-            nor = np.array(normals, dtype=float)
-            mus = np.array(mu, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise StanceError(f"positions, normals and mu must be numeric arrays: {exc}") from exc
+        pos, nor, mus = array(positions, "positions"), array(normals, "normals"), array(mu, "mu")
         if pos.ndim != 2 or pos.shape[1] != 2 or len(pos) == 0:
             raise StanceError(f"positions must have shape (k, 2) with k >= 1, got {pos.shape}")
         if nor.shape != pos.shape:
-            raise StanceError(f"normals must have shape {pos.shape}, got {nor.shape}")
+            raise StanceError(f"normals must have the shape of positions {pos.shape}, got {nor.shape}")
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         mus = np.broadcast_to(mus, (len(pos),)).copy()
-        norms = np.linalg.norm(nor, axis=1)
+        finite = np.all(np.isfinite(nor), axis=1)
+        units, norms = unit_rows(np.where(finite[:, None], nor, 0.0))
         checks = (("position", ~np.all(np.isfinite(pos), axis=1), "must be finite"),
-                  ("normal", ~np.all(np.isfinite(nor), axis=1), "must be finite"),
+                  ("normal", ~finite, "must be finite"),
                   ("normal", ~(norms > 1e-12), "must be non-zero"),
                   ("mu", ~np.isfinite(mus), "must be finite"),
-                  ("mu", mus < 0, "must be >= 0.0"))
+                  ("mu", mus < 0, "must be >= 0.0"),
+                  ("mu", mus > MU_MAX, f"must be <= {MU_MAX:g}{MU_WHY}"))
         for fieldname, bad, what in checks:
             if np.any(bad):
                 i = int(np.flatnonzero(bad)[0])
                 value = {"position": pos, "normal": nor, "mu": mus}[fieldname][i]
                 raise StanceError(f"contact {i}: {fieldname} {what}, got {np.asarray(value).tolist()}")
         self = object.__new__(cls)
-        # rows already unit to rounding are kept (as ``validate.unit`` does), so a stance rebuilt
-        # from its own arrays is bit-identical
-        norms = np.where(np.abs(norms - 1.0) <= 4 * np.finfo(float).eps, 1.0, norms)
-        cls._fill(self, pos, nor / norms[:, None], mus)
+        # normalised as ``validate.unit`` does: by the largest component first (no overflow),
+        # rows already unit to rounding kept, so a stance rebuilt from its arrays is bit-identical
+        cls._fill(self, pos, units, mus)
         return self
 
     def __len__(self) -> int:
@@ -135,27 +141,35 @@ class Stance:
     def __iter__(self):
         return (self[i] for i in range(len(self)))
 
-    @property
+    @cached_property
     def generators(self) -> np.ndarray:
-        """The ``2k`` cone edges in the paper's column order ``C_1l, C_1r, ..., C_kl, C_kr``."""
-        return np.stack([self.left, self.right], axis=1).reshape(-1, 2)
+        """The ``2k`` cone edges in the paper's column order ``C_1l, C_1r, ..., C_kl, C_kr``
+        (read-only, computed once)."""
+        return readonly(np.stack([self.left, self.right], axis=1).reshape(-1, 2))
 
-    @property
+    @cached_property
     def generator_points(self) -> np.ndarray:
-        """The contact point of each generator, ``(2k, 2)``."""
-        return np.repeat(self.positions, 2, axis=0)
+        """The contact point of each generator, ``(2k, 2)`` (read-only, computed once)."""
+        return readonly(np.repeat(self.positions, 2, axis=0))
 
     def subset(self, indices: Sequence[int]) -> Stance:
         """The stance made of the contacts ``indices`` (in that order)."""
-        idx = [int(i) for i in indices]
+        try:
+            idx = list(indices)
+        except TypeError as exc:
+            raise StanceError(f"subset: indices must be a sequence of contact indices, got "
+                              f"{type(indices).__name__}") from exc
         for i in idx:
+            if not (isinstance(i, int | np.integer) and not isinstance(i, bool)):
+                raise StanceError(f"subset: indices must be integers, got {i!r}")
             if not 0 <= i < len(self):
                 raise StanceError(f"contact index {i} out of range for a {len(self)}-contact stance")
         return Stance(self[i] for i in idx)
 
     def transformed(self, rotation: float = 0.0, translation: Sequence[float] = (0.0, 0.0)) -> Stance:
         """The stance rotated by ``rotation`` radians about the origin, then translated."""
-        t = vector(translation, 2, "translation")
+        rotation = scalar(rotation, "rotation", "transformed")
+        t = vector(translation, 2, "translation", "transformed")
         return Stance.from_arrays(rotate(self.positions, rotation) + t,
                                   rotate(self.normals, rotation), self.mu)
 

@@ -7,34 +7,12 @@ sweep in between.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog, nnls
 
 from .contact import Stance, as_stance, cross
-from .errors import SolverError
+from .errors import StanceError
+from .lp import nonnegative_solution
 from .validate import points as as_points
 from .wrench import Wrench, WrenchPolygon, as_wrench, as_wrench_polygon
-
-# Residual, relative to |f_ext| = 1, under which the NNLS fallback calls a stance balanced: the
-# same order as HiGHS' primal feasibility tolerance, so both paths draw the boundary alike.
-_NNLS_TOL = 1e-9
-
-
-def nonnegative_solution(A: np.ndarray, b: np.ndarray, options: dict | None = None) -> np.ndarray | None:
-    """Some ``x >= 0`` with ``A x = b``, or ``None`` (HiGHS, with NNLS where HiGHS gives up).
-    Shared by the 2D and 3D oracles."""
-    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs",
-                  options=options or {})
-    if res.status == 0:
-        return res.x
-    if res.status == 2:
-        return None
-    # HiGHS gives up (status 4, model status unknown) on nearly parallel generators; the
-    # active-set NNLS answers the same question, min |A x - b| over x >= 0, without pivoting rules
-    try:
-        x, residual = nnls(A, b, maxiter=50 * A.shape[1])
-    except RuntimeError as exc:
-        raise SolverError(f"{res.message}; NNLS fallback: {exc}", res.status, "HiGHS") from exc
-    return x if residual <= _NNLS_TOL else None
 
 
 def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) -> np.ndarray | None:
@@ -42,14 +20,20 @@ def balancing_forces(stance: Stance, com: object, wrench: Wrench | None = None) 
     or ``None`` if there are none (eq. 1 solved as an LP feasibility problem)."""
     stance, w = as_stance(stance), as_wrench(wrench)
     x, _ = as_points(com, 2, "com")
+    if len(x) != 1:
+        raise StanceError(f"balancing_forces: com must be one point of shape (2,), got shape "
+                          f"{np.shape(com)} (is_feasible takes many)")
     g = stance.generators
     rel = stance.generator_points - x[0]
     mag = float(np.linalg.norm(w.force))
     d = w.force / mag
     # force balance along and across f_ext: HiGHS drops coefficients below 1e-9, which in world
     # axes can be a real component of a slightly tilted scene (see strip.torque_range)
-    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel, g)])
-    b = np.array([-1.0, 0.0, -w.torque / mag])
+    # torques in units of the problem's own size (the farthest contact from the CoM), so that
+    # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
+    size = float(np.abs(rel).max(initial=0.0)) or 1.0
+    A = np.vstack([g @ d, g @ np.array([-d[1], d[0]]), cross(rel / size, g)])
+    b = np.array([-1.0, 0.0, -w.torque / mag / size])
     sol = nonnegative_solution(A, b)
     if sol is None:
         return None

@@ -16,20 +16,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import StanceError
-from .validate import scalar, vector
+from .frozen import Value
+from .validate import array, scalar, vector
 
 
-@dataclass(frozen=True)
-class Wrench:
-    """An external wrench: ``force`` (N, shape ``(2,)``) and ``torque`` (N m) about the CoM."""
+@dataclass(frozen=True, eq=False)
+class Wrench(Value):
+    """An external wrench: ``force`` (N, shape ``(2,)``, read-only) and ``torque`` (N m) about the
+    CoM; compared by value (:mod:`stance2d.frozen`)."""
 
     force: np.ndarray
     torque: float = 0.0
 
     def __init__(self, force: Sequence[float] = (0.0, -1.0), torque: float = 0.0):
         f = vector(force, 2, "force", "wrench")
-        if not np.linalg.norm(f) > 0:
+        if not np.any(f != 0):
             raise StanceError("wrench: force must be non-zero (a pure torque has no strip)")
+        with np.errstate(over="ignore"):
+            squared = float(f @ f)
+        if not np.isfinite(squared):  # every solver squares it: beyond ~1e154 N it overflows
+            raise StanceError(f"wrench: force is too large (its squared norm overflows), got {f.tolist()}")
         f.setflags(write=False)
         object.__setattr__(self, "force", f)
         object.__setattr__(self, "torque", scalar(torque, "torque", "wrench"))
@@ -73,8 +79,8 @@ def as_wrench(wrench: Wrench | None) -> Wrench:
     return wrench
 
 
-@dataclass(frozen=True)
-class WrenchPolygon:
+@dataclass(frozen=True, eq=False)
+class WrenchPolygon(Value):
     """A convex wrench neighbourhood given by its vertices in the ``(p, q)`` plane.
 
     By Theorem 2 (and the remark after it) the robust region of a convex neighbourhood is the
@@ -84,7 +90,7 @@ class WrenchPolygon:
     vertices: np.ndarray
 
     def __init__(self, vertices: object):
-        v = np.asarray(vertices, dtype=float)
+        v = array(vertices, "vertices", "wrench polygon")
         if v.ndim != 2 or v.shape[1] != 2 or len(v) == 0:
             raise StanceError(f"wrench polygon: vertices must have shape (m, 2), got {v.shape}")
         if not np.all(np.isfinite(v)):
@@ -98,7 +104,7 @@ class WrenchPolygon:
         return [Wrench.from_pq(p, q, weight) for p, q in self.vertices]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class WrenchBox(WrenchPolygon):
     """The rectangular neighbourhood ``[kappa1, kappa2] x [nu1, nu2]`` of section 4.1."""
 
@@ -119,7 +125,8 @@ class WrenchBox(WrenchPolygon):
     @classmethod
     def symmetric(cls, kappa: float, nu: float) -> WrenchBox:
         """``[-kappa, kappa] x [-nu, nu]`` as in Example 3."""
-        return cls((-kappa, kappa), (-nu, nu))
+        k, n = scalar(kappa, "kappa", "wrench box"), scalar(nu, "nu", "wrench box")
+        return cls((-k, k), (-n, n))
 
 
 def as_wrench_polygon(W: object) -> WrenchPolygon:

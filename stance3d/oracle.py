@@ -17,15 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from stance2d.errors import StanceError
-from stance2d.oracle import nonnegative_solution
+from stance2d.lp import nonnegative_solution
+from stance2d.validate import array
 from stance2d.validate import points as as_points
 
 from .contact import Stance
 from .problem import Wrench3, as_stance, as_wrench3
-
-# Residual (forces normalised to |f| = 1) under which the NNLS fallback calls a CoM balanced:
-# the order of HiGHS' feasibility tolerance, so both paths draw the boundary alike.
-_LP_OPTIONS = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
 
 
 def _frame(force: np.ndarray) -> np.ndarray:
@@ -40,15 +37,11 @@ def _frame(force: np.ndarray) -> np.ndarray:
 def _com_points(com: object) -> tuple[np.ndarray, bool]:
     """``com`` as world points ``(n, 3)``: ``(3,)``/``(n, 3)``, or ``(2,)``/``(n, 2)`` meaning
     ``(x, y)`` at height 0. The flag says whether one point was given."""
-    dim = 2 if np.shape(com)[-1:] == (2,) else 3
+    dim = 2 if array(com, "com").shape[-1:] == (2,) else 3  # a ragged com is refused by name
     arr, single = as_points(com, dim, "com")
     if dim == 2:
         arr = np.hstack([arr, np.zeros((len(arr), 1))])
     return arr, single
-
-
-def _nonnegative_solution(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    return nonnegative_solution(A, b, _LP_OPTIONS)
 
 
 class _System:
@@ -66,9 +59,19 @@ class _System:
         self.rhs = np.concatenate([-(self.R @ w.force), -(self.R @ w.torque)]) / self.mag  # (6,)
 
     def solve(self, c: np.ndarray) -> np.ndarray | None:
-        moment = np.cross(self.r - c, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
+        # the region is a cylinder along the force: slide the CoM along it to the contacts' level
+        # (same equations, since (c' - c) x f = 0), so that a CoM given at height 0 under a
+        # stance 6e5 m up does not make every moment arm 6e5 m long
+        up = self.R[2]
+        c = c + float((self.r[0] - c) @ up) * up
+        arm = self.r - c
+        # moments in units of the problem's own size (the farthest contact from the CoM), so that
+        # HiGHS' absolute tolerances are relative ones: a 1e-7 m stance is decided as a 1 m one
+        size = float(np.abs(arm).max(initial=0.0)) or 1.0
+        moment = np.cross(arm / size, self.g) @ self.R.T  # (m, 3) about the CoM, in the frame
         A = np.vstack([self.force_rows.T, moment.T])
-        return _nonnegative_solution(A, self.rhs)
+        rhs = np.concatenate([self.rhs[:3], self.rhs[3:] / size])  # forces normalised to |f| = 1
+        return nonnegative_solution(A, rhs)
 
     def forces(self, lam: np.ndarray) -> np.ndarray:
         out = np.zeros((len(self.stance), 3))

@@ -28,7 +28,6 @@ from robots.cli import main as cli_main
 from robots.study import cases as study_cases
 from robots.study.cases import TIMING
 from robots.study.engine import CHUNKS, chunk_path
-from stance3d.exact.socp import is_feasible_exact
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -276,7 +275,7 @@ def test_conservative_polygon_is_inside_the_exact_region(stance):
     # outer contains the exact section, which must contain C (to the solver's certified bound)
     assert_contains(E.outer, C, "conservative in exact outer")
     if not C.is_empty and C.is_bounded:
-        assert np.all(is_feasible_exact(stance, _points(C)))  # the SOCP oracle, on the boundary
+        assert np.all(s3.is_feasible_exact(stance, _points(C)))  # the SOCP oracle, on the boundary
 
 
 @settings(max_examples=15, deadline=None, derandomize=True)

@@ -7,7 +7,7 @@ the cross-section (:func:`stance3d.cross_section`), the support polygon, the CoM
 (:func:`stance3d.margin_bounds`, :func:`stance3d.polygon_margin`), the conservative polygon
 (:func:`stance3d.conservative_polygon`) checked against the section and, every
 ``oracle_every``-th sample, against the direct oracles (:func:`stance3d.is_feasible`, and
-:func:`stance3d.exact.socp.is_feasible_exact` for exact cones). Anything a case raises goes to
+:func:`stance3d.is_feasible_exact` for exact cones). Anything a case raises goes to
 its row's ``error`` column (``status = "error"``, the numbers NaN) and the study goes on.
 
 Columns (:data:`SCHEMA`; areas m², lengths m, angles degrees):
@@ -43,7 +43,6 @@ import pyarrow as pa
 
 import stance3d as s3
 from stance2d import ConvexPolygon
-from stance3d.exact.socp import is_feasible_exact
 
 from .spec import Group, Spec
 
@@ -190,7 +189,7 @@ def _oracle(stance: s3.Stance, friction, pts: np.ndarray) -> int:
     if len(pts) == 0:
         return 0
     if friction.model == "exact":
-        ok = is_feasible_exact(stance, pts)
+        ok = s3.is_feasible_exact(stance, pts)
     else:
         ok = s3.is_feasible(stance, pts, edges=friction.edges, cone=friction.cone)
     return int(np.sum(~np.atleast_1d(ok)))

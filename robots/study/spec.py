@@ -46,7 +46,8 @@ uniformly, or one number for a constant)::
 
 Reserved, optional sections for the disturbance sets of issue 12 and the torque limits of
 issue 14 (``[disturbance]``, ``[torque_limits]``) are recognised and refused with a message
-saying so until those exist: a spec that asks for them cannot be silently run without them.
+saying so until the study engine supports them (stance3d's robust regions and force limits
+landed as this engine was finished): a spec that asks for them is never silently run without.
 They are meant to slot in as one more factor of the case product, each entry of their list a
 model like the friction ones, e.g.::
 
@@ -321,7 +322,7 @@ def parse(data: dict) -> Spec:
     """Check a spec given as the dict TOML reads into."""
     for key, what in RESERVED.items():
         if key in data:
-            raise SpecError(f"{key}: {what} are not available in this version of stancelab yet")
+            raise SpecError(f"{key}: {what} are not supported by stancelab studies yet")
     _unknown(data, {"study", "stances", "friction", "checks"}, "spec")
     study = _take(data, "study", "spec", (dict,))
     _unknown(study, {"name", "seed", "chunk_size"}, "study")

@@ -13,7 +13,7 @@ normal, until every gap is at most ``tol``: the returned ``gap`` is that certifi
 true section is within ``gap`` of the returned polygon (it lies between the two).
 
 Each LP optimum is recomputed from its support (a vertex of ``{lam >= 0 : A lam = b}`` has at
-most four non-zero weights) by a direct solve, as in :func:`stance2d.strip._polish`, so the
+most four non-zero weights) by a direct solve, as in :func:`stance2d.lp.polish`, so the
 points and support values are exact to rounding rather than to HiGHS' tolerances.
 
 Unbounded sections: the recession cone ``K`` of ``S`` is the cone over the bounded polygon
@@ -35,9 +35,9 @@ import numpy as np
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.lp import polish, solve
 
 from ..problem import Projection
-from .lp import polish, solve
 
 MAX_LPS = 5000
 TWO_PI = 2.0 * np.pi
@@ -255,11 +255,19 @@ def bretl_projection(P: Projection, tol: float = 1e-9) -> tuple[ConvexPolygon, f
     Where vertices lie more than ``tol / 1e-12`` metres from the origin, rounding makes ``tol``
     unreachable there and the loop stops at 1e-12 relative to the coordinates; the returned gap
     is always what was certified."""
-    if not (isinstance(tol, float | int) and np.isfinite(tol) and tol > 0):
+    if not (isinstance(tol, float | int) and not isinstance(tol, bool) and np.isfinite(tol) and tol > 0):
         raise StanceError(f"projection: tol must be a positive number of metres, got {tol!r}")
+    poly, gap, stats = _centred(P, float(tol))
+    # built in coordinates centred on the stance and moved to the world last: half-planes offset
+    # by 1e20 m would lose every digit of a small section in the intersection
+    return poly.translated(np.asarray(P.offset, float)), gap, stats
+
+
+def _centred(P: Projection, tol: float) -> tuple[ConvexPolygon, float, dict]:
+    """:func:`bretl_projection` in coordinates centred on the stance (``P.offset`` left out)."""
     solver = _Solver(P)
-    tol = max(float(tol), 64 * np.finfo(float).eps * solver.scale)
-    offset = np.asarray(P.offset, float)
+    tol = max(tol, 64 * np.finfo(float).eps * solver.scale)
+    offset = np.zeros(2)
     status, _, _ = solver.support(solver.section, np.zeros(2))
     if status == "empty":
         return ConvexPolygon.empty(), 0.0, {"lp_solves": solver.solves, "directions": 0,

@@ -1,8 +1,8 @@
 """The cross-section of the equilibrium prism with polyhedral friction cones (section 6).
 
-:func:`polyhedral_section` returns a :class:`CrossSection` (a :class:`stance2d.ConvexPolygon`
-in the section frame of :mod:`stance3d.problem`; under gravity: world ``(x, y)``), computed by
-one of
+:func:`polyhedral_section` returns a :class:`CrossSection` (which holds a
+:class:`stance2d.ConvexPolygon` in the section frame of :mod:`stance3d.problem`, under gravity
+world ``(x, y)``, and answers its methods), computed by one of
 
 * ``"shadow"`` (default): the exact projection by the parametric simplex of
   :mod:`stance3d.polyhedral.shadow`, certified basis by basis;
@@ -16,7 +16,8 @@ one of
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,18 +25,25 @@ from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.frozen import Value, readonly, readonly_mapping
+from stance2d.units import is_ordinary, length_unit
+from stance2d.validate import points as as_points
+from stance2d.validate import scalar
 
-from ..contact import Stance
+from ..contact import Stance, cone_parameters
+from ..limits import ForceLimits, as_limits, lifted
 from ..problem import (
     Projection,
     Wrench3,
-    _cone_kind,
     _rows_batch,
+    _rows_wrenches,
     as_stance,
     as_wrench3,
     projection,
     section_frame,
+    unit_generators,
 )
+from .limited import blocking, vertex_enumeration_limited
 from .projection import bretl_projection
 from .shadow import Shadow, shadow
 from .vertex import vertex_enumeration
@@ -43,36 +51,59 @@ from .vertex import vertex_enumeration
 METHODS = ("shadow", "vertex-enumeration", "projection")
 
 
-@dataclass(frozen=True, repr=False)
-class CrossSection(ConvexPolygon):
-    """A cross-section: the polygon, plus how it was obtained.
+# The polygon's public API, delegated explicitly by CrossSection (attributes, then methods).
+POLYGON_ATTRIBUTES = ("normals", "offsets", "vertices", "rays", "anchors", "is_empty", "is_bounded",
+                      "dimension", "area", "centroid", "status")
+POLYGON_METHODS = ("contains", "support", "max_height", "distance", "hausdorff", "intersection",
+                   "translated", "transformed")
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class CrossSection(Value):
+    """A cross-section: its ``polygon`` (a :class:`stance2d.ConvexPolygon` in the section
+    frame), plus how it was obtained.
 
     ``frame`` rows ``(u1, u2, a)``: section coordinates ``(s, t)`` are the world point
     ``s u1 + t u2`` (plus any multiple of ``a``, the up direction ``-f / |f|``). ``method``,
-    ``edges``, ``cone``; ``pivots`` (shadow) or ``lp_solves`` (projection) in ``stats``;
-    ``certificate`` the worst primal/dual violation (shadow) or the certified Hausdorff gap
-    (projection), in the units of the problem (forces normalised to ``|f| = 1``, metres).
+    ``edges``, ``cone``; ``pivots`` (shadow) or ``lp_solves`` (projection) in ``stats`` (a
+    read-only mapping); ``certificate`` the worst primal/dual violation (shadow) or the certified
+    Hausdorff gap (projection), in the units of the problem (forces normalised to ``|f| = 1``,
+    metres).
+
+    The polygon's public API is the section's own: ``vertices``, ``normals``, ``offsets``,
+    ``rays``, ``anchors``, ``is_empty``, ``is_bounded``, ``dimension``, ``area``, ``centroid``,
+    ``status``, ``contains``, ``support``, ``max_height``, ``distance``, ``hausdorff``,
+    ``intersection``, ``translated``, ``transformed`` all go to :attr:`polygon` (the last four
+    return plain polygons). As a :class:`stance3d.Region`, ``inner`` and ``outer`` are the
+    section itself and ``hausdorff_bound`` is 0 for the exact methods (shadow, vertex
+    enumeration) and the certified gap for projection, whose polygon is the outer
+    approximation: it contains the true section, within that gap.
+
+    Equality is by value (:mod:`stance2d.frozen`): polygon, frame, method, edges and cone;
+    ``certificate`` and ``stats`` (how it was obtained) are not compared.
     """
 
+    polygon: ConvexPolygon
     frame: np.ndarray = field(default_factory=lambda: np.eye(3))
     method: str = "shadow"
     edges: int = 8
     cone: str = "inscribed"
-    certificate: float = 0.0
-    stats: dict = field(default_factory=dict)
+    certificate: float = field(default=0.0, compare=False)
+    stats: Mapping = field(default_factory=dict, compare=False)
 
-    @property
-    def status(self) -> str:
-        """``"empty"``, ``"point"``, ``"segment"``, ``"polygon"`` (bounded, 2D) or ``"unbounded"``."""
-        if self.is_empty:
-            return "empty"
-        if not self.is_bounded:
-            return "unbounded"
-        return ("point", "segment", "polygon")[self.dimension]
+    def __post_init__(self) -> None:
+        if not isinstance(self.polygon, ConvexPolygon):
+            raise StanceError(f"CrossSection: polygon must be a stance2d.ConvexPolygon, got "
+                              f"{type(self.polygon).__name__}")
+        frame = readonly(self.frame)
+        if frame.shape != (3, 3):
+            raise StanceError(f"CrossSection: frame must have shape (3, 3), got {frame.shape}")
+        object.__setattr__(self, "frame", frame)
+        object.__setattr__(self, "stats", readonly_mapping(self.stats))
 
     @property
     def inner(self) -> CrossSection:
-        """The region itself: polyhedral sections are exact, so both bounds are the section."""
+        """The region itself: polyhedral sections are exact (projection: to ``hausdorff_bound``)."""
         return self
 
     @property
@@ -80,24 +111,54 @@ class CrossSection(ConvexPolygon):
         """The region itself (see :attr:`inner`)."""
         return self
 
+    @property
+    def hausdorff_bound(self) -> float:
+        """0 for the exact methods, the certified gap (m) for ``method="projection"``."""
+        return float(self.certificate) if self.method == "projection" else 0.0
+
     def to_world(self, points: object, height: float = 0.0) -> np.ndarray:
         """Section points ``(n, 2)`` as world points ``(n, 3)``, ``height`` metres along ``a``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 2)
+        height = scalar(height, "height", "to_world")
         return p[:, :1] * self.frame[0] + p[:, 1:2] * self.frame[1] + height * self.frame[2]
 
     def from_world(self, points: object) -> np.ndarray:
         """World points ``(n, 3)`` (e.g. CoM positions) in section coordinates ``(n, 2)``."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        p, _ = as_points(points, 3)
         return p @ self.frame[:2].T
 
     def __repr__(self) -> str:
-        base = super().__repr__()
+        base = repr(self.polygon)
         return f"CrossSection[{self.method}, {self.status}]({base[base.index('(') + 1:]}"
 
 
+def _attribute(name: str) -> property:
+    def get(self: CrossSection):
+        return getattr(self.polygon, name)
+
+    doc = getattr(getattr(ConvexPolygon, name, None), "__doc__", None) or ""  # fields have none
+    return property(get, doc=f"``polygon.{name}``. {doc}".strip())
+
+
+def _method(name: str):
+    target = getattr(ConvexPolygon, name)
+
+    @functools.wraps(target)
+    def call(self: CrossSection, *args, **kwargs):
+        return target(self.polygon, *args, **kwargs)
+
+    return call
+
+
+for _name in POLYGON_ATTRIBUTES:
+    setattr(CrossSection, _name, _attribute(_name))
+for _name in POLYGON_METHODS:
+    setattr(CrossSection, _name, _method(_name))
+del _name
+
+
 def _wrap(poly: ConvexPolygon, frame, method, edges, cone, certificate, stats) -> CrossSection:
-    return CrossSection(poly.normals, poly.offsets, poly.vertices, poly.rays, poly.is_empty, poly.anchors,
-                        frame, method, edges, cone, float(certificate), stats)
+    return CrossSection(poly, frame, method, edges, cone, float(certificate), stats)
 
 
 _NO_RAYS = np.zeros((0, 2))
@@ -222,41 +283,67 @@ def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
         return ConvexPolygon.empty()
     if res.status == "plane":
         return ConvexPolygon.plane()
+    # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
+    # and moved to the world last, so that tolerances relative to the section's size do not grow
+    # with its distance from the origin
     if res.status == "bounded":
-        V, N, off, lost = _boundary(res.vertices + offset)  # already counter-clockwise
+        V, N, off, lost = _boundary(res.vertices)  # already counter-clockwise
         size = 1.0 + float(np.abs(V).max())
         if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
             raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
                               5, "shadow")
+        V = V + offset
         if len(V) < 3:
-            return ConvexPolygon._from_vertices(V)
+            return ConvexPolygon.from_vertices(V)
+        off = off + N @ offset
         for arr in (V, N, off):
-            arr.setflags(write=False)
-        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)
-    return ConvexPolygon.from_halfplanes(res.normals, res.supports + res.normals @ offset)
+            arr.setflags(write=False)  # fresh arrays: frozen in place, not copied
+        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
+    return ConvexPolygon.from_halfplanes(res.normals, res.supports).translated(offset)
 
 
 def _check(method, edges, cone):
     if method not in METHODS:
         raise StanceError(f"cross_section: unknown method {method!r} (one of {', '.join(METHODS)})")
-    if not (isinstance(edges, int | np.integer) and edges >= 3):
-        raise StanceError(f"cross_section: edges must be an integer >= 3, got {edges!r}")
-    if cone not in ("inscribed", "circumscribed"):
-        raise StanceError(f"cross_section: cone must be 'inscribed' or 'circumscribed', got {cone!r}")
+    cone_parameters(edges, cone, "cross_section")
 
 
 def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", method: str = "shadow",
-                       wrench: Wrench3 | None = None, tol: float = 1e-9) -> CrossSection:
+                       wrench: Wrench3 | None = None, tol: float | None = None,
+                       force_limits: ForceLimits | None = None) -> CrossSection:
     """The set of CoM positions (across the external force) at which the contacts, with
     polyhedral cones of ``edges`` edges (``cone``: ``"inscribed"`` or ``"circumscribed"``),
     balance ``wrench`` (``None``: gravity), in metres in the section frame.
 
     ``method`` is ``"shadow"`` (exact), ``"vertex-enumeration"`` (exact) or ``"projection"``,
-    whose certified Hausdorff tolerance is ``tol`` (m). Empty, point, segment, polygon and
-    unbounded regions are all results."""
+    whose certified Hausdorff tolerance is ``tol`` (m, default 1e-9; the exact methods take no
+    ``tol`` and refuse one). ``force_limits`` (a
+    :class:`stance3d.ForceLimits`) also bounds the stacked contact forces, ``G f <= h`` in the
+    wrench's units: all three methods handle it exactly (:mod:`stance3d.limits`), and an empty
+    region then names the limit that empties it in ``stats["empty_reason"]``. Empty, point,
+    segment, polygon and unbounded regions are all results. A stance outside 1/16 to 16 m
+    across, or more than 16 m from the origin, is solved centred and in units of its size
+    (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so every
+    tolerance is relative to the stance."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     _check(method, edges, cone)
+    if tol is not None and method != "projection":
+        raise StanceError(f"cross_section: tol does not apply to method={method!r} (it is exact; only "
+                          "'projection' takes a tolerance)")
+    centre, unit = length_unit(stance.positions)
+    if not is_ordinary(centre, unit):
+        # posed in units of the stance's size (see stance2d.units), then scaled and moved back
+        moved = Stance.from_arrays((stance.positions - centre) / unit, stance.normals, stance.mu,
+                                   list(stance.explicit))
+        tol = tol / unit if isinstance(tol, float | int) and not isinstance(tol, bool) else tol
+        # force limits bound forces only, which scaling the lengths leaves unchanged
+        R = polyhedral_section(moved, edges, cone, method, Wrench3(w.force, w.torque / unit), tol,
+                               force_limits)
+        return _rescaled(R, unit, R.frame[:2] @ centre)
     P = projection(stance, w, edges, cone)
+    limits = as_limits(force_limits, stance)
+    if limits is not None:
+        return _limited_section(stance, w, P, limits, edges, cone, method, 1e-9 if tol is None else tol)
     if method == "shadow":
         res = shadow(P.A[None], P.b[None], P.L[None])[0]
         if res.status == "failed":
@@ -266,8 +353,57 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     if method == "vertex-enumeration":
         poly, stats = vertex_enumeration(P)
         return _wrap(poly, P.frame, method, edges, cone, 0.0, stats)
-    poly, gap, stats = bretl_projection(P, tol)
+    poly, gap, stats = bretl_projection(P, 1e-9 if tol is None else tol)
     return _wrap(poly, P.frame, method, edges, cone, gap, stats)
+
+
+def _rescaled(R: CrossSection, unit: float, shift: np.ndarray) -> CrossSection:
+    """The section ``R`` of a stance in units of ``unit`` metres, in metres, moved by ``shift``
+    (section coordinates): half-planes, vertices and anchors scale exactly (a power of two)."""
+    if R.is_empty:
+        return R
+    poly = ConvexPolygon(R.normals, _ro(R.offsets * unit), _ro(R.vertices * unit), R.rays, False,
+                         _ro(R.anchors * unit)).translated(shift)
+    certificate = R.certificate * unit if R.method == "projection" else R.certificate
+    return _wrap(poly, R.frame, R.method, R.edges, R.cone, certificate, dict(R.stats, length_unit=unit))
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def _limited_section(stance: Stance, w: Wrench3, P: Projection, limits: ForceLimits, edges: int, cone: str,
+                     method: str, tol: float) -> CrossSection:
+    """:func:`polyhedral_section` with force limits: the shadow simplex and the iterative
+    projection on the lifted problem, vertex enumeration in force space."""
+    fnorm = float(np.linalg.norm(w.force))
+    lift = lifted(P, limits, fnorm)
+    Q = lift.problem
+    base = {"force_limits": len(lift.rows)}
+    if lift.blocked >= 0:
+        poly, cert, stats = ConvexPolygon.empty(), 0.0, {}
+    elif method == "shadow":
+        res = shadow(Q.A[None], Q.b[None], Q.L[None])[0]
+        if res.status == "failed":
+            poly, cert, stats = bretl_projection(Q, 1e-10)
+            stats = dict(stats, requested="shadow", fallback_reason=res.reason)
+            method = "projection"
+        else:
+            poly, cert, stats = _polygon_from_shadow(res, Q.offset), res.certificate, {"pivots": res.pivots}
+    elif method == "vertex-enumeration":
+        poly, stats = vertex_enumeration_limited(stance, w, P.generators, P.owner, limits, lift)
+        cert = 0.0
+    else:
+        poly, cert, stats = bretl_projection(Q, tol)
+    stats = dict(base, **stats)
+    if poly.is_empty:
+        name, excess = blocking(lift, limits, fnorm)
+        stats["empty_limit"] = name
+        stats["empty_reason"] = (
+            "no balancing forces even without the limits (friction)" if name == "friction"
+            else f"{name} must exceed its bound by at least {excess:.4g} for any balancing forces to exist")
+    return _wrap(poly, P.frame, method, edges, cone, cert, stats)
 
 
 def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection:
@@ -280,12 +416,13 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
 
 
 def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """``A, b, L, offset`` for stances of one size without explicit generators, built by the
-    compiled code of :func:`stance3d.problem.projection` in one call."""
+    """``A, b, L, offset`` for stances of one size without explicit generators (and of ordinary
+    size, see :func:`length_unit`), built by the compiled code of
+    :func:`stance3d.problem.projection` in one call."""
     pos = np.array([s.positions for s in stances])  # (S, k, 3)
     nor = np.array([s.normals for s in stances])
     mu = np.array([s.mu for s in stances])
-    scale, phase = _cone_kind(edges, cone)
+    scale, phase = cone_parameters(edges, cone)
     frame = section_frame(w.force)
     tau = w.torque / float(np.linalg.norm(w.force))
     A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)
@@ -293,19 +430,32 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
 
 
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
-                        wrench: Wrench3 | None = None) -> list[CrossSection]:
+                        wrench: Wrench3 | None = None,
+                        force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
+                        ) -> list[CrossSection]:
     """:func:`polyhedral_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one compiled batch."""
+    size are built and solved as one compiled batch. ``force_limits``: one
+    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per stance;
+    stances with limits are solved one by one."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
     _check("shadow", edges, cone)
+    if force_limits is not None:
+        per = (list(force_limits) if not isinstance(force_limits, ForceLimits)
+               else [force_limits] * len(stances))
+        if len(per) != len(stances):
+            raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
+                              f"{len(stances)} stances")
+        return [polyhedral_section(s, edges, cone, "shadow", w,
+                                   force_limits=as_limits(lim, s, "cross_sections"))
+                for s, lim in zip(stances, per, strict=True)]
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[int, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit):
+        if any(g is not None for g in s.explicit) or not is_ordinary(*length_unit(s.positions)):
             out[i] = polyhedral_section(s, edges, cone, "shadow", w)
         else:
             groups.setdefault(len(s), []).append(i)
@@ -321,4 +471,29 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     return out  # type: ignore[return-value]
 
 
-__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections"]
+def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,
+                    cone: str = "inscribed") -> list[CrossSection]:
+    """:func:`polyhedral_section` (shadow method) of one stance under each of ``n`` wrenches
+    (``forces``, ``torques`` ``(n, 3)``, nonzero forces, torques about the CoM), built and solved
+    as one compiled batch: the vertex wrenches of a robust region. A section whose certificate
+    fails is recomputed alone (with the single path's fallback)."""
+    stance = as_stance(stance)
+    _check("shadow", edges, cone)
+    F = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
+    T = np.ascontiguousarray(torques, dtype=float).reshape(-1, 3)
+    g, owner = unit_generators(stance, edges, cone)
+    points = np.ascontiguousarray(stance.positions[owner])
+    A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
+    out = []
+    for v, res in enumerate(shadow(A, b, L)):
+        if res.status == "failed":
+            out.append(polyhedral_section(stance, edges, cone, "shadow", Wrench3(F[v], T[v])))
+            continue
+        frame = frames[v]
+        frame.setflags(write=False)
+        out.append(_wrap(_polygon_from_shadow(res, offset[v]), frame, "shadow", edges, cone,
+                         res.certificate, {"pivots": res.pivots}))
+    return out
+
+
+__all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections", "wrench_sections"]
