@@ -1,4 +1,5 @@
-"""The ``stancelab`` command: ``stancelab analyse ROBOT ...`` and ``stancelab robots``.
+"""The ``stancelab`` command: ``stancelab analyse ROBOT ...``, ``stancelab robots`` and
+``stancelab study run|report`` (:mod:`robots.study.cli`).
 
 One function builds each subcommand's arguments (``add_analyse``, ``add_robots``) and one runs it
 (``cmd_analyse``, ``cmd_robots``); output files go through :func:`output_folder` (checked before
@@ -317,6 +318,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True, metavar="COMMAND")
     add_analyse(sub)
     add_robots(sub)
+    from .study.cli import add_commands as add_study
+
+    add_study(sub, _Parser)
     return parser
 
 
