@@ -28,20 +28,3 @@ settings.register_profile("thorough", parent=settings.get_profile("stance2d"), m
                           derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "stance2d"))
 
-
-def _share_loaded_robots() -> None:
-    """Load each catalog robot once per test process: parsing a URDF and its meshes costs 0.5-3 s,
-    and the suite lumps the same eleven robots hundreds of times. Only the test process shares
-    them (the package itself keeps no global state); no test mutates a loaded model, and the
-    tests that check a model independently load their own copy from example_robot_data."""
-    import functools
-    import importlib
-
-    # the modules, not the functions ``robots`` re-exports under the same names
-    catalog, lump = importlib.import_module("robots.catalog"), importlib.import_module("robots.lump")
-    shared = functools.lru_cache(maxsize=None)(catalog.load)
-    catalog.load = shared
-    lump.load = shared
-
-
-_share_loaded_robots()
