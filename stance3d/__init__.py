@@ -14,12 +14,14 @@ system with sympy (its degrees and, where sympy can, its eliminated boundary cur
 mode (curved arcs, contact-line edges and ruled straight pieces) to machine precision.
 :mod:`stance3d.robust`: :func:`robust_region` of a :class:`WrenchSet` (a
 :class:`ConvexPolyhedron`, the 3D form of Theorem 2), :func:`disturbance_scale` and
-:func:`force_margin` at a CoM.
+:func:`force_margin` at a CoM. :func:`conservative_polygon` is a subset of the section under
+gravity computed without an LP: a support polygon that is always safe.
 """
 
 from stance2d.contact import MU_MAX
 from stance2d.errors import NotUpwardError, SolverError, StanceError
 
+from .conservative import conservative_polygon
 from .contact import Contact, Stance, cone_edges, rotation_z, tangent_frame
 from .exact.membership import exact_balancing_forces, is_feasible_exact
 from .exact.section import ExactSection
@@ -61,6 +63,7 @@ __all__ = [
     "binding_limits",
     "compare_friction",
     "cone_edges",
+    "conservative_polygon",
     "cross_section",
     "cross_sections",
     "disturbance_scale",
