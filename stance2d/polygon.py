@@ -163,8 +163,9 @@ class ConvexPolygon(Value):
             return cls.empty()
         p = np.unique(p, axis=0)  # sorted by x then y
         # points apart by a few ulps of their coordinates are one point: the half-plane form
-        # cannot tell a segment that short from a point (its two offsets round together)
-        if len(p) > 1 and np.abs(p - p[0]).max() <= 8 * np.finfo(float).eps * np.abs(p).max():
+        # cannot tell an edge that short from a corner (its normal would be rounding noise)
+        same = 8 * np.finfo(float).eps * float(np.abs(p).max())
+        if len(p) > 1 and np.abs(p - p[0]).max() <= same:
             p = p[:1]
         if len(p) <= 2:
             hull = p
@@ -172,6 +173,8 @@ class ConvexPolygon(Value):
             def chain(seq: list) -> list:
                 out: list = []
                 for q in seq:
+                    if out and max(abs(q[0] - out[-1][0]), abs(q[1] - out[-1][1])) <= same:
+                        continue  # a near-duplicate of the point just kept
                     while len(out) >= 2:
                         (ox, oy), (ax, ay) = out[-2], out[-1]
                         turn = (ax - ox) * (q[1] - oy) - (ay - oy) * (q[0] - ox)

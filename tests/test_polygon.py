@@ -80,6 +80,7 @@ def pairwise_vertices(N: np.ndarray, c: np.ndarray, tol: float = 1e-10) -> np.nd
 
 @given(st.one_of(grid_clouds, point_clouds))
 @example(pts=[(-1.0, 0.0), (-0.9999999999999999, 0.0)])  # one ulp apart: a point, both ways
+@example(pts=[(0.0, 0.01), (-1.0, 0.0), (-0.9999999999999999, 0.0)])  # a triangle, not a 1-ulp edge
 def test_from_points_round_trips_through_halfplanes(pts):
     P = ConvexPolygon.from_points(pts)
     Q = ConvexPolygon.from_halfplanes(P.normals, P.offsets)

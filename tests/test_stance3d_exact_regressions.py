@@ -253,3 +253,21 @@ def test_uneven_stances_with_mu_1e4_converge_and_are_bracketed(seed):
     ins = s3.cross_section(st, edges=16)
     pts = ins.vertices if len(ins.vertices) else ins.anchors
     assert len(pts) and np.all(E.contains(pts, tol=1e-9) >= 0)
+
+
+def test_outer_bound_with_a_vertex_turning_back_by_rounding_is_its_hull():
+    """Was: StanceError from the checked ConvexPolygon construction ("the turn at vertex 114 is
+    -7.6e-09 rad"): the clipping's micro-edges left a vertex dented inward by rounding. This is
+    the stance hypothesis drew in the suite (test_exact_cones_of_scaled_friction_bracket_...)."""
+    P = [[-0.324, 0.006, 0.0], [0.495, 0.4297, 0.1436], [-0.309, -0.013, 0.001], [0.05, -0.354, 0.172]]
+    N = [[0.1403831809675789, -0.3907291298336995, 0.9097380444945808], [0.0, -0.0, 1.0],
+         [-0.40565039736000347, 0.10869369638197707, 0.9075425254435705],
+         [-0.4271357226968512, -0.09861205166413226, 0.898794046299167]]
+    mu = np.array([0.0, 0.09821998248356417, 0.0, 0.0])
+    for N_edges in (4, 8):
+        c = math.cos(math.pi / N_edges)
+        for scale in (c, 1.0 / c):
+            E = s3.cross_section(s3.Stance.from_arrays(P, N, mu * scale), friction="exact", tol=1e-6)
+            if not E.is_empty:
+                assert E.inner.hausdorff(E.outer) <= E.hausdorff_bound + 1e-12
+                assert np.all(E.outer.contains(E.inner.vertices, tol=1e-9))

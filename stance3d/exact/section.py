@@ -415,6 +415,12 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
     Vw = data.to_world(V)
     if len(V) < 3:
         return ConvexPolygon.from_points(Vw)
+    # the clipping's micro-edges between near-parallel half-planes can leave a vertex turning
+    # back by rounding (~1e-8 rad): its hull drops it, only ever enlarging this outer bound,
+    # and keeps the remaining vertices on their certified lines
+    Vw = ConvexPolygon.from_points(Vw).vertices
+    if len(Vw) < 3:
+        return ConvexPolygon.from_points(Vw)
     ok = np.isfinite(S.outer)
     window = uniform(4)
     N = np.vstack([S.C[ok], window])  # the window (redundant unless the outer bound reaches it)
