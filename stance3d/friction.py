@@ -14,13 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from stance2d.errors import StanceError
+from stance2d.frozen import readonly
 
 from .contact import Stance
 from .exact.section import ExactSection, exact_section
 from .problem import Wrench3, as_stance, as_wrench3
 
 
-@dataclass(frozen=True, repr=False)
+@dataclass(frozen=True, repr=False, eq=False)
 class FrictionComparison:
     """Per number of cone edges ``edges`` ``(m,)``: area ratios (polyhedral / exact) and
     Hausdorff distances (m) to the exact section, for inscribed and circumscribed cones.
@@ -35,6 +36,14 @@ class FrictionComparison:
     inscribed_hausdorff: np.ndarray
     circumscribed_hausdorff: np.ndarray
     exact: ExactSection
+
+    def __post_init__(self) -> None:
+        # a result is a value: its arrays are read-only copies (eq stays identity, as for the
+        # ExactSection it holds)
+        object.__setattr__(self, "edges", readonly(self.edges, dtype=int))
+        for f in ("inscribed_area_ratio", "circumscribed_area_ratio", "inscribed_hausdorff",
+                  "circumscribed_hausdorff"):
+            object.__setattr__(self, f, readonly(getattr(self, f)))
 
     @property
     def bound(self) -> float:

@@ -142,3 +142,15 @@ def test_derived_values_are_computed_once(monkeypatch):
     monkeypatch.setattr(np, "dot", boom)
     assert (P.area, P.dimension, P.status) == (area, dim, status)
     assert section.area == a and section.polygon.__dict__["area"] == a
+
+
+def test_a_friction_comparison_holds_read_only_arrays():
+    """compare_friction's arrays were writable (the one result type left so)."""
+    st = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, 0.5)
+    fc = s3.compare_friction(st, edges=(4, 8))
+    assert fc.edges.dtype.kind == "i" and fc.edges.tolist() == [4, 8]
+    for name in ("edges", "inscribed_area_ratio", "circumscribed_area_ratio", "inscribed_hausdorff",
+                 "circumscribed_hausdorff"):
+        with pytest.raises(ValueError):
+            getattr(fc, name)[0] = 0
+    assert fc == fc and hash(fc) == hash(fc)  # identity, like the ExactSection it holds
