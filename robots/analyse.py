@@ -131,7 +131,7 @@ class Analysis:
     ``force_limits`` the :class:`stance3d.ForceLimits` used, and ``binding`` per boundary edge of
     the region (edge ``i`` from vertex ``i`` to vertex ``i + 1``; of ``region.inner`` for exact
     cones, labelled by the LPs of 32-edge inscribed cones in those edges' normals) the name of
-    the joint whose torque limit binds there, or ``"friction"``."""
+    the joint whose torque limit binds there, ``"friction"``, or ``"unknown"`` where that LP failed."""
 
     body: Body
     friction: str

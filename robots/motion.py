@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stance2d.frozen import readonly
 from stance3d import margin_bounds
 from stance3d.polyhedral.section import wrench_sections
 
@@ -43,6 +44,12 @@ class MotionCheck:
     sections: tuple
     qd: np.ndarray
     qdd: np.ndarray
+
+    def __post_init__(self) -> None:
+        # a result is a value: private read-only copies (``times`` may be the caller's array)
+        for name in ("times", "com", "wrench", "margin", "qd", "qdd"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
+        object.__setattr__(self, "held", readonly(self.held, dtype=bool))
 
     def __repr__(self) -> str:
         state = "all held" if self.first_failure is None else f"first failure at sample {self.first_failure}"

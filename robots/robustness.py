@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stance3d import ConvexPolyhedron, RobustRegion3, SolverError, WrenchSet, disturbance_scale, robust_region
+from stance3d import ConvexPolyhedron, RobustRegion3, WrenchSet, disturbance_scale, robust_region
 
 from .catalog import RobotError
 
@@ -76,10 +76,7 @@ def robust_analysis(body, W: WrenchSet, friction: str, edges: int | None,
         inside = {1: True, -1: False}.get(int(region.contains(c)))
     # inner is inside the true region, so its signed distance is a certified lower bound
     margin = signed_distance(region.inner, c)
-    try:
-        s = disturbance_scale(body.stance, c, W, friction=friction, **opts)
-    except SolverError:  # cdd's facets of the contact wrench cone failed their check: the LP
-        s = disturbance_scale(body.stance, c, W, friction=friction, method="lp", **opts)
+    s = disturbance_scale(body.stance, c, W, friction=friction, **opts)  # falls back to the LP itself
     seconds = time.perf_counter() - t0
     return RobustResult(region, inside, float(margin), float(s.value), s.status, region.max_height(), seconds)
 

@@ -181,6 +181,10 @@ def test_check_motion_at_rest_is_the_static_verdict(talos, anymal3):
         assert np.allclose(c.com, body.com, atol=1e-12)
         assert np.allclose(c.wrench, [[0, 0, -body.mass * 9.81, 0, 0, 0]] * 4, atol=1e-9)
         assert c.first_failure is (None if plain.inside else 0)
+        # a value: private read-only copies (times was the caller's own array)
+        assert c.times is not times and not c.times.flags.writeable
+        for name in ("com", "wrench", "held", "margin", "qd", "qdd"):
+            assert not getattr(c, name).flags.writeable, name
 
 
 def test_an_unsafe_motion_fails_where_the_oracle_fails(slope3):

@@ -652,3 +652,28 @@ def test_a_failed_facet_list_falls_back_to_the_vertex_lp(monkeypatch):
     assert got.value == pytest.approx(expected, abs=1e-12)
     with pytest.raises(s3.SolverError):
         s3.disturbance_scale(stance, com, Z, method="facets")
+
+
+def test_a_section_with_no_certified_inner_point_gives_an_empty_inner_region():
+    """Was: numpy's "zero-size array ... no identity" ValueError from the bounding box (found by
+    review): exact cones at the edge of friction with a normal-force limit certify a vertex
+    wrench's section only from outside. The inner region is then empty and the bound infinite."""
+    st = s3.Stance.from_arrays([[.3, .2, 0], [.3, -.2, 0], [-.3, .2, 0], [-.3, -.2, 0]], [[0, 0, 1]] * 4, 0.3)
+    m, th = 0.3 - 1e-9, 0.3
+    W = s3.WrenchSet([[-m * np.cos(th), -m * np.sin(th), -1, 0, 0, 0], [0, 0, -1, 0, 0, 0]])
+    R = s3.robust_region(st, W, friction="exact", force_limits=s3.ForceLimits.normal(st, 10))
+    assert R.inner.is_empty and R.hausdorff_bound == np.inf and not R.outer.is_empty
+
+
+def test_robust_results_are_read_only_values():
+    """stats were plain dicts and a Margin's direction a writable array (found by review)."""
+    stance, W = flat_stance(), box_set()
+    R = s3.robust_region(stance, W)
+    com = np.array([0.45, 0.55, 0.8])
+    fm = s3.force_margin(stance, com)
+    for mapping in (R.stats, R.outer.stats, fm.stats, s3.disturbance_scale(stance, com, W).stats):
+        with pytest.raises(TypeError):
+            mapping["x"] = 1
+    with pytest.raises(ValueError):
+        fm.direction[0] = 0.0
+    assert fm == fm and hash(fm) == hash(fm)  # identity: compare margins by value

@@ -80,7 +80,7 @@ else:  # pragma: no cover
 SOURCES = ("random", "robots")
 TERRAINS = ("slope", "random", "trough")
 CONES = ("inscribed", "circumscribed")
-RESERVED = {"disturbance": "disturbance sets (issue 12)", "torque_limits": "torque limits (issue 14)"}
+RESERVED = {"disturbance": "disturbance sets", "torque_limits": "torque limits"}
 DEFAULT_CHUNK = 1000
 
 

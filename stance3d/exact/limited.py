@@ -22,6 +22,8 @@ SOCP (Clarabel) with the limits as linear constraints.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
 from stance2d import ConvexPolygon
@@ -52,7 +54,7 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
     if solver not in (None, "native"):
         raise StanceError("cross_section: with force_limits the exact section is certified by polyhedral "
                           f"bracketing, not by a conic solver; solver={solver!r} does not apply")
-    if not (isinstance(tol, float | int) and np.isfinite(tol) and tol > 0):
+    if isinstance(tol, bool) or not (isinstance(tol, numbers.Real) and np.isfinite(tol) and tol > 0):
         raise StanceError(f"cross_section: tol must be a positive number of metres, got {tol!r}")
     w = as_wrench3(wrench)
     plain = Stance.from_arrays(stance.positions, stance.normals, stance.mu)  # the exact cones' own edges

@@ -187,14 +187,16 @@ def binding(lift: Lifted, limits: ForceLimits, directions: np.ndarray) -> list[s
     """Per direction ``(n, 2)`` (e.g. a section's outward edge normals) the name of the limit
     that binds where the section's support in it is attained -- the limit row whose LP dual is
     largest (rows are unit-scaled) -- or ``"friction"`` when no limit row has a dual above
-    ``BIND_TOL``: the edge is then where a cone, not a limit, stops the forces."""
+    ``BIND_TOL``: the edge is then where a cone, not a limit, stops the forces. A direction whose
+    LP is unbounded is ``"unbounded"``; one whose LP fails otherwise (infeasible for these cones,
+    or numerical trouble) is ``"unknown"``, never passed off as friction."""
     P = lift.problem
     rows = len(P.b) - len(lift.rows)
     out = []
     for d in np.atleast_2d(directions):
         res = _lp(P, -(d @ np.asarray(P.L)))
         if res.status != 0:
-            out.append("unbounded" if res.status == 3 else "friction")
+            out.append("unbounded" if res.status == 3 else "unknown")
             continue
         dual = np.abs(res.eqlin.marginals[rows:])
         j = int(np.argmax(dual)) if len(dual) else -1

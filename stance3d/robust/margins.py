@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stance2d.errors import SolverError, StanceError
+from stance2d.frozen import readonly, readonly_mapping
 from stance2d.validate import vector
 
 from ..contact import Stance, cross3
@@ -53,7 +54,7 @@ MAX_EDGES = 256  # exact cones by LP brackets
 MAX_FACET_EDGES = 32  # by facets: cdd's facet count grows fast (2577 at 4 x 32 edges, 10366 at 4 x 64)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Margin:
     """A margin and how it was obtained: ``value`` (the polyhedral value, or for exact cones the
     certified lower bound), ``lower`` and ``upper`` (equal for polyhedral cones), ``status``
@@ -67,6 +68,12 @@ class Margin:
     method: str
     direction: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # a result is a value: read-only parts, identity equality (compare ``value`` instead)
+        if self.direction is not None:
+            object.__setattr__(self, "direction", readonly(self.direction))
+        object.__setattr__(self, "stats", readonly_mapping(self.stats))
 
     def __float__(self) -> float:
         return float(self.value)

@@ -25,6 +25,7 @@ import numpy as np
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
+from stance2d.frozen import readonly_mapping
 from stance2d.validate import points as as_points
 
 from . import clip as _clip
@@ -57,6 +58,9 @@ class ConvexPolyhedron:
     rays: np.ndarray
     dimension: int
     stats: dict
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stats", readonly_mapping(self.stats))  # a result is a value
 
     # ------------------------------------------------------------------ construction
     @classmethod

@@ -42,6 +42,7 @@ import numpy as np
 
 from stance2d import ConvexPolygon
 from stance2d.errors import StanceError
+from stance2d.frozen import readonly_mapping
 from stance2d.validate import points as as_points
 
 from ..contact import cross3
@@ -73,6 +74,9 @@ class RobustRegion3:
     unbalanced: int | None = None
     tol: float = 0.0
     stats: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stats", readonly_mapping(self.stats))  # a result is a value
 
     @property
     def status(self) -> str:
@@ -116,11 +120,6 @@ class RobustRegion3:
     def __repr__(self) -> str:
         return (f"RobustRegion3[{self.friction}, {self.status}]({len(self.W.vertices)} wrenches, "
                 f"volume={self.volume:.6g}, hausdorff_bound={self.hausdorff_bound:.2e})")
-
-
-def _lift(normals: np.ndarray, offsets: np.ndarray, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Half-planes of a section (in its frame) as world half-spaces of its prism."""
-    return np.asarray(normals) @ frame[:2], np.asarray(offsets)
 
 
 def _box(sections: list, frames: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -243,7 +242,12 @@ def _exact_region(stance, W: WrenchSet, tol: float, solver: str | None, origin: 
     outer = _intersect(np.vstack(Ao), np.concatenate(bo), frames, bounded,
                        [s.outer for s in sections], origin)
     inner_secs = [s.inner for s in sections]
-    inner = _intersect(np.vstack(Ai), np.concatenate(bi), frames, True, inner_secs, origin)
+    if any(sec.is_empty for sec in inner_secs):
+        # a section certified only from outside (near the friction limit) has no certified
+        # inner point: the inner region is empty, and the bound says how little is known
+        inner = ConvexPolyhedron.empty()
+    else:
+        inner = _intersect(np.vstack(Ai), np.concatenate(bi), frames, True, inner_secs, origin)
     bound = _hausdorff(outer, inner)
     return RobustRegion3(inner, outer, bound, "exact", W, tuple(sections), None, tol, stats)
 
