@@ -388,7 +388,11 @@ def _run_clip(lo, hi, A, b, eps):
     m = len(A)
     caps = (max(_CAPS[0], 2 * m + 16), max(_CAPS[1], m + 8), _CAPS[2])
     for _ in range(6):
-        V, _, _, code = _clip.clip(lo, hi, np.ascontiguousarray(A), np.ascontiguousarray(b), eps, *caps)
+        try:
+            V, _, _, code = _clip.clip(lo, hi, np.ascontiguousarray(A), np.ascontiguousarray(b), eps, *caps)
+        except MemoryError:  # grown work arrays past the machine: a solver failure, said as one
+            raise SolverError(f"polyhedron: clipping {m} half-spaces ran out of memory "
+                              f"(work arrays {caps})", "memory", "clip") from None
         if code != _clip.OVERFLOW:
             return V, code
         caps = tuple(4 * c for c in caps)
