@@ -258,7 +258,11 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
         # centre (a dual direction along which every cone's u grows, which makes every
         # direction strictly feasible) the steps double y forever at a fixed t, so t grows after
         # a few steps that run away like that (or after 40 steps at one t)
-        _, lam2, conv = _centre(M5, g, cost, x5, 5, t, 1, 1e-10, W5)
+        # numba compiles a function once per literal argument value: n = 5 (and 4 in the support
+        # solves) stays literal, its loops unrolled (~30% faster solves), while iteration caps,
+        # rows and work sizes pass as np.int64 so that each of those compiles once (seconds of a
+        # fresh first call)
+        _, lam2, conv = _centre(M5, g, cost, x5, 5, t, np.int64(1), 1e-10, W5)
         steps += 1
         at_t += 1
         if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > START_MARGIN:
@@ -294,12 +298,18 @@ def _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     steps = 0
     while t < 1e13:
         t *= 10.0
-        it, _, conv = _centre(M5, g, cost, x5, 5, t, 60, 1e-10, W5)
+        it, _, conv = _centre(M5, g, cost, x5, 5, t, np.int64(60), 1e-10, W5)
         steps += it
         if not conv or not _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
             break
-        keep[:] = ray_w
-    ray_w[:] = keep
+        # entry by entry: a slice assignment from an array compiles numba's shape-mismatch
+        # error message (string formatting, seconds of a fresh first call)
+        for i in range(keep.shape[0]):
+            for r in range(3):
+                keep[i, r] = ray_w[i, r]
+    for i in range(keep.shape[0]):
+        for r in range(3):
+            ray_w[i, r] = keep[i, r]
     return steps
 
 
@@ -484,9 +494,9 @@ def dual_margin(B, E, c, y):
     positive (> DUAL_MARGIN), NaN-safe (NaN gives -inf)."""
     worst = np.inf
     for i in range(B.shape[0]):
-        h0, l0, m0 = _dd_u(B, E, c, y, i, 0)
-        h1, l1, m1 = _dd_u(B, E, c, y, i, 1)
-        h2, l2, m2 = _dd_u(B, E, c, y, i, 2)
+        h0, l0, m0 = _dd_u(B, E, c, y, i, np.int64(0))
+        h1, l1, m1 = _dd_u(B, E, c, y, i, np.int64(1))
+        h2, l2, m2 = _dd_u(B, E, c, y, i, np.int64(2))
         if not (h0 > 0.0):
             return -np.inf
         a, al = _dd_mul(h0, l0, h0, l0)
@@ -564,7 +574,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
     have_lo = False
     while True:
         t = min(t, t_final)
-        it, _, _ = _centre(B, g, b, y, 4, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
+        it, _, _ = _centre(B, g, b, y, 4, t, np.int64(80), FINAL_DECREMENT if t >= t_final else 1e-2, W4)
         steps[d] += it
         if _dot4(b, y) < -RUNAWAY:
             # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
@@ -638,8 +648,9 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     Y = np.zeros((D, 4))
     rays = np.full((D, 2), np.nan)
     steps = np.zeros(D, dtype=np.int64)
-    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5), _work(k + 1, 5),
-          _work(k, 4), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)), np.empty((k + 1, 3)))
+    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5),
+          _work(k + 1, np.int64(5)), _work(k, np.int64(4)), np.empty((k, 3)), np.empty((k, 3)),
+          np.empty((k, 3)), np.empty((k + 1, 3)))
     y = np.empty(4)
     for d in range(D):
         for q in range(4):
@@ -650,8 +661,10 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
             outer[d] = np.inf
             P[d, 0] = np.nan
             P[d, 1] = np.nan
-            _solve_one(B, E, b, off, C[d], y, False, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays,
-                       steps)
+            # cold: ``not warm[d]`` is False here, typed bool like the first call's (a literal
+            # False would compile _solve_one a second time, ~5 s of a fresh first call)
+            _solve_one(B, E, b, off, C[d], y, not warm[d], t_final, t_warm, ws, d, status, outer, P, Wf, Y,
+                       rays, steps)
     return status, outer, P, Wf, Y, rays, steps
 
 
@@ -662,7 +675,7 @@ def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
     polar). For callers outside the compiled batch (the reference solvers' repairs)."""
     k = B.shape[0]
     M5, g5, x5 = np.empty((k + 1, 3, 5)), np.empty((k + 1, 3)), np.empty(5)
-    W5, ray_w = _work(k + 1, 5), np.empty((k + 1, 3))
+    W5, ray_w = _work(k + 1, np.int64(5)), np.empty((k + 1, 3))
     st, steps = _phase1(np.ascontiguousarray(B, dtype=float), np.ascontiguousarray(E, dtype=float),
                         np.ascontiguousarray(c, dtype=float), M5, g5, x5, W5, ray_w)
     return (x5[:4].copy() if st == OK else None), int(steps)

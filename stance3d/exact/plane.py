@@ -20,7 +20,9 @@ def clip(V, C, h):
     cap = n + C.shape[0] + 1
     A = np.empty((cap, 2))
     Bf = np.empty((cap, 2))
-    A[:n] = V
+    for q in range(n):  # entry by entry: see _lex_order on compile time
+        A[q, 0] = V[q, 0]
+        A[q, 1] = V[q, 1]
     for j in range(C.shape[0]):
         if n == 0:
             break
@@ -78,22 +80,72 @@ def _turns_left(o, a, q):
 
 
 @njit(cache=True, error_model="numpy")
+def _before(P, a, b):
+    """Whether row ``a`` of ``P`` sorts strictly before row ``b``: by x, then by y, NaN last
+    (numpy's sort order)."""
+    xa, xb = P[a, 0], P[b, 0]
+    if xa < xb or (xb != xb and xa == xa):
+        return True
+    if xb < xa or (xa != xa and xb == xb):
+        return False
+    ya, yb = P[a, 1], P[b, 1]
+    return ya < yb or (yb != yb and ya == ya)
+
+
+@njit(cache=True, error_model="numpy")
+def _lex_order(P):
+    """The stable lexicographic order (by x, then y) of the rows of ``P`` ``(n, 2)``, by a
+    bottom-up merge sort: the same permutation as ``np.argsort(kind="mergesort")`` by y and
+    then by x, without compiling numba's generic sort (and, like the array copies here done
+    entry by entry, the shape-mismatch error message of a slice assignment), which together
+    cost seconds of a fresh first call."""
+    n = P.shape[0]
+    idx = np.arange(n)
+    tmp = np.empty(n, dtype=np.int64)
+    width = 1
+    while width < n:
+        for lo in range(0, n, 2 * width):
+            mid = min(lo + width, n)
+            hi = min(lo + 2 * width, n)
+            i, j, o = lo, mid, lo
+            while i < mid and j < hi:
+                if _before(P, idx[j], idx[i]):  # ties keep the left (earlier) row: stable
+                    tmp[o] = idx[j]
+                    j += 1
+                else:
+                    tmp[o] = idx[i]
+                    i += 1
+                o += 1
+            while i < mid:
+                tmp[o] = idx[i]
+                i += 1
+                o += 1
+            while j < hi:
+                tmp[o] = idx[j]
+                j += 1
+                o += 1
+        idx, tmp = tmp, idx
+        width *= 2
+    return idx
+
+
+@njit(cache=True, error_model="numpy")
 def hull(P):
     """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; repeated and
     collinear points (turns below 1e-12 rad, see :func:`_turns_left`) are dropped."""
     n = P.shape[0]
     if n == 0:
         return P.copy()
-    i1 = np.argsort(P[:, 1], kind="mergesort")
-    P1 = P[i1]
-    S = P1[np.argsort(P1[:, 0], kind="mergesort")]  # stable: by x, then y
-    Q = np.empty_like(S)
-    Q[0] = S[0]
-    n = 1
-    for q in range(1, S.shape[0]):
-        if S[q, 0] != Q[n - 1, 0] or S[q, 1] != Q[n - 1, 1]:
-            Q[n] = S[q]
-            n += 1
+    order = _lex_order(P)  # stable: by x, then y
+    Q = np.empty((n, 2))
+    Q[0, 0], Q[0, 1] = P[order[0], 0], P[order[0], 1]
+    m = 1
+    for q in range(1, n):
+        sx, sy = P[order[q], 0], P[order[q], 1]
+        if sx != Q[m - 1, 0] or sy != Q[m - 1, 1]:
+            Q[m, 0], Q[m, 1] = sx, sy
+            m += 1
+    n = m
     if n < 3:
         return Q[:n].copy()
     H = np.empty((2 * n, 2))
@@ -101,13 +153,13 @@ def hull(P):
     for q in range(n):
         while m >= 2 and not _turns_left(H[m - 2], H[m - 1], Q[q]):
             m -= 1
-        H[m] = Q[q]
+        H[m, 0], H[m, 1] = Q[q, 0], Q[q, 1]
         m += 1
     lo = m + 1
     for q in range(n - 2, -1, -1):
         while m >= lo and not _turns_left(H[m - 2], H[m - 1], Q[q]):
             m -= 1
-        H[m] = Q[q]
+        H[m, 0], H[m, 1] = Q[q, 0], Q[q, 1]
         m += 1
     return H[:max(m - 1, 1)].copy()
 
@@ -142,7 +194,7 @@ def distance(V, H):
     if nh == 0:
         dist[:] = np.inf
         return dist, dirs
-    e = 0
+    e = np.int64(0)  # not a literal, whose _to_edge call numba would compile separately
     best = np.inf
     for f in range(nh):
         dd, _, _ = _to_edge(V[0, 0], V[0, 1], H, f)

@@ -199,8 +199,10 @@ def _extremes(V):
     if lo == hi or best <= 0.0:
         return V[:1].copy()
     out = np.empty((2, 2))
-    out[0] = V[lo]
-    out[1] = V[hi]
+    # entry by entry: a row assignment from an array compiles numba's shape-mismatch error
+    # message (string formatting, ~4 s of a fresh first call)
+    out[0, 0], out[0, 1] = V[lo, 0], V[lo, 1]
+    out[1, 0], out[1, 1] = V[hi, 0], V[hi, 1]
     return out
 
 

@@ -395,7 +395,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
                     break
         if jbest < 0:
             return 0, pivots
-        r = _ratio(T, X, jbest, basis, True)
+        r = _ratio(T, X, jbest, basis, np.bool_(True))  # not a literal: see solve_one
         if r < 0:
             if stuck_is_zero:
                 D[row, jbest] = 0.0
@@ -413,7 +413,7 @@ def _drive_out(T, X, D, basis, inb, m):
     for r in range(T.shape[0]):
         if basis[r] < m:
             continue
-        jbest = -1
+        jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
         big = 1e-9
         for j in range(m):
             if not inb[j] and abs(T[r, j]) > big:
@@ -438,7 +438,10 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     inb = np.zeros(n, dtype=np.bool_)
     scale = _tableau(A, b, L, T, X, D, basis, inb)
     # phase 1: minimise the artificials
-    status, pivots = _optimise(T, X, D, basis, inb, m, 0, -1.0, scale, True)
+    # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise (and
+    # _ratio, _pivot) serves both phases: numba compiles a function again for every literal
+    # argument value, seconds each on a fresh first call
+    status, pivots = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True))
     if status == 2:
         info[0] = 4
         return
@@ -452,7 +455,7 @@ def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         return
     _drive_out(T, X, D, basis, inb, m)
     # phase 2 at theta = 0: maximise the first row of L
-    status, piv = _optimise(T, X, D, basis, inb, m, 1, 1.0, scale, False)
+    status, piv = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
     pivots += piv
     if status == 2:
         info[0] = 4
