@@ -9,7 +9,6 @@ from __future__ import annotations
 from types import MappingProxyType
 
 import numpy as np
-from scipy.optimize import linprog, nnls
 
 from .errors import SolverError
 
@@ -19,6 +18,21 @@ LP_OPTIONS = MappingProxyType({"primal_feasibility_tolerance": 1e-10, "dual_feas
 # Residual, relative to a unit right-hand side, under which the NNLS fallback calls a system
 # solvable: the order of the tolerances above, so both paths draw a region's boundary alike.
 NNLS_TOL = 1e-9
+
+
+def linprog(*args, **kwargs):
+    """``scipy.optimize.linprog``, imported on the first LP: scipy.optimize takes ~0.4 s to
+    import, more than half of ``import stance3d``, and most sections solve no LP."""
+    from scipy.optimize import linprog as highs
+
+    return highs(*args, **kwargs)
+
+
+def nnls(*args, **kwargs):
+    """``scipy.optimize.nnls``, imported on first use (see :func:`linprog`)."""
+    from scipy.optimize import nnls as active_set
+
+    return active_set(*args, **kwargs)
 
 
 def solve(cost: np.ndarray, A: np.ndarray, b: np.ndarray):

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import clarabel
 import numpy as np
-from scipy import sparse
 
 from stance2d.errors import StanceError
 
@@ -105,6 +104,8 @@ class _WorldSystem:
     def solve(self, p: np.ndarray) -> tuple[float, np.ndarray | None]:
         """``(t*, forces (k, 3) per unit |f|)`` at CoM ``p`` (3,); ``(inf, None)`` when the
         equilibrium equations have no solution at all (or Clarabel fails)."""
+        from scipy import sparse  # scipy imported on use: it would more than double `import stance3d`
+
         k = self.k
         eq = np.zeros((6, 3 * k + 1))
         for i in range(k):

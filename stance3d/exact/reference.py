@@ -20,7 +20,6 @@ from collections.abc import Callable
 
 import clarabel
 import numpy as np
-from scipy import sparse
 
 from stance2d.errors import StanceError
 
@@ -65,6 +64,8 @@ def _clarabel_oracle(data, tol: float) -> Oracle:
         min -c . Et w   s.t.  Bt w + s0 = b (s0 = 0),   -w_i + s_i = 0 (s_i in SOC(3)),
 
     whose dual ``z = (z0, z_1 .. z_k)`` has ``z_i = B_i z0 - E_i c``: ``y = z0`` directly."""
+    from scipy import sparse  # scipy imported on use: it would more than double `import stance3d`
+
     k = len(data.B)
     Bt, Et, active = _stacked(data)
     m = len(active)

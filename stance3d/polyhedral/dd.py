@@ -19,7 +19,6 @@ import math
 from fractions import Fraction
 
 import numpy as np
-from scipy.linalg import qr
 
 
 def integer_rows(W: np.ndarray) -> list[list[int]]:
@@ -78,6 +77,8 @@ def integer_facets(W: np.ndarray, max_rays: int = 200_000) -> list[list[int]] | 
     if m < d or np.linalg.matrix_rank(W) < d:
         return None
     rows = integer_rows(W)
+    from scipy.linalg import qr  # scipy imported on use: it would more than double `import stance3d`
+
     # a well-conditioned starting basis, checked exactly
     _, _, piv = qr(W.T, pivoting=True)
     start = list(piv[:d])

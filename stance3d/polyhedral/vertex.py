@@ -52,7 +52,6 @@ from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
-from scipy import sparse
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError
@@ -257,6 +256,8 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     # 1. vertices (anchors) balanced and rays recession directions, to within an L1 slack
     pts = poly.vertices if len(poly.vertices) else poly.anchors
     items = [(b, p - P.offset) for p in pts] + [(np.zeros(rows), r) for r in poly.rays]
+    from scipy import sparse  # scipy imported on use: it would more than double `import stance3d`
+
     block = sparse.bmat([[A, None, None], [L, sparse.eye(2), -sparse.eye(2)]])
     E = sparse.block_diag([block] * len(items), format="csr")
     rhs = np.concatenate([np.concatenate(it) for it in items])
@@ -296,6 +297,8 @@ def _support_points(P: Projection, D: np.ndarray):
     A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
     n, m = len(D), A.shape[1]
     costs = -(D @ L)  # block i maximises D_i . L lam_i
+    from scipy import sparse  # scipy imported on use: it would more than double `import stance3d`
+
     res = solve(costs.reshape(-1), sparse.block_diag([A] * n, format="csr"), np.tile(b, n))
     if res.status != 0:
         return None, res
