@@ -224,9 +224,13 @@ def _corners(V):
             keep[q] = False
         else:
             last = q
+    idx = np.empty(n, dtype=np.int64)
     while True:
-        idx = np.flatnonzero(keep)
-        k = len(idx)
+        k = 0
+        for q in range(n):  # np.flatnonzero(keep) by hand: its generic kernel compiles for ~0.5 s
+            if keep[q]:
+                idx[k] = q
+                k += 1
         if k < 3:
             return _extremes(V)
         worst, wq = np.inf, -1
@@ -242,7 +246,7 @@ def _corners(V):
             if turn < worst:
                 worst, wq = turn, q
         if worst > 1e-9:
-            return V[idx]
+            return V[idx[:k]]
         keep[idx[wq]] = False
 
 
