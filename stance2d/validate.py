@@ -45,15 +45,24 @@ def unit_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     already unit to rounding are kept as given (normalising them again could move their last
     bit, so a stance rebuilt from its own arrays would not be bit-identical); zero rows stay
     zero with length 0, for the caller to refuse."""
+    # (ndarray methods and no floating-point context unless a row can overflow: this runs for
+    # every stance built, where numpy's wrappers cost more than the arithmetic)
     rows = np.asarray(rows, dtype=float)
-    big = np.max(np.abs(rows), axis=-1, keepdims=True)
+    big = np.abs(rows).max(axis=-1, keepdims=True)
     scaled = rows / np.where(big > 0, big, 1.0)
-    length = np.sqrt(np.sum(scaled * scaled, axis=-1, keepdims=True))  # in [1, sqrt(d)] or 0
-    with np.errstate(over="ignore"):
+    length = np.sqrt((scaled * scaled).sum(axis=-1, keepdims=True))  # in [1, sqrt(d)] or 0
+    if big.size and not big.max() < _NO_OVERFLOW:  # (NaN rows too: the caller refuses them)
+        with np.errstate(over="ignore"):
+            norms = (big * length)[..., 0]
+    else:
         norms = (big * length)[..., 0]
-    unit_already = np.abs(norms - 1.0) <= 4 * np.finfo(float).eps
+    unit_already = np.abs(norms - 1.0) <= _UNIT_EPS
     out = np.where(unit_already[..., None], rows, scaled / np.where(length > 0, length, 1.0))
     return out, norms
+
+
+_UNIT_EPS = 4 * float(np.finfo(float).eps)
+_NO_OVERFLOW = 1e300  # big * length (length <= sqrt(d)) cannot overflow below this
 
 
 def unit(value: object, size: int, field: str, where: str = "") -> np.ndarray:

@@ -104,6 +104,52 @@ def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
     return g
 
 
+def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
+                    gens: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
+    """:meth:`Stance.from_arrays`'s contacts checked and normalised all at once, by the same
+    arithmetic as :class:`Contact` (so the same bits), or ``None`` when any contact fails a check
+    (the caller then builds them one by one, whose errors name the contact and field). Checking
+    ``k`` contacts in one pass costs a few numpy calls instead of ~10 per contact, which
+    dominated a small section."""
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(nor)) and np.all(np.isfinite(mus))
+            and np.all(mus >= 0.0) and np.all(mus <= MU_MAX)):
+        return None
+    normals, norms = unit_rows(nor)
+    if not np.all(norms > 1e-12):
+        return None
+    explicit: list = [None] * len(pos)
+    given = [i for i, g in enumerate(gens) if g is not None]
+    if given:
+        try:
+            arrays = [np.array(gens[i], dtype=float) for i in given]
+        except (TypeError, ValueError):
+            return None
+        shape = arrays[0].shape
+        if (len(shape) != 2 or shape[1] != 3 or shape[0] == 0
+                or any(a.shape != shape for a in arrays)):
+            return None  # (generators of different counts: one by one, still correct)
+        g = np.stack(arrays)  # (c, m, 3)
+        if not np.all(np.isfinite(g)):
+            return None
+        g, gnorms = unit_rows(g)
+        if not np.all(gnorms > 0):
+            return None
+        n = normals[given]
+        cosine = g[..., 0] * n[:, None, 0] + g[..., 1] * n[:, None, 1] + g[..., 2] * n[:, None, 2]
+        # a margin over the bound (which is positive, so no generator pulls either): a cosine
+        # within rounding of it is left to the per-contact check, whose dot product may round
+        # differently
+        if not np.all(cosine >= _MIN_COSINE * (1.0 + 1e-12)):
+            return None
+        g.setflags(write=False)
+        for q, i in enumerate(given):
+            explicit[i] = g[q]
+    mu = np.array(mus, dtype=float)
+    for arr in (pos, normals, mu):
+        arr.setflags(write=False)
+    return pos, normals, mu, tuple(explicit)
+
+
 @dataclass(frozen=True, eq=False)
 class Contact(Value):
     """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
@@ -169,8 +215,22 @@ class Stance(Value):
                                   f"contact, got {type(generators).__name__}") from exc
         if len(gens) != len(pos):
             raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
+        fast = _checked_arrays(pos, nor, mus, gens)
+        if fast is not None:
+            return cls._of(*fast)
+        # some contact fails a check: the per-contact constructors name it and the field
         return cls(Contact(p, n, m, g, name=f"contact {i}")
                    for i, (p, n, m, g) in enumerate(zip(pos, nor, mus, gens, strict=True)))
+
+    @classmethod
+    def _of(cls, positions: np.ndarray, normals: np.ndarray, mu: np.ndarray, explicit: tuple) -> Stance:
+        """A stance of arrays that passed every check of :class:`Contact` (read-only already)."""
+        self = object.__new__(cls)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "normals", normals)
+        object.__setattr__(self, "mu", mu)
+        object.__setattr__(self, "explicit", explicit)
+        return self
 
     def __len__(self) -> int:
         return len(self.positions)

@@ -138,25 +138,60 @@ def lifted(P: Projection, limits: ForceLimits, fnorm: float) -> Lifted:
     """``P`` with the rows ``G_lambda lambda + s = h / |F|`` appended (module docstring);
     ``fnorm`` is ``|F|``, the norm of the external force the projection divided by."""
     g, owner = np.asarray(P.generators), np.asarray(P.owner)
-    blocks = limits.G.reshape(len(limits.G), -1, 3)[:, owner, :]  # (r, m, 3)
-    Gl = np.einsum("rmx,mx->rm", blocks, g)
-    hl = limits.h / fnorm
-    size = np.abs(Gl).max(axis=1, initial=0.0)
-    ref = np.abs(limits.G).max(axis=1, initial=0.0)
+    parts = lift_rows(g[None], owner, limits.G[None], limits.h[None], fnorm)
+    return lifted_of(P, parts, 0)
+
+
+def lift_rows(g: np.ndarray, owner: np.ndarray, G: np.ndarray, h: np.ndarray,
+              fnorm: float) -> tuple[np.ndarray, ...]:
+    """The limit rows in weights for ``S`` problems at once (:func:`lifted` is the batch of one,
+    so a batch and a single section share the arithmetic): generators ``g`` ``(S, m, 3)`` of
+    contacts ``owner`` ``(m,)`` (shared), limits ``G`` ``(S, r, 3k)``, ``h`` ``(S, r)``. Returns
+    ``G_lambda`` ``(S, r, m)``, ``h / |F|`` ``(S, r)``, each row's size ``(S, r)`` (its largest
+    entry), ``zero`` ``(S, r)`` (a row that bounds nothing) and ``keep`` ``(S, r)`` (finite bound
+    and a non-zero row)."""
+    S, r = G.shape[:2]
+    blocks = G.reshape(S, r, -1, 3)[:, :, owner, :]  # (S, r, m, 3)
+    Gl = np.einsum("srmx,smx->srm", blocks, g)
+    hl = h / fnorm
+    size = np.abs(Gl).max(axis=2, initial=0.0)
+    ref = np.abs(G).max(axis=2, initial=0.0)
     zero = size <= ZERO_ROW * np.maximum(ref, 1e-300)
+    keep = ~zero & np.isfinite(hl)
+    return Gl, hl, size, zero, keep
+
+
+def lifted_arrays(A: np.ndarray, b: np.ndarray, L: np.ndarray, Gl: np.ndarray, hl: np.ndarray,
+                  size: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The lifted ``A`` ``(S, 4 + r', m + r')``, ``b``, ``L`` of ``S`` problems ``A`` ``(S, 4, m)``,
+    ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)`` that keep the same ``r'`` rows (``keep`` ``(r,)``)."""
+    S, rows, m = A.shape
+    Gk = Gl[:, keep] / size[:, keep, None]
+    hk = hl[:, keep] / size[:, keep]
+    r = Gk.shape[1]
+    out = np.zeros((S, rows + r, m + r))
+    out[:, :rows, :m] = A
+    out[:, rows:, :m] = Gk
+    out[:, rows:, m:] = np.eye(r)
+    return out, np.concatenate([b, hk], axis=1), np.concatenate([L, np.zeros((S, 2, r))], axis=2)
+
+
+def lifted_of(P: Projection, parts: tuple[np.ndarray, ...], s: int) -> Lifted:
+    """Problem ``s`` of :func:`lift_rows`'s batch ``parts`` as a :class:`Lifted` of ``P``."""
+    Gl, hl, size, zero, keep = (a[s] for a in parts)
+    g, owner = np.asarray(P.generators), np.asarray(P.owner)
     blocked = np.flatnonzero(zero & (hl < 0))
-    keep = np.flatnonzero(~zero & np.isfinite(hl))
-    r = len(keep)
-    Gk, hk = Gl[keep] / size[keep, None], hl[keep] / size[keep]
-    A = np.block([[np.asarray(P.A), np.zeros((len(P.b), r))], [Gk, np.eye(r)]])
-    b = np.concatenate([P.b, hk])
-    L = np.hstack([P.L, np.zeros((2, r))])
+    rows = np.flatnonzero(keep)
+    r = len(rows)
+    A, b, L = (a[0] for a in lifted_arrays(np.asarray(P.A)[None], np.asarray(P.b)[None],
+                                           np.asarray(P.L)[None], Gl[None], hl[None], size[None], keep))
+    Gk, hk = A[len(P.b):, :len(g)], b[len(P.b):]
     gens = np.vstack([g, np.zeros((r, 3))])
     own = np.concatenate([owner, np.full(r, -1)])
     for arr in (A, b, L, gens, own, Gk, hk):
         arr.setflags(write=False)
     Q = Projection(A, b, L, P.offset, P.frame, gens, own)
-    return Lifted(Q, keep, Gk, hk, int(blocked[0]) if len(blocked) else -1, size[keep])
+    return Lifted(Q, rows, Gk, hk, int(blocked[0]) if len(blocked) else -1, size[rows])
 
 
-__all__ = ["ForceLimits", "Lifted", "as_limits", "lifted"]
+__all__ = ["ForceLimits", "Lifted", "as_limits", "lift_rows", "lifted", "lifted_arrays", "lifted_of"]

@@ -248,13 +248,41 @@ def _rows_wrenches(points, g, forces, torques):
 
 
 def unit_generators(stance: Stance, edges: int, cone: str) -> tuple[np.ndarray, np.ndarray]:
-    """Unit cone generators ``(m, 3)`` and their contacts ``(m,)``: compiled for polyhedral cones
-    (the arithmetic every section shares), :func:`generator_set` when some are explicit."""
+    """Unit cone generators ``(m, 3)`` and their contacts ``(m,)`` (read-only): compiled for
+    polyhedral cones (the arithmetic every section shares), :func:`generator_set` when some are
+    explicit. Cached on the (immutable) stance per ``(edges, cone)``: a trajectory or a batch
+    asks for the same cones again, and building them costs more than a small section."""
+    cache = stance.__dict__.setdefault("_unit_generators", {})  # derived, not a field
+    key = (int(edges), str(cone))
+    hit = cache.get(key)
+    if hit is not None:
+        return hit
     if all(g is None for g in stance.explicit):
         scale, phase = cone_parameters(edges, cone)
         g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
-        return g, np.repeat(np.arange(len(stance)), edges)
-    return generator_set(stance, edges, cone)
+        owner = np.repeat(np.arange(len(stance)), edges)
+    else:
+        g, owner = generator_set(stance, edges, cone)
+        g = np.ascontiguousarray(g)
+    for arr in (g, owner):
+        arr.setflags(write=False)
+    cache[key] = (g, owner)
+    return g, owner
+
+
+@njit(cache=True)
+def _rows_stack(points, g, frame, tau):
+    """:func:`projection`'s rows for ``S`` stances given by their generators ``g`` ``(S, m, 3)``
+    at ``points`` ``(S, m, 3)`` (explicit cones, grouped by generator count), by the compiled
+    arithmetic of the single path (same bits)."""
+    S, m, _ = g.shape
+    A = np.empty((S, 4, m))
+    b = np.empty((S, 4))
+    L = np.empty((S, 2, m))
+    off = np.empty((S, 2))
+    for s in range(S):
+        A[s], b[s], L[s], off[s] = _rows(points[s], g[s], frame, tau)
+    return A, b, L, off
 
 
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,

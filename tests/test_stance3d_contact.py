@@ -207,3 +207,49 @@ def test_rotation_z(angle):
     assert np.allclose(Rz @ Rz.T, np.eye(3), rtol=0, atol=1e-15) and math.isclose(np.linalg.det(Rz), 1.0)
     assert np.allclose(Rz @ [1.0, 0.0, 0.0], [math.cos(angle), math.sin(angle), 0.0], rtol=0, atol=1e-15)
     assert np.array_equal(Rz[2], [0.0, 0.0, 1.0])
+
+
+def test_from_arrays_checks_all_contacts_at_once_to_the_same_bits():
+    """:meth:`Stance.from_arrays` checks and normalises every contact in one vectorised pass:
+    the same arrays, bit for bit, as building each :class:`Contact` (normals and generators of
+    any scale, generators of unequal counts, ``None`` among them), read-only, and on bad input
+    the per-contact error that names the contact and field."""
+    import pytest
+
+    from stance2d.errors import StanceError
+
+    rng = np.random.default_rng(5)
+    for trial in range(60):
+        k = int(rng.integers(1, 7))
+        pos = rng.standard_normal((k, 3)) * 10.0 ** rng.uniform(-3, 3)
+        nor = rng.standard_normal((k, 3)) * 10.0 ** rng.uniform(-6, 6)
+        nor[:, 2] = np.abs(nor[:, 2]) + 0.5 * np.abs(nor).max()
+        mu = rng.uniform(0.0, 2.0, k)
+        gens = None
+        if trial % 2:
+            m = [int(rng.integers(1, 5)) for _ in range(k)] if trial % 4 == 1 else [3] * k
+            gens = [None if rng.random() < 0.2 else
+                    (nor[i] / np.linalg.norm(nor[i]) + 0.2 * rng.standard_normal((m[i], 3)))
+                    * 10.0 ** rng.uniform(-3, 3) for i in range(k)]
+        fast = s3.Stance.from_arrays(pos, nor, mu, gens)
+        slow = s3.Stance([s3.Contact(p, n, u, None if gens is None else gens[i], name=f"contact {i}")
+                          for i, (p, n, u) in enumerate(zip(pos, nor, mu, strict=True))])
+        for name in ("positions", "normals", "mu"):
+            a, b = getattr(fast, name), getattr(slow, name)
+            assert a.tobytes() == b.tobytes() and not a.flags.writeable, (trial, name)
+        for a, b in zip(fast.explicit, slow.explicit, strict=True):
+            assert (a is None) == (b is None)
+            assert a is None or (a.tobytes() == b.tobytes() and not a.flags.writeable)
+        assert fast == slow and hash(fast) == hash(slow)
+    pos, nor = np.zeros((3, 3)), np.tile([0.0, 0.0, 1.0], (3, 1))
+    bad_normal = nor.copy()
+    bad_normal[2] = 0.0
+    pull = [None, None, [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]]
+    for args, words in (((pos, bad_normal, 0.5), ("contact 2", "normal")),
+                        ((pos, nor, [0.5, -1.0, 0.5]), ("contact 1", "mu")),
+                        ((pos, nor, 0.5, pull), ("contact 2", "generator 1", "pulls")),
+                        ((np.where(np.eye(3, dtype=bool), np.nan, pos), nor, 0.5),
+                         ("contact 0", "position"))):
+        with pytest.raises(StanceError) as err:
+            s3.Stance.from_arrays(*args)
+        assert all(w in str(err.value) for w in words), str(err.value)

@@ -242,3 +242,108 @@ def test_batch_equals_one_by_one(stances, model):
             assert np.array_equal(getattr(R, name), getattr(one, name)), (i, name)
         assert R.is_empty == one.is_empty
     assert s3.cross_sections([]) == []
+
+
+def _batch_mix():
+    """Stances of 3, 4 and 5 contacts: polyhedral cones, explicit generators of two counts, a
+    mix of both, one far from the origin (solved alone, scaled), with and without force limits
+    (one with an unbounded row, one tight enough to empty the section)."""
+    rng = np.random.default_rng(7)
+    out = []
+    for q in range(14):
+        k = (3, 4, 4, 5)[q % 4] if q != 13 else 5
+        pos = np.column_stack([rng.uniform(-0.5, 0.5, (k, 2)), rng.uniform(-0.05, 0.05, k)])
+        nor = np.column_stack([rng.uniform(-0.2, 0.2, (k, 2)), np.ones(k)])
+        mu = rng.uniform(0.4, 0.9)
+        gens = None
+        if q % 3 == 1:
+            gens = list(s3.Stance.from_arrays(pos, nor, mu).with_generators(4 + 2 * (q % 2)).explicit)
+        elif q % 3 == 2 and k == 4:
+            n6 = s3.Stance.from_arrays(pos, nor, mu).with_generators(6).explicit
+            gens = [n6[0], None, n6[2], None]  # explicit and polyhedral contacts in one stance
+        if q == 12:
+            pos = pos * 100.0 + 500.0  # extraordinary: centred and scaled by the single path
+        out.append(s3.Stance.from_arrays(pos, nor, mu, gens))
+    limits = []
+    for q, stn in enumerate(out):
+        if q % 5 == 4:
+            limits.append(None)
+        elif q == 7:
+            limits.append(s3.ForceLimits.normal(stn, 0.01))  # far below the weight: empty
+        else:
+            fmax = np.full(len(stn), 0.5)
+            fmax[0] = np.inf if q % 2 else 0.6  # an unbounded row is dropped from the lifted problem
+            limits.append(s3.ForceLimits.normal(stn, fmax))
+    return out, limits
+
+
+def _assert_same_section(R, one, i):
+    assert (R.method, R.edges, R.cone, R.status) == (one.method, one.edges, one.cone, one.status), i
+    for name in ("vertices", "rays", "normals", "offsets", "anchors", "frame"):
+        a, b = getattr(R, name), getattr(one, name)
+        assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-12), (i, name)
+    assert dict(R.stats) == dict(one.stats), i
+
+
+def test_batch_with_limits_and_explicit_generators_equals_one_by_one(monkeypatch):
+    """The compiled batch with force limits and with explicit generators (grouped by stance
+    size, generator counts and limit rows) gives each stance's single-call section to 1e-12,
+    its stats, the empty reason a limit gives and the scaled path of a far stance included;
+    the limited and the explicit problems really go to the kernel several at a time."""
+    import stance3d.polyhedral.section as section
+
+    real, sizes = section.shadow, []
+
+    def spy(A, b, L):
+        sizes.append(A.shape)
+        return real(A, b, L)
+
+    monkeypatch.setattr(section, "shadow", spy)
+    stances, limits = _batch_mix()
+    for edges in (4, 8):
+        sizes.clear()
+        batch = s3.cross_sections(stances, edges=edges, force_limits=limits)
+        assert any(S > 1 and rows > 4 for S, rows, _ in sizes)  # limited problems batched
+        sizes.clear()
+        plain = s3.cross_sections(stances, edges=edges)
+        assert any(S > 1 and m == 5 * 6 for S, _, m in sizes)  # two 5-contact stances, 6 explicit each
+        assert len(batch) == len(plain) == len(stances)
+        for i, (stn, lim) in enumerate(zip(stances, limits, strict=True)):
+            _assert_same_section(batch[i], s3.cross_section(stn, edges=edges, force_limits=lim), i)
+            _assert_same_section(plain[i], s3.cross_section(stn, edges=edges), i)
+        assert batch[7].is_empty and "contact" in batch[7].stats["empty_reason"]
+        assert sum(bool(not R.is_empty and R.stats.get("force_limits")) for R in batch) >= 8
+        assert any(R.area < P.area - 1e-6 for R, P in zip(batch, plain, strict=True) if not R.is_empty)
+
+
+def test_batch_recomputes_a_failed_certificate_alone(monkeypatch):
+    """A stance whose shadow certificate fails in the batch (forced here for every problem with
+    its column count) is recomputed by the single path, whose fallback (iterative projection)
+    it then reports, as a single call does; the others stay batched."""
+    import stance3d.polyhedral.section as section
+    from stance3d.polyhedral.shadow import _failed
+
+    real = section.shadow
+    calls = []
+
+    def failing(A, b, L):
+        calls.append(A.shape[0])
+        return [_failed("forced by the test", r.pivots, np.inf) if A.shape[2] == 40 else r
+                for r in real(A, b, L)]
+
+    monkeypatch.setattr(section, "shadow", failing)
+    stances, limits = _batch_mix()
+    limits[3] = None  # 5 contacts, polyhedral cones
+    five = [i for i, stn in enumerate(stances) if len(stn) == 5 and limits[i] is None
+            and all(g is None for g in stn.explicit)]
+    assert five  # a 5-contact stance with 8-edge cones and no limits: 40 columns, no other has
+    batch = s3.cross_sections(stances, edges=8, force_limits=limits)
+    assert max(calls) > 1  # some groups were solved as batches
+    for i, (stn, lim) in enumerate(zip(stances, limits, strict=True)):
+        one = s3.cross_section(stn, edges=8, force_limits=lim)
+        _assert_same_section(batch[i], one, i)
+        if i in five:
+            assert batch[i].method == "projection"
+            assert batch[i].stats["fallback_reason"] == "forced by the test"
+        else:
+            assert batch[i].method == "shadow"

@@ -17,6 +17,7 @@ world ``(x, y)``, and answers its methods), computed by one of
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -31,11 +32,12 @@ from stance2d.validate import points as as_points
 from stance2d.validate import scalar
 
 from ..contact import Stance, cone_parameters
-from ..limits import ForceLimits, as_limits, lifted
+from ..limits import ForceLimits, as_limits, lift_rows, lifted, lifted_arrays
 from ..problem import (
     Projection,
     Wrench3,
     _rows_batch,
+    _rows_stack,
     _rows_wrenches,
     as_stance,
     as_wrench3,
@@ -424,51 +426,128 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     mu = np.array([s.mu for s in stances])
     scale, phase = cone_parameters(edges, cone)
     frame = section_frame(w.force)
-    tau = w.torque / float(np.linalg.norm(w.force))
+    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
     A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)
     return A, b, L, offset, frame
+
+
+def _explicit_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
+    """:func:`_batch_problems` for stances whose contacts carry explicit generators, all with the
+    same generator count per contact (so the same ``owner``): the unit generators of each stance
+    (:func:`stance3d.problem.unit_generators`, as the single path) stacked, and the rows built by
+    the compiled code of :func:`stance3d.problem.projection` in one call."""
+    parts = [unit_generators(s, edges, cone) for s in stances]
+    owner = parts[0][1]
+    g = np.array([p[0] for p in parts])  # (S, m, 3)
+    points = np.array([s.positions for s in stances])[:, owner]  # (S, m, 3)
+    frame = section_frame(w.force)
+    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
+    A, b, L, offset = _rows_stack(points, g, frame, tau)
+    return A, b, L, offset, frame
+
+
+def _group_key(s: Stance, edges: int, limits: ForceLimits | None) -> tuple:
+    """Stances batched together: the same number of contacts and of generators per contact
+    (polyhedral cones, or explicit ones), and the same number of limit rows."""
+    if all(g is None for g in s.explicit):
+        counts: tuple = ("polyhedral", len(s))
+    else:
+        counts = tuple(edges if g is None else len(g) for g in s.explicit)
+    return counts, (-1 if limits is None else len(limits.h))
 
 
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
                         wrench: Wrench3 | None = None,
                         force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
                         ) -> list[CrossSection]:
-    """:func:`polyhedral_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one compiled batch. ``force_limits``: one
-    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per stance;
-    stances with limits are solved one by one."""
+    """:func:`polyhedral_section` (shadow method) for many stances in one call: stances with the
+    same number of contacts, of generators per contact (polyhedral or explicit cones) and of
+    limit rows are built, lifted and solved as one compiled batch. ``force_limits``: one
+    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per
+    stance. A stance of extraordinary size (:func:`length_unit`), one whose certificate fails
+    (the single path's fallback) and one left empty by its limits (whose reason the single path
+    finds) are solved alone, so every result equals :func:`polyhedral_section`'s."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
     _check("shadow", edges, cone)
-    if force_limits is not None:
-        per = (list(force_limits) if not isinstance(force_limits, ForceLimits)
-               else [force_limits] * len(stances))
+    if force_limits is None or isinstance(force_limits, ForceLimits):
+        per = [force_limits] * len(stances)
+    else:
+        per = list(force_limits)
         if len(per) != len(stances):
             raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
                               f"{len(stances)} stances")
-        return [polyhedral_section(s, edges, cone, "shadow", w,
-                                   force_limits=as_limits(lim, s, "cross_sections"))
-                for s, lim in zip(stances, per, strict=True)]
+    per = [as_limits(lim, s, "cross_sections") for s, lim in zip(stances, per, strict=True)]
     out: list[CrossSection | None] = [None] * len(stances)
-    groups: dict[int, list[int]] = {}
+    groups: dict[tuple, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit) or not is_ordinary(*length_unit(s.positions)):
-            out[i] = polyhedral_section(s, edges, cone, "shadow", w)
+        groups.setdefault(_group_key(s, edges, per[i]), []).append(i)
+    fnorm = float(np.linalg.norm(w.force))
+    for (counts, r), every in groups.items():
+        ordinary = _ordinary(np.array([stances[i].positions for i in every]))
+        for i in np.asarray(every)[~ordinary]:  # centred and scaled by the single path
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
+        idx = [i for i, ok in zip(every, ordinary, strict=True) if ok]
+        if not idx:
+            continue
+        members = [stances[i] for i in idx]
+        if counts[0] == "polyhedral":
+            A, b, L, offset, frame = _batch_problems(members, w, edges, cone)
         else:
-            groups.setdefault(len(s), []).append(i)
-    for idx in groups.values():
-        A, b, L, offset, frame = _batch_problems([stances[i] for i in idx], w, edges, cone)
-        results = shadow(A, b, L)
-        for i, res, off in zip(idx, results, offset, strict=True):
-            if res.status == "failed":
-                out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w)
-                continue
-            out[i] = _wrap(_polygon_from_shadow(res, off), frame, "shadow", edges, cone, res.certificate,
-                           {"pivots": res.pivots})
+            A, b, L, offset, frame = _explicit_problems(members, w, edges, cone)
+        frame.setflags(write=False)
+        if r < 0:
+            _solve_group(out, stances, idx, A, b, L, offset, frame, edges, cone, w, None)
+            continue
+        g = np.array([unit_generators(s, edges, cone)[0] for s in members])
+        owner = unit_generators(members[0], edges, cone)[1]
+        G = np.array([per[i].G for i in idx])
+        h = np.array([per[i].h for i in idx])
+        Gl, hl, size, zero, keep = lift_rows(g, owner, G, h, fnorm)
+        blocked = np.any(zero & (hl < 0), axis=1)
+        patterns: dict[bytes, list[int]] = {}
+        for q in range(len(idx)):
+            if blocked[q]:  # empty by a limit alone: the single path names it
+                out[idx[q]] = polyhedral_section(stances[idx[q]], edges, cone, "shadow", w,
+                                                 force_limits=per[idx[q]])
+            else:
+                patterns.setdefault(keep[q].tobytes(), []).append(q)
+        for qs in patterns.values():
+            mask = keep[qs[0]]
+            QA, Qb, QL = lifted_arrays(A[qs], b[qs], L[qs], Gl[qs], hl[qs], size[qs], mask)
+            _solve_group(out, stances, [idx[q] for q in qs], QA, Qb, QL, offset[qs], frame, edges, cone,
+                         w, per, {"force_limits": int(mask.sum())})
     return out  # type: ignore[return-value]
+
+
+def _ordinary(positions: np.ndarray) -> np.ndarray:
+    """:func:`stance2d.units.is_ordinary` of :func:`length_unit` for stances of one size at once,
+    ``positions`` ``(S, k, 3)``: the same arithmetic, one numpy pass instead of a call each."""
+    centre = positions[:, 0]
+    extent = np.abs(positions - centre[:, None]).max(axis=(1, 2))
+    unit_one = (extent == 0.0) | ((1.0 / 16.0 <= extent) & (extent <= 16.0))
+    return unit_one & (np.abs(centre).max(axis=1) <= 16.0)
+
+
+def _solve_group(out: list, stances: Sequence[Stance], idx: Sequence[int], A, b, L, offset, frame,
+                 edges: int, cone: str, w: Wrench3, per: list | None, base: dict | None = None) -> None:
+    """Shadow of one batch (``A``, ``b``, ``L`` of the stances ``idx``) into ``out``; a stance whose
+    certificate fails, or (with limits) whose section is empty, is recomputed by the single path
+    (its fallback, its empty reason)."""
+    for i, res, off in zip(idx, shadow(A, b, L), offset, strict=True):
+        if res.status == "failed" or (base is not None and res.status == "empty"):
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w,
+                                        force_limits=None if per is None else per[i])
+            continue
+        poly = _polygon_from_shadow(res, off)
+        if base is not None and poly.is_empty:
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
+            continue
+        stats = {"pivots": res.pivots} if base is None else dict(base, pivots=res.pivots)
+        out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, stats)
 
 
 def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,

@@ -27,6 +27,9 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 @njit(cache=True)
 def _pivot(T, X, D, basis, inb, r, j):
     rows, n = T.shape
+    # only the structural columns: the artificial ones (B^-1) never enter and are never read
+    # (the certificate solves from A afresh), so updating them would be a third of the work
+    n = n - rows
     piv = T[r, j]
     for q in range(n):
         T[r, q] /= piv
@@ -227,7 +230,8 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     edge whose normal is that angle) are not needed: the certified ones already give every
     vertex and every edge's supporting line. Returns the worst violation.
 
-    One LU factorisation per basis serves all its solves: the dual of the objective
+    One LU factorisation per basis serves all its solves (of the block left once the basis's unit
+    columns have solved for themselves): the dual of the objective
     ``c(theta) = cos(theta) L_0 + sgn sin(theta) L_1`` is ``y(theta) = cos(theta) y_0 + sgn
     sin(theta) y_1`` with ``B^T y_k = (L_k)_B``, and so are its reduced costs and its bound
     ``y . b``; two transposed solves and two passes over the columns give every sample."""
@@ -250,6 +254,27 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
         rhs[i] = abs(b[i])
         for j in range(m):
             sA[i, j] = s * A[i, j]
+    # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
+    # basis's unit columns solve for themselves, so only the square block of its other columns
+    # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
+    unit_at = np.full(m + rows, -1, dtype=np.int64)
+    for j in range(m):
+        row = -1
+        for i in range(rows):
+            if sA[i, j] != 0.0:
+                if row >= 0 or sA[i, j] != 1.0:
+                    row = -2
+                    break
+                row = i
+        unit_at[j] = row if row >= 0 else -1
+    for i in range(rows):
+        unit_at[m + i] = i
+    covered = np.zeros(rows, dtype=np.bool_)
+    ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
+    cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
+    Mw = np.zeros((rows, rows))
+    vr = np.zeros(rows)
+    xr = np.zeros(rows)
     anywide = False
     for k in range(count):
         end = angles[k + 1] if k + 1 < count else last
@@ -267,12 +292,53 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                     B[i, q] = sA[i, j]
                 else:
                     B[i, q] = 1.0 if j - m == i else 0.0
-        if not _lu(B, lu, piv):
+        for i in range(rows):
+            covered[i] = False
+        nc = 0
+        singular = False
+        for q in range(rows):
+            u = unit_at[bases[k, q]]
+            if u < 0:
+                cidx[nc] = q
+                nc += 1
+            elif covered[u]:
+                singular = True  # two unit columns on one row
+            else:
+                covered[u] = True
+        nr = 0
+        for i in range(rows):
+            if not covered[i]:
+                ridx[nr] = i
+                nr += 1
+        M = Mw[:nr, :nr]
+        lu_ = lu[:nr, :nr]
+        piv_ = piv[:nr]
+        if not singular and nr == nc:
+            for a in range(nr):
+                for c in range(nc):
+                    M[a, c] = B[ridx[a], cidx[c]]
+            singular = nr > 0 and not _lu(M, lu_, piv_)
+        else:
+            singular = True
+        if singular:
             verts[k, 0] = np.inf
             verts[k, 1] = np.inf
             worst = np.inf
             continue
-        _lu_solve(lu, piv, rhs, x)
+        # primal: the block for the other columns, then each unit column from its own row
+        for a in range(nr):
+            vr[a] = rhs[ridx[a]]
+        if nr > 0:
+            _lu_solve(lu_, piv_, vr[:nr], xr[:nr])
+        for c in range(nc):
+            x[cidx[c]] = xr[c]
+        for q in range(rows):
+            u = unit_at[bases[k, q]]
+            if u >= 0:
+                acc = rhs[u]
+                for c in range(nc):
+                    acc -= B[u, cidx[c]] * xr[c]
+                x[q] = acc
         v0 = 0.0
         v1 = 0.0
         for q in range(rows):
@@ -293,12 +359,33 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             j = bases[k, q]
             cb0[q] = L[0, j] if j < m else 0.0
             cb1[q] = L[1, j] if j < m else 0.0
-        _lu_solve_t(lu, piv, cb0, y0)
-        _lu_solve_t(lu, piv, cb1, y1)
+        # dual: a unit column at row u fixes y_u; the block's transpose gives the rest
+        for q in range(rows):
+            u = unit_at[bases[k, q]]
+            if u >= 0:
+                y0[u] = cb0[q]
+                y1[u] = cb1[q]
+        for cb, y in ((cb0, y0), (cb1, y1)):
+            for c in range(nc):
+                acc = cb[cidx[c]]
+                for i in range(rows):
+                    if covered[i]:
+                        acc -= B[i, cidx[c]] * y[i]
+                vr[c] = acc
+            if nr > 0:
+                _lu_solve_t(lu_, piv_, vr[:nr], xr[:nr])
+            for a in range(nr):
+                y[ridx[a]] = xr[a]
+        nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
+        for i in range(rows):
+            if y0[i] != 0.0 or y1[i] != 0.0:
+                ridx[nz] = i
+                nz += 1
         for j in range(m):
             a0 = L[0, j]
             a1 = L[1, j]
-            for i in range(rows):
+            for e in range(nz):
+                i = ridx[e]
                 a0 -= y0[i] * sA[i, j]
                 a1 -= y1[i] * sA[i, j]
             r0[j] = a0
@@ -350,7 +437,8 @@ def _compact(verts, keep, count, tol):
 @njit(cache=True)
 def _tableau(A, b, L, T, X, D, basis, inb):
     """Phase 1's starting tableau in the work arrays: rows signed so that ``b >= 0``, one
-    artificial column per row (the starting basis), cost rows ``D`` = (phase-1 reduced costs,
+    artificial column per row (the starting basis, but for rows with a cost-free unit column),
+    cost rows ``D`` = (phase-1 reduced costs,
     the two rows of ``L``). Returns the problem's scale (its largest entry, at least 1)."""
     rows, m = A.shape
     scale = 1.0
@@ -363,10 +451,29 @@ def _tableau(A, b, L, T, X, D, basis, inb):
         X[i] = abs(b[i])
         basis[i] = m + i
         inb[m + i] = True
+    # a structural column that is a unit column e_i of the signed rows, with no cost in L (the
+    # slack of a force limit whose bound is >= 0), starts in the basis of row i instead of its
+    # artificial: the tableau B^-1 [sA | I] is the same (B = I either way), and phase 1 is
+    # spared one pivot per such row (a quadruped's 24 torque rows: a third of all pivots)
+    for j in range(m):
+        if L[0, j] != 0.0 or L[1, j] != 0.0:
+            continue
+        row = -1
+        for i in range(rows):
+            if T[i, j] != 0.0:
+                if row >= 0 or T[i, j] != 1.0:
+                    row = -2
+                    break
+                row = i
+        if row >= 0 and basis[row] >= m:
+            inb[basis[row]] = False
+            basis[row] = j
+            inb[j] = True
     for j in range(m):
         acc = 0.0
         for i in range(rows):
-            acc += T[i, j]
+            if basis[i] >= m:  # the phase-1 cost: the artificials still in the basis
+                acc += T[i, j]
         D[0, j] = -acc
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
