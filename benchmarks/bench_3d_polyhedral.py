@@ -8,7 +8,9 @@ cone edges, on seeded random uneven-terrain stances under nominal gravity:
 - ``vertex``       ``stance3d.cross_section(..., method="vertex-enumeration")``: double description;
 - ``projection``   ``stance3d.cross_section(..., method="projection")``: Bretl & Lall with LPs;
 - ``batch``        ``stance3d.cross_sections(stances, edges=N)`` on a batch of ``--batch`` stances of
-                   the same k (stancelab's own cones: explicit generators are not batched), time per stance;
+                   the same k (stancelab's own cones), time per stance;
+- ``batch_hpp``    the same call on the same batch with hpp's generators given explicitly (the compiled
+                   batch groups explicit cones by generator count), time per stance;
 - ``hpp_get``      hpp ``Equilibrium.getPolytopeInequalities()`` alone (a copy of the stored H, h);
 - ``hpp_total``    hpp ``setNewContacts(P, N, mu, PP)`` (the double description) and then
                    ``getPolytopeInequalities()``;
@@ -100,6 +102,7 @@ METHODS = {
     "vertex": ("stance3d.cross_section(method='vertex-enumeration')", "exact"),
     "projection": ("stance3d.cross_section(method='projection'), tol 1e-9 m", "exact"),
     "batch": ("stance3d.cross_sections(batch), per stance, stancelab's own cones", "exact"),
+    "batch_hpp": ("stance3d.cross_sections(batch), per stance, hpp's generators (explicit)", "exact"),
     "hpp_get": ("hpp getPolytopeInequalities() alone", "exact"),
     "hpp_total": ("hpp setNewContacts(PP) + getPolytopeInequalities()", "exact"),
     "pypoman": ("pypoman.project_polytope_bretl, metres (default)", "approximate"),
@@ -299,11 +302,12 @@ def fmt_dist(x):
     return "inf" if not np.isfinite(x) else f"{x:.1e}"
 
 
-TIME_HEADER = ["k", "N", "hpp rows", "shadow", "vertex", "projection", "batch/stance", "hpp get",
-               "hpp set+get", "pypoman", "pypoman mm", "get/shadow", "set+get/shadow",
-               "pypoman/shadow", "pypoman mm/shadow"]
-DIST_HEADER = ["k", "N", "vertices", "friction binds", "LP check", "vertex", "projection", "batch", "hpp",
-               "pypoman", "pypoman mm"]
+TIME_HEADER = ["k", "N", "hpp rows", "shadow", "vertex", "projection", "batch/stance",
+               "batch hpp cones/stance", "hpp get", "hpp set+get", "pypoman", "pypoman mm", "get/shadow",
+               "set+get/shadow",
+               "set+get/batch hpp cones", "pypoman/shadow", "pypoman mm/shadow"]
+DIST_HEADER = ["k", "N", "vertices", "friction binds", "LP check", "vertex", "projection", "batch",
+               "batch hpp cones", "hpp", "pypoman", "pypoman mm"]
 
 
 def table_rows(rows):
@@ -312,9 +316,10 @@ def table_rows(rows):
         c = r["cells"]
         tbody.append([str(r["k"]), str(r["N"]), str(r["hpp_rows"] if r["hpp_rows"] is not None else "n/a"),
                       fmt_us(c["shadow"]), fmt_us(c["vertex"]), fmt_us(c["projection"]), fmt_us(c["batch"]),
-                      fmt_us(c["hpp_get"]), fmt_us(c["hpp_total"]), fmt_us(c["pypoman"]),
-                      fmt_us(c["pypoman_mm"]), fmt_ratio(c["hpp_get"], c["shadow"]),
-                      fmt_ratio(c["hpp_total"], c["shadow"]), fmt_ratio(c["pypoman"], c["shadow"]),
+                      fmt_us(c["batch_hpp"]), fmt_us(c["hpp_get"]), fmt_us(c["hpp_total"]),
+                      fmt_us(c["pypoman"]), fmt_us(c["pypoman_mm"]), fmt_ratio(c["hpp_get"], c["shadow"]),
+                      fmt_ratio(c["hpp_total"], c["shadow"]), fmt_ratio(c["hpp_total"], c["batch_hpp"]),
+                      fmt_ratio(c["pypoman"], c["shadow"]),
                       fmt_ratio(c["pypoman_mm"], c["shadow"])])
         h = r["hausdorff_vs_shadow"]
         nv, nl = r["shadow_vertices"], r["shadow_listed_vertices"]
@@ -322,7 +327,8 @@ def table_rows(rows):
         dbody.append([str(r["k"]), str(r["N"]), f"{r['shadow_vertices']}{listed}",
                       "yes" if r["friction_binds"] else "no", fmt_dist(r["lp_check_m"]),
                       fmt_dist(h["vertex"]), fmt_dist(h["projection"]), fmt_dist(h["batch"]),
-                      fmt_dist(h["hpp"]), fmt_dist(h["pypoman"]), fmt_dist(h["pypoman_mm"])])
+                      fmt_dist(h["batch_hpp"]), fmt_dist(h["hpp"]), fmt_dist(h["pypoman"]),
+                      fmt_dist(h["pypoman_mm"])])
     return tbody, dbody
 
 
@@ -369,6 +375,14 @@ def evaluate_targets(rows, batch_size):
     out["c"] = {"text": f"cross_sections <= 50 us per stance for k=4, N=8 (batch of {batch_size})",
                 "status": "n/a" if tc is None else ("PASS" if tc <= 50e-6 else "FAIL"),
                 "time_per_stance_us": None if tc is None else tc * 1e6}
+    # (d) issue 17: the batch with hpp's generators at least 40x hpp set+get per stance, k = 4, N = 8
+    td = t(c_rows[0], "batch_hpp") if c_rows else None
+    th = t(c_rows[0], "hpp_total") if c_rows else None
+    ratio = None if td is None or th is None else th / td
+    out["d"] = {"text": "cross_sections with hpp's generators (explicit) at least 40x hpp setNewContacts + "
+                        f"getPolytopeInequalities per stance for k=4, N=8 (batch of {batch_size})",
+                "status": "n/a" if ratio is None else ("PASS" if ratio >= 40 else "FAIL"),
+                "time_per_stance_us": None if td is None else td * 1e6, "ratio": ratio}
     return out
 
 
@@ -403,7 +417,8 @@ def write_markdown(path, report, tbody, dbody):
         "",
         f"Median wall time of one call (µs) on seeded (seed {s['seed']}) random uneven-terrain stances under "
         "gravity, hpp's cone generators given explicitly to stancelab and pypoman; `batch/stance` is one "
-        f"`cross_sections` call on {s['batch']} stances (stancelab's own cones) divided by {s['batch']}. "
+        f"`cross_sections` call on {s['batch']} stances (stancelab's own cones) divided by {s['batch']}, "
+        "`batch hpp cones/stance` the same with hpp's generators (explicit). "
         "Ratios are the other method's time over shadow's. Stance and LP construction not timed. "
         + ("Stances: the first draw whose region is bounded, non-empty and shaped by friction (differs "
            "from the support polygon) at every N (`--friction-binds`)." if s["friction_binds"] else
@@ -430,6 +445,8 @@ def write_markdown(path, report, tbody, dbody):
             extra = f" (failed: {', '.join(f'k={k} N={n}' for k, n in tgt['failed_cases'])})"
         if key == "c" and tgt.get("time_per_stance_us") is not None:
             extra = f" ({tgt['time_per_stance_us']:.1f} µs)"
+        if key == "d" and tgt.get("ratio") is not None:
+            extra = f" ({tgt['time_per_stance_us']:.1f} µs per stance, {tgt['ratio']:.1f}x)"
         lines.append(f"- ({key}) {tgt['text']}: **{tgt['status']}**{extra}")
     if report["targets"]["a"]["status"] != "n/a":
         f2 = report["targets"]["a"]["also_vs_set_plus_get_failed"]
@@ -541,6 +558,15 @@ def main(argv=None):
             cells["batch"] = {"time_s": t / len(bst), "repeats": n, "batch_time_s": t,
                               "batch_size": len(bst), "draws": draws}
             batch_dist = max(r.hausdorff(q) for r, q in zip(bres, brefs, strict=True))
+            # the same batch with hpp's generators, explicit (grouped by generator count)
+            hst = [stance3d.Stance.from_arrays(b.positions, b.normals, b.mu,
+                                               generators=hpp_generators(b.normals, float(b.mu[0]), N))
+                   for b in bst]
+            t, n, hres = time_call(lambda hst=hst, N=N: stance3d.cross_sections(hst, edges=N))
+            cells["batch_hpp"] = {"time_s": t / len(hst), "repeats": n, "batch_time_s": t,
+                                  "batch_size": len(hst)}
+            batch_hpp_dist = max(r.hausdorff(stance3d.cross_section(q, edges=N))
+                                 for r, q in zip(hres, hst, strict=True))
 
             # hpp
             hpp_rows, hpp_ok = None, None
@@ -581,7 +607,8 @@ def main(argv=None):
                 cells["pypoman_mm"] = {"time_s": t, "repeats": n, "vertices": len(verts)}
                 polys["pypoman_mm"] = ConvexPolygon.from_points(np.array(verts) / 1e3)
 
-            dist = {"vertex": None, "projection": None, "batch": batch_dist, "hpp": None,
+            dist = {"vertex": None, "projection": None, "batch": batch_dist, "batch_hpp": batch_hpp_dist,
+                    "hpp": None,
                     "hpp_total": None, "pypoman": None, "pypoman_mm": None}
             for name, poly in polys.items():
                 dist[name] = ref.hausdorff(poly)

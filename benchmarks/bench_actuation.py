@@ -25,9 +25,24 @@ example-robot-data HyQ and ANYmal (``robots.lump``, reference posture, model eff
 at 0.6 of them) the region with ``g_a(q)`` (``robots.torque_limits``) is compared with the one
 without (the same rows with ``g_a = 0``): area and Hausdorff distance.
 
+Trajectories (the batched comparison): jet-leg users compute the region along a trajectory of
+many configurations. For each robot and mode, ``--configurations`` (default 100) seeded
+perturbations of the example stance (each foot moved by up to 5 cm horizontally and 2 cm
+vertically) are solved by
+
+- ``jet-leg``   one ``iterative_projection_bretl`` call per configuration (its own IK, Jacobians and
+                projection each time), timed as the whole loop;
+- ``stancelab`` building the stances and ``ForceLimits`` of all configurations (from the Jacobians
+                jet-leg computed for each) and one ``stance3d.cross_sections`` call (the compiled
+                batch: stances of equal size and generator counts and limits of equal rows are
+                lifted and solved together), timed as a whole;
+
+and the per-configuration time ratio is reported beside the single-call one, with the largest
+Hausdorff distance of the batch to one-by-one ``cross_section`` calls and to jet-leg's regions.
+
 Timings: ``time.perf_counter``, garbage collector off, median of at least 3 calls (``--full``:
-more, until ~1 s per cell). Writes ``bench_actuation.json`` and ``.md`` to ``--out`` (default
-``benchmarks/results``).
+more, until ~1 s per cell; the trajectory loops: a median of 3, ``--full`` 5). Writes
+``bench_actuation.json`` and ``.md`` to ``--out`` (default ``benchmarks/results``).
 """
 
 from __future__ import annotations
@@ -119,6 +134,71 @@ def stancelab_region(params, J, mode, method="shadow", tol=None):
     return stance3d.cross_section(st, method=method, wrench=w, force_limits=limits, **kw)
 
 
+def trajectory(n: int, seed: int = 20241217) -> list[np.ndarray]:
+    """``n`` seeded foot placements ``(4, 3)`` around :data:`FEET` (module docstring)."""
+    rng = np.random.default_rng(seed)
+    step = np.array([0.05, 0.05, 0.02])
+    return [FEET + rng.uniform(-1.0, 1.0, (4, 3)) * step for _ in range(n)]
+
+
+def batch_inputs(params, feet: list[np.ndarray], Js: list[np.ndarray], mode: str):
+    """The stances, one wrench and the limits (``None`` friction-only) of a trajectory: the same
+    construction as :func:`stancelab_region`, per configuration."""
+    mu, mass, pyramid, tau = stancelab_inputs(params, None, mode)
+    normals = np.tile([0.0, 0.0, 1.0], (4, 1))
+    stances = [stance3d.Stance.from_arrays(f, normals, mu, [pyramid] * 4) for f in feet]
+    w = stance3d.Wrench3(force=(0.0, 0.0, -9.81 * mass))
+    if mode != "FRICTION_AND_ACTUATION":
+        return stances, w, None
+    limits = []
+    for J in Js:
+        G = np.zeros((12, 12))
+        for leg in range(4):
+            G[3 * leg:3 * leg + 3, 3 * leg:3 * leg + 3] = J[leg].T
+        limits.append(stance3d.ForceLimits(np.vstack([G, -G]), np.concatenate([tau.ravel(), tau.ravel()])))
+    return stances, w, limits
+
+
+def run_trajectory(cd, robot: str, mode: str, n: int, loops: int) -> dict:
+    """jet-leg once per configuration against one stancelab batch (module docstring)."""
+
+    feet = trajectory(n)
+    params = []
+    for f in feet:
+        p = jetleg_params(mode)
+        p.setContactsPosWF(f.copy())
+        params.append(p)
+
+    def jetleg_loop():
+        return [run_jetleg(cd, p) for p in params]
+
+    def stancelab_batch():
+        stances, w, limits = batch_inputs(params[0], feet, Js, mode)
+        return stance3d.cross_sections(stances, wrench=w, force_limits=limits)
+
+    t_jl, _, out = _common.time_call(jetleg_loop, loops, loops, 0.0)
+    Js = [J for _, J in out]
+    t_sl, _, regions = _common.time_call(stancelab_batch, loops, 10 * loops, 0.5)
+    stances, w, limits = batch_inputs(params[0], feet, Js, mode)
+    t_call, _, _ = _common.time_call(lambda: stance3d.cross_sections(stances, wrench=w, force_limits=limits),
+                                     loops, 10 * loops, 0.5)
+    singles = [stance3d.cross_section(s, wrench=w, force_limits=None if limits is None else limits[i])
+               for i, s in enumerate(stances)]
+    t_one, _, _ = _common.time_call(lambda: [stance3d.cross_section(
+        s, wrench=w, force_limits=None if limits is None else limits[i]) for i, s in enumerate(stances)],
+        loops, 10 * loops, 0.5)
+    jl = [ConvexPolygon.from_points(h) for h, _ in out]
+    return {"robot": robot, "mode": mode, "configurations": n, "jetleg_total_s": t_jl,
+            "stancelab_batch_total_s": t_sl, "stancelab_batch_call_s": t_call,
+            "stancelab_single_total_s": t_one,
+            "jetleg_per_configuration_s": t_jl / n, "stancelab_per_configuration_s": t_sl / n,
+            "ratio_per_configuration": t_jl / t_sl, "batch_over_single": t_one / t_sl,
+            "hausdorff_batch_vs_single": max(r.hausdorff(q) for r, q in zip(regions, singles, strict=True)),
+            "hausdorff_batch_vs_jetleg": max(j.hausdorff(r) for j, r in zip(jl, regions, strict=True)),
+            "methods": sorted({r.method for r in regions}),
+            "empty": sum(r.is_empty for r in regions)}
+
+
 def legs_weight(full: bool) -> list[dict]:
     import robots
     from robots.actuation import torque_limits, weight
@@ -148,6 +228,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", type=Path, default=HERE / "results")
     ap.add_argument("--full", action="store_true", help="longer timing budget per cell")
+    ap.add_argument("--configurations", type=int, default=100,
+                    help="configurations per trajectory for the batched comparison (default 100)")
     args = ap.parse_args(argv)
     try:
         from jet_leg.dynamics.computational_dynamics import ComputationalDynamics
@@ -180,9 +262,15 @@ def main(argv=None) -> int:
                             "vertices_stancelab": len(region.vertices), "vertices_jetleg": len(hull),
                             "jetleg_contains_stancelab": bool(np.all(jl.distance(region.vertices) <= 1e-9)),
                             "stancelab_contains_jetleg": bool(np.all(region.distance(hull) <= 1e-9))})
+    trajectories = []
+    for robot in ROBOTS:
+        with contextlib.redirect_stdout(io.StringIO()):
+            cd = ComputationalDynamics(robot)
+        for mode in MODES:
+            trajectories.append(run_trajectory(cd, robot, mode, args.configurations, 5 if args.full else 3))
     legs = legs_weight(args.full)
     info["loadavg_end"] = list(__import__("os").getloadavg())
-    report = {"machine": info, "results": results, "legs_weight": legs}
+    report = {"machine": info, "results": results, "trajectories": trajectories, "legs_weight": legs}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_actuation.json").write_text(json.dumps(report, indent=2, allow_nan=True) + "\n")
     header = ("robot", "mode", "jet-leg (ms)", "stancelab (ms)", "ratio", "H(jet-leg) m", "H(ref) m",
@@ -192,6 +280,18 @@ def main(argv=None) -> int:
              f"{r['hausdorff_vertex_enumeration']:.1e}", f"{r['support_gap_jetleg_matrices']:.1e}",
              f"{r['area_stancelab']:.6f}", f"{r['area_jetleg']:.6f}", str(r["jetleg_contains_stancelab"]),
              str(r["stancelab_contains_jetleg"])) for r in results]
+    th = ("robot", "mode", "configurations", "jet-leg per config (ms)",
+          "stancelab batch incl. construction per config (ms)", "ratio per config",
+          "cross_sections call alone per config (ms)", "ratio, call alone",
+          "cross_section one by one per config (ms)", "H(batch, one by one) m", "H(batch, jet-leg) m",
+          "empty")
+    tb = [(r["robot"], r["mode"], str(r["configurations"]), f"{r['jetleg_per_configuration_s'] * 1e3:.2f}",
+           f"{r['stancelab_per_configuration_s'] * 1e3:.4f}", f"{r['ratio_per_configuration']:.0f}x",
+           f"{r['stancelab_batch_call_s'] / r['configurations'] * 1e3:.4f}",
+           f"{r['jetleg_total_s'] / r['stancelab_batch_call_s']:.0f}x",
+           f"{r['stancelab_single_total_s'] / r['configurations'] * 1e3:.4f}",
+           f"{r['hausdorff_batch_vs_single']:.1e}", f"{r['hausdorff_batch_vs_jetleg']:.2e}", str(r["empty"]))
+          for r in trajectories]
     lh = ("robot", "limits", "joints", "max |g_a| (N m)", "area with legs' weight m²", "area without m²",
           "Hausdorff m")
     lb = [(r["robot"], r["limits"], str(r["joints"]), f"{r['max_leg_gravity_torque']:.2f}",
@@ -200,7 +300,21 @@ def main(argv=None) -> int:
     md = ["# bench_actuation", "", f"machine: {info['cpu_model']}, load {info['loadavg_start']}, "
           f"jet-leg {info.get('jet-leg')}, pypoman {info.get('pypoman')}, "
           f"commit {info['stancelab_commit']}", "",
-          _common.markdown_table(header, body), "", "## The legs' weight (example-robot-data models)", "",
+          "Single call: one region, jet-leg's `iterative_projection_bretl` against building the "
+          "stance, the limits and one `cross_section`.", "",
+          _common.markdown_table(header, body), "",
+          f"## Trajectories: {args.configurations} configurations, jet-leg once per configuration against "
+          "one `cross_sections` batch", "",
+          "Per configuration: jet-leg's loop over the configurations (its IK, Jacobians, matrices and "
+          "projection each time), and stancelab's construction of every stance and limit plus one "
+          "`cross_sections` call, each divided by the number of configurations; then the "
+          "`cross_sections` call alone (stances and limits built beforehand) and, for comparison, "
+          "`cross_section` once per configuration (construction not included). H: the largest "
+          "Hausdorff distance over the trajectory (to jet-leg: its linearised torque hexahedra "
+          "differ from the exact limits, as in the single-call table).", "",
+          _common.markdown_table(th, tb), "",
+          f"load average at the end: {info['loadavg_end']}", "",
+          "## The legs' weight (example-robot-data models)", "",
           _common.markdown_table(lh, lb), ""]
     text = "\n".join(md)
     (args.out / "bench_actuation.md").write_text(text)

@@ -111,11 +111,12 @@ def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
     (the caller then builds them one by one, whose errors name the contact and field). Checking
     ``k`` contacts in one pass costs a few numpy calls instead of ~10 per contact, which
     dominated a small section."""
-    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(nor)) and np.all(np.isfinite(mus))
-            and np.all(mus >= 0.0) and np.all(mus <= MU_MAX)):
+    # (ndarray methods: numpy's function wrappers cost more than these small arrays' arithmetic;
+    # NaN and inf mu fail the range test itself)
+    if not (np.isfinite(pos).all() and np.isfinite(nor).all() and ((mus >= 0.0) & (mus <= MU_MAX)).all()):
         return None
     normals, norms = unit_rows(nor)
-    if not np.all(norms > 1e-12):
+    if not (norms > 1e-12).all():
         return None
     explicit: list = [None] * len(pos)
     given = [i for i, g in enumerate(gens) if g is not None]
@@ -129,17 +130,17 @@ def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
                 or any(a.shape != shape for a in arrays)):
             return None  # (generators of different counts: one by one, still correct)
         g = np.stack(arrays)  # (c, m, 3)
-        if not np.all(np.isfinite(g)):
+        if not np.isfinite(g).all():
             return None
         g, gnorms = unit_rows(g)
-        if not np.all(gnorms > 0):
+        if not (gnorms > 0).all():
             return None
         n = normals[given]
         cosine = g[..., 0] * n[:, None, 0] + g[..., 1] * n[:, None, 1] + g[..., 2] * n[:, None, 2]
         # a margin over the bound (which is positive, so no generator pulls either): a cosine
         # within rounding of it is left to the per-contact check, whose dot product may round
         # differently
-        if not np.all(cosine >= _MIN_COSINE * (1.0 + 1e-12)):
+        if not (cosine >= _MIN_COSINE * (1.0 + 1e-12)).all():
             return None
         g.setflags(write=False)
         for q, i in enumerate(given):
