@@ -248,6 +248,9 @@ class Stance(Value):
         if all(g is None for g in self.explicit):
             g = cone_edges(self.normals, self.mu, edges, cone)
             return g.reshape(-1, 3), np.repeat(np.arange(len(self)), g.shape[1])
+        if all(g is not None for g in self.explicit):  # (one concatenation, not a loop of them)
+            counts = [len(g) for g in self.explicit]
+            return np.concatenate(self.explicit), np.repeat(np.arange(len(self)), counts)
         parts, owner = [], []
         poly = None
         for i, gi in enumerate(self.explicit):

@@ -280,28 +280,81 @@ def _boundary(V):
     return C, N, off, _outside(V, C, N, off)
 
 
-def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
-    if res.status == "empty":
-        return ConvexPolygon.empty()
-    if res.status == "plane":
-        return ConvexPolygon.plane()
+@njit(cache=True)
+def _boundaries(V, starts, offsets):
+    """:func:`_boundary` of ``S`` counter-clockwise vertex lists at once (list ``s`` is
+    ``V[starts[s]:starts[s + 1]]``), each moved by its ``offsets[s]`` last: the corners, edge
+    normals and offsets of all of them stacked (list ``s``'s are rows ``at[s]:at[s + 1]``), how far
+    each misses a certified vertex and each one's size (1 + its largest centred coordinate). One
+    compiled call for a batch of sections instead of several numpy calls each."""
+    S = offsets.shape[0]
+    Vo = np.empty((V.shape[0], 2))
+    No = np.empty((V.shape[0], 2))
+    oo = np.empty(V.shape[0])
+    at = np.zeros(S + 1, dtype=np.int64)
+    lost = np.empty(S)
+    size = np.empty(S)
+    pos = 0
+    for s in range(S):
+        C, N, off, miss = _boundary(V[starts[s]:starts[s + 1]])
+        n = C.shape[0]
+        big = 0.0
+        for q in range(n):
+            big = max(big, abs(C[q, 0]), abs(C[q, 1]))
+            Vo[pos + q, 0] = C[q, 0] + offsets[s, 0]
+            Vo[pos + q, 1] = C[q, 1] + offsets[s, 1]
+        for q in range(N.shape[0]):
+            No[pos + q, 0] = N[q, 0]
+            No[pos + q, 1] = N[q, 1]
+            oo[pos + q] = off[q] + (N[q, 0] * offsets[s, 0] + N[q, 1] * offsets[s, 1])
+        size[s] = 1.0 + big
+        lost[s] = miss
+        pos += n
+        at[s + 1] = pos
+    return Vo, No, oo, at, lost, size
+
+
+def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> list[ConvexPolygon]:
+    """:func:`_polygon_from_shadow` of a batch (``offsets`` ``(S, 2)``): the bounded ones' corners
+    and half-planes by one :func:`_boundaries` call, then each polygon checked as it is built
+    (:class:`ConvexPolygon`'s own check). A single section is the batch of one (the same bits)."""
+    out: list[ConvexPolygon | None] = [None] * len(results)
+    bounded = [i for i, r in enumerate(results) if r.status == "bounded"]
+    for i, r in enumerate(results):
+        if r.status == "empty":
+            out[i] = ConvexPolygon.empty()
+        elif r.status == "plane":
+            out[i] = ConvexPolygon.plane()
+        elif r.status != "bounded":
+            out[i] = ConvexPolygon.from_halfplanes(r.normals, r.supports).translated(offsets[i])
+    if not bounded:
+        return out  # type: ignore[return-value]
     # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
     # and moved to the world last, so that tolerances relative to the section's size do not grow
     # with its distance from the origin
-    if res.status == "bounded":
-        V, N, off, lost = _boundary(res.vertices)  # already counter-clockwise
-        size = 1.0 + float(np.abs(V).max())
-        if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
-            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
+    counts = np.array([len(results[i].vertices) for i in bounded])
+    starts = np.zeros(len(bounded) + 1, dtype=np.int64)
+    np.cumsum(counts, out=starts[1:])
+    V = np.concatenate([results[i].vertices for i in bounded])  # each already counter-clockwise
+    Vo, No, oo, at, lost, size = _boundaries(V, starts, np.ascontiguousarray(offsets[bounded]))
+    for arr in (Vo, No, oo):
+        arr.setflags(write=False)  # fresh arrays: their rows become the polygons' own, not copied
+    for q, i in enumerate(bounded):
+        if lost[q] > 1e-9 * size[q]:  # simplifying the certified vertices must not lose any of them
+            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost[q]:.1e} m",
                               5, "shadow")
-        V = V + offset
-        if len(V) < 3:
-            return ConvexPolygon.from_vertices(V)
-        off = off + N @ offset
-        for arr in (V, N, off):
-            arr.setflags(write=False)  # fresh arrays: frozen in place, not copied
-        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
-    return ConvexPolygon.from_halfplanes(res.normals, res.supports).translated(offset)
+        a, b = at[q], at[q + 1]
+        if b - a < 3:
+            out[i] = ConvexPolygon.from_vertices(Vo[a:b])
+        else:
+            out[i] = ConvexPolygon(No[a:b], oo[a:b], Vo[a:b], _NO_RAYS, False, Vo[a:b])  # checked
+    return out  # type: ignore[return-value]
+
+
+def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
+    """The section's polygon from one shadow result (the batch of one of
+    :func:`_polygons_from_shadows`)."""
+    return _polygons_from_shadows([res], np.asarray(offset, dtype=float).reshape(1, 2))[0]
 
 
 def _check(method, edges, cone):
@@ -537,12 +590,17 @@ def _solve_group(out: list, stances: Sequence[Stance], idx: Sequence[int], A, b,
     """Shadow of one batch (``A``, ``b``, ``L`` of the stances ``idx``) into ``out``; a stance whose
     certificate fails, or (with limits) whose section is empty, is recomputed by the single path
     (its fallback, its empty reason)."""
-    for i, res, off in zip(idx, shadow(A, b, L), offset, strict=True):
-        if res.status == "failed" or (base is not None and res.status == "empty"):
+    results = shadow(A, b, L)
+    alone = [res.status == "failed" or (base is not None and res.status == "empty") for res in results]
+    solved = [q for q, x in enumerate(alone) if not x]
+    polys = dict(zip(solved, _polygons_from_shadows([results[q] for q in solved], offset[solved]),
+                     strict=True))
+    for q, (i, res) in enumerate(zip(idx, results, strict=True)):
+        if alone[q]:
             out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w,
                                         force_limits=None if per is None else per[i])
             continue
-        poly = _polygon_from_shadow(res, off)
+        poly = polys[q]
         if base is not None and poly.is_empty:
             out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
             continue
@@ -564,14 +622,17 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
     points = np.ascontiguousarray(stance.positions[owner])
     A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
     out = []
-    for v, res in enumerate(shadow(A, b, L)):
+    results = shadow(A, b, L)
+    solved = [v for v, res in enumerate(results) if res.status != "failed"]
+    polys = dict(zip(solved, _polygons_from_shadows([results[v] for v in solved], offset[solved]),
+                     strict=True))
+    for v, res in enumerate(results):
         if res.status == "failed":
             out.append(polyhedral_section(stance, edges, cone, "shadow", Wrench3(F[v], T[v])))
             continue
         frame = frames[v]
         frame.setflags(write=False)
-        out.append(_wrap(_polygon_from_shadow(res, offset[v]), frame, "shadow", edges, cone,
-                         res.certificate, {"pivots": res.pivots}))
+        out.append(_wrap(polys[v], frame, "shadow", edges, cone, res.certificate, {"pivots": res.pivots}))
     return out
 
 
