@@ -529,7 +529,11 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     if force_limits is None or isinstance(force_limits, ForceLimits):
         per = [force_limits] * len(stances)
     else:
-        per = list(force_limits)
+        try:
+            per = list(force_limits)
+        except TypeError as exc:
+            raise StanceError("cross_sections: force_limits must be a ForceLimits, a sequence of them, "
+                              "or None") from exc
         if len(per) != len(stances):
             raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
                               f"{len(stances)} stances")
