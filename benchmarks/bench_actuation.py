@@ -49,9 +49,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import io
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -179,14 +181,28 @@ def run_trajectory(cd, robot: str, mode: str, n: int, loops: int) -> dict:
     t_jl, _, out = _common.time_call(jetleg_loop, loops, loops, 0.0)
     Js = [J for _, J in out]
     t_sl, _, regions = _common.time_call(stancelab_batch, loops, 10 * loops, 0.5)
+
+    def fresh(solve) -> float:
+        """Median time of ``solve(stances, w, limits)`` on inputs built anew (untimed) for every
+        repeat: a stance caches its cone generators, so a repeat on the same objects would be
+        faster than a trajectory's one pass."""
+        times = []
+        for _ in range(max(loops, 5)):
+            inputs = batch_inputs(params[0], feet, Js, mode)
+            gc.collect()
+            gc.disable()  # (as _common.time_call)
+            t0 = time.perf_counter()
+            solve(*inputs)
+            times.append(time.perf_counter() - t0)
+            gc.enable()
+        return float(np.median(times))
+
+    t_call = fresh(lambda st, w, lim: stance3d.cross_sections(st, wrench=w, force_limits=lim))
+    t_one = fresh(lambda st, w, lim: [stance3d.cross_section(s, wrench=w, force_limits=None if lim is None
+                                                             else lim[i]) for i, s in enumerate(st)])
     stances, w, limits = batch_inputs(params[0], feet, Js, mode)
-    t_call, _, _ = _common.time_call(lambda: stance3d.cross_sections(stances, wrench=w, force_limits=limits),
-                                     loops, 10 * loops, 0.5)
     singles = [stance3d.cross_section(s, wrench=w, force_limits=None if limits is None else limits[i])
                for i, s in enumerate(stances)]
-    t_one, _, _ = _common.time_call(lambda: [stance3d.cross_section(
-        s, wrench=w, force_limits=None if limits is None else limits[i]) for i, s in enumerate(stances)],
-        loops, 10 * loops, 0.5)
     jl = [ConvexPolygon.from_points(h) for h, _ in out]
     return {"robot": robot, "mode": mode, "configurations": n, "jetleg_total_s": t_jl,
             "stancelab_batch_total_s": t_sl, "stancelab_batch_call_s": t_call,
@@ -308,8 +324,8 @@ def main(argv=None) -> int:
           "Per configuration: jet-leg's loop over the configurations (its IK, Jacobians, matrices and "
           "projection each time), and stancelab's construction of every stance and limit plus one "
           "`cross_sections` call, each divided by the number of configurations; then the "
-          "`cross_sections` call alone (stances and limits built beforehand) and, for comparison, "
-          "`cross_section` once per configuration (construction not included). H: the largest "
+          "`cross_sections` call alone (fresh stances and limits built beforehand, untimed) and, for "
+          "comparison, `cross_section` once per configuration (likewise). H: the largest "
           "Hausdorff distance over the trajectory (to jet-leg: its linearised torque hexahedra "
           "differ from the exact limits, as in the single-call table).", "",
           _common.markdown_table(th, tb), "",

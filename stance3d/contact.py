@@ -24,6 +24,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from stance2d.contact import MU_MAX, MU_WHY
 from stance2d.errors import StanceError
@@ -104,6 +105,33 @@ def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
     return g
 
 
+@njit(cache=True)
+def _unit_rows3(rows):
+    """:func:`stance2d.validate.unit_rows` of finite rows ``(n, 3)``, compiled, by the same
+    arithmetic in the same order (the largest component, the scaled squares summed left to
+    right as numpy's reduction does, the same unit test), so the same bits: ~1 us instead of
+    ~20 us of numpy calls, paid for every stance built."""
+    n = rows.shape[0]
+    out = np.empty((n, 3))
+    norms = np.empty(n)
+    eps4 = 4.0 * 2.220446049250313e-16
+    for i in range(n):
+        big = max(abs(rows[i, 0]), abs(rows[i, 1]), abs(rows[i, 2]))
+        d = big if big > 0 else 1.0
+        s0, s1, s2 = rows[i, 0] / d, rows[i, 1] / d, rows[i, 2] / d
+        acc = s0 * s0
+        acc = acc + s1 * s1
+        acc = acc + s2 * s2
+        length = np.sqrt(acc)
+        norms[i] = big * length
+        if abs(norms[i] - 1.0) <= eps4:
+            out[i, 0], out[i, 1], out[i, 2] = rows[i, 0], rows[i, 1], rows[i, 2]
+        else:
+            q = length if length > 0 else 1.0
+            out[i, 0], out[i, 1], out[i, 2] = s0 / q, s1 / q, s2 / q
+    return out, norms
+
+
 def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
                     gens: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
     """:meth:`Stance.from_arrays`'s contacts checked and normalised all at once, by the same
@@ -115,7 +143,7 @@ def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
     # NaN and inf mu fail the range test itself)
     if not (np.isfinite(pos).all() and np.isfinite(nor).all() and ((mus >= 0.0) & (mus <= MU_MAX)).all()):
         return None
-    normals, norms = unit_rows(nor)
+    normals, norms = _unit_rows3(np.ascontiguousarray(nor))
     if not (norms > 1e-12).all():
         return None
     explicit: list = [None] * len(pos)
@@ -132,7 +160,9 @@ def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
         g = np.stack(arrays)  # (c, m, 3)
         if not np.isfinite(g).all():
             return None
-        g, gnorms = unit_rows(g)
+        c, m = g.shape[:2]
+        flat, gnorms = _unit_rows3(np.ascontiguousarray(g.reshape(-1, 3)))
+        g = flat.reshape(c, m, 3)
         if not (gnorms > 0).all():
             return None
         n = normals[given]
