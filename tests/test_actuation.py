@@ -306,6 +306,10 @@ def test_random_stances_with_normal_limits_agree_across_methods_and_with_an_lp(s
     for method in ("vertex-enumeration", "projection"):
         other = stance3d.cross_section(stance, method=method, force_limits=lim)
         assert other.hausdorff(shadow) <= LP_TOL * max(1.0, float(np.abs(shadow.vertices).max()))
+    if shadow.dimension < 2:
+        # a point or a segment has no inside: the edge test below would call points off it feasible
+        event("limited region a point or a segment")
+        return
     # a direct LP at points just inside and outside each edge (world forces, unit weight)
     g, owner = stance.generators(8, "inscribed")
     g = g / np.linalg.norm(g, axis=1, keepdims=True)
