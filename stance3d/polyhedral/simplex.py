@@ -223,6 +223,19 @@ def _lu_solve_t(a, piv, v, y):
 
 
 @njit(cache=True)
+def _unit_row(M, j):
+    """The row ``i`` where column ``j`` of ``M`` is the unit vector ``e_i`` (one entry, exactly
+    1), else -1."""
+    row = -1
+    for i in range(M.shape[0]):
+        if M[i, j] != 0.0:
+            if row >= 0 or M[i, j] != 1.0:
+                return -1
+            row = i
+    return row
+
+
+@njit(cache=True)
 def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     """Recompute by a fresh solve the vertex of each basis that is optimal over an arc of
     positive width (``keep``; vertex into ``verts``) and certify those bases: feasible, and dual feasible
@@ -259,14 +272,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
     unit_at = np.full(m + rows, -1, dtype=np.int64)
     for j in range(m):
-        row = -1
-        for i in range(rows):
-            if sA[i, j] != 0.0:
-                if row >= 0 or sA[i, j] != 1.0:
-                    row = -2
-                    break
-                row = i
-        unit_at[j] = row if row >= 0 else -1
+        unit_at[j] = _unit_row(sA, j)
     for i in range(rows):
         unit_at[m + i] = i
     covered = np.zeros(rows, dtype=np.bool_)
@@ -458,13 +464,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     for j in range(m):
         if L[0, j] != 0.0 or L[1, j] != 0.0:
             continue
-        row = -1
-        for i in range(rows):
-            if T[i, j] != 0.0:
-                if row >= 0 or T[i, j] != 1.0:
-                    row = -2
-                    break
-                row = i
+        row = _unit_row(T, j)
         if row >= 0 and basis[row] >= m:
             inb[basis[row]] = False
             basis[row] = j
