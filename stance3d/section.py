@@ -17,7 +17,7 @@ from stance2d.errors import StanceError
 
 from .contact import Stance
 from .exact.limited import limited_exact_section
-from .exact.section import ExactSection, exact_section
+from .exact.section import ExactSection, exact_section, exact_sections
 from .limits import ForceLimits, as_limits
 from .polyhedral.section import CrossSection, polyhedral_section, polyhedral_sections
 from .problem import Projection, Wrench3, as_stance, as_wrench3
@@ -86,7 +86,8 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
                    force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
                    ) -> list[CrossSection] | list[ExactSection]:
     """:func:`cross_section` for many stances in one call (polyhedral: the shadow method, stances
-    of equal size solved as one batch; exact: one by one, ``tol`` and ``solver`` as for
+    of equal size solved as one batch; exact: the stances without force limits as one batch,
+    :func:`stance3d.exact.section.exact_sections`, ``tol`` and ``solver`` as for
     :func:`cross_section`). ``force_limits``: one :class:`ForceLimits` for all stances, or one
     (or ``None``) per stance."""
     opts = _options("cross_sections", friction, dict(edges=edges, cone=cone, tol=tol, solver=solver,
@@ -105,9 +106,11 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
                                   f"{type(s).__name__}")
         w = as_wrench3(wrench)
         per = _per_stance(opts.pop("force_limits", None), len(stances))
-        return [exact_section(s, w, **opts) if lim is None
-                else limited_exact_section(s, w, as_limits(lim, s, "cross_sections"), **opts)
-                for s, lim in zip(stances, per, strict=True)]
+        # the stances without force limits as one batch (exact_sections), the others one by one
+        plain = [i for i, lim in enumerate(per) if lim is None]
+        out = dict(zip(plain, exact_sections([stances[i] for i in plain], w, **opts), strict=True))
+        return [out[i] if lim is None else limited_exact_section(s, w, as_limits(lim, s, "cross_sections"), **opts)
+                for i, (s, lim) in enumerate(zip(stances, per, strict=True))]
     return polyhedral_sections(stances, wrench=wrench, **opts)
 
 

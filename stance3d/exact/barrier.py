@@ -655,6 +655,40 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     return status, outer, P, Wf, Y, rays, steps
 
 
+@njit(cache=True, error_model="numpy")
+def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
+    """:func:`support_batch` for the directions of many stances with the same number of contacts
+    in one call: ``B`` ``(S, k, 3, 4)``, ``E`` ``(S, k, 3, 2)``, ``b`` ``(S, 4)``, ``off`` ``(S, 2)``,
+    ``t_final`` and ``t_warm`` ``(S,)`` per stance, ``sid`` ``(D,)`` the stance of each direction.
+    Each direction is solved exactly as :func:`support_batch` solves it (same steps, same
+    checks), so a batch gives the single calls' answers."""
+    D = C.shape[0]
+    k = B.shape[1]
+    status = np.full(D, OK, dtype=np.int64)
+    outer = np.full(D, np.inf)
+    P = np.full((D, 2), np.nan)
+    Wf = np.zeros((D, k, 3))
+    Y = np.zeros((D, 4))
+    rays = np.full((D, 2), np.nan)
+    steps = np.zeros(D, dtype=np.int64)
+    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5), _work(k + 1, 5),
+          _work(k, 4), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)), np.empty((k + 1, 3)))
+    y = np.empty(4)
+    for d in range(D):
+        s = sid[d]
+        for q in range(4):
+            y[q] = Y0[d, q]
+        done = _solve_one(B[s], E[s], b[s], off[s], C[d], y, warm[d], t_final[s], t_warm[s], ws, d, status,
+                          outer, P, Wf, Y, rays, steps)
+        if warm[d] and not done:
+            outer[d] = np.inf
+            P[d, 0] = np.nan
+            P[d, 1] = np.nan
+            _solve_one(B[s], E[s], b[s], off[s], C[d], y, False, t_final[s], t_warm[s], ws, d, status, outer,
+                       P, Wf, Y, rays, steps)
+    return status, outer, P, Wf, Y, rays, steps
+
+
 def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray | None, int]:
     """A strictly feasible dual point ``y`` ``(4,)`` for direction ``c`` ``(2,)`` (every
     ``u_i(y) = B_i y - E_i c`` strictly inside ``Q``) by phase I, and its Newton steps; ``None``

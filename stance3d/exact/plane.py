@@ -190,3 +190,71 @@ def distance_scan(V, H):
             dirs[a, 0] = (V[a, 0] - bx) / best
             dirs[a, 1] = (V[a, 1] - by) / best
     return dist, dirs
+
+
+@njit(cache=True, error_model="numpy")
+def support(V, C):
+    """``max_v C_j . v`` over the vertices ``V`` ``(n, 2)`` (ccw around a convex polygon, or one or
+    two points) for each row of ``C`` ``(m, 2)``: the directions are taken in angular order and
+    the maximising vertex followed around (it turns monotonically with the direction), so the
+    cost is O(n + m log m) rather than the O(n m) of a product; each maximum is confirmed against
+    its two neighbours, and rows are scanned in full when the polygon has fewer than 3 vertices."""
+    n, m = V.shape[0], C.shape[0]
+    out = np.full(m, -np.inf)
+    if n == 0 or m == 0:
+        return out
+    if n < 3:
+        for j in range(m):
+            for a in range(n):
+                out[j] = max(out[j], C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1])
+        return out
+    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
+    j0 = order[0]
+    e = 0
+    best = -np.inf
+    for a in range(n):
+        s = C[j0, 0] * V[a, 0] + C[j0, 1] * V[a, 1]
+        if s > best:
+            best, e = s, a
+    for jj in range(m):
+        j = order[jj]
+        c0, c1 = C[j, 0], C[j, 1]
+        cur = c0 * V[e, 0] + c1 * V[e, 1]
+        steps = 0
+        while steps < n:  # climb forward (ccw) while the next vertex is not lower
+            f = e + 1 if e + 1 < n else 0
+            s = c0 * V[f, 0] + c1 * V[f, 1]
+            if s >= cur:
+                e, cur = f, s
+                steps += 1
+            else:
+                break
+        b = e - 1 if e > 0 else n - 1
+        cur = max(cur, c0 * V[b, 0] + c1 * V[b, 1])
+        out[j] = cur
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def ring(P, same):
+    """:func:`hull` of ``P`` with consecutive hull vertices within ``same`` (in both coordinates)
+    of the last one kept merged into it, as :meth:`stance2d.ConvexPolygon.from_points` merges
+    points a few ulps apart (whose edge normal would be rounding noise)."""
+    H = hull(P)
+    n = H.shape[0]
+    if n < 2:
+        return H
+    keep = np.ones(n, dtype=np.bool_)
+    last = 0
+    for a in range(1, n):
+        if abs(H[a, 0] - H[last, 0]) <= same and abs(H[a, 1] - H[last, 1]) <= same:
+            keep[a] = False
+        else:
+            last = a
+    # the ring closes: the last kept vertex may duplicate the first
+    a = n - 1
+    while a > 0 and not keep[a]:
+        a -= 1
+    if a > 0 and abs(H[a, 0] - H[0, 0]) <= same and abs(H[a, 1] - H[0, 1]) <= same:
+        keep[a] = False
+    return H[keep].copy()

@@ -20,7 +20,7 @@ limit is reached.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +33,14 @@ MAX_ROUNDS = 80
 STALL_ROUNDS = 15  # rounds without a 0.1% better bound before giving up
 MAX_SOLVES = 60_000
 ANGLE_TOL = 1e-13  # rad: directions closer than this are one direction
+# Curvature-aware splitting (:func:`_splits`): an outer vertex at gap g between two solved
+# directions an angle da apart, on an arc of radius R, has g ~ R da^2 / 4, so m equal pieces leave
+# g / m^2. The interval is cut into m = ceil(sqrt(g / (SPLIT_MARGIN tol))) pieces (the margin
+# absorbs curvature varying over the interval), at most MAX_SPLIT per round: far from converged the
+# local circle is a poor model (a corner, a flat edge) and bisection-like steps are cheaper.
+SPLIT_MARGIN = 1.0
+MAX_SPLIT = 8
+HELD = 4.0  # the previous step's prediction held: the gap is within this factor of it
 
 Oracle = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple]
 
@@ -89,6 +97,9 @@ class Bracket:
     best_round: int = 0
     rounds: int = 1
     seeded: bool = False
+    # per solved direction, the gap its adjacent intervals were predicted to have (inf: none):
+    # a bisection of a vertex at gap g predicts g / 4, a split into m pieces g / m^2
+    expect: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,26 +215,40 @@ def gap(br: Bracket, tol: float) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def next_directions(br: Bracket, dist: np.ndarray, dirs: np.ndarray, bound: float, tol: float,
-                    n0: int) -> np.ndarray:
-    """The new unit directions to solve: the proposals of the far outer vertices, bisections
-    at the edge of the recession cone's polar, directions in the polar when nothing is bounded
-    yet, and a finer uniform set when the bound is still infinite; none already solved."""
+                    n0: int) -> tuple[np.ndarray, np.ndarray]:
+    """The new unit directions to solve: the proposals of the far outer vertices (and the
+    splits of those on curved arcs, :func:`_splits`), bisections at the edge of the recession
+    cone's polar, directions in the polar when nothing is bounded yet, and a finer uniform set
+    when the bound is still infinite; none already solved. With each, the gap predicted for its
+    intervals (``Bracket.expect``)."""
     S = br.S
     far = (dist > tol) & np.isfinite(dist)
-    new = [_proposals(S, _solved_angles(S), br.outer[far], dirs[far]), _bisections(S)]
+    old = _solved_angles(S)
+    props, pexp = _proposals(S, old, br.outer[far], dirs[far], dist[far])
+    splits, sexp = _splits(S, br.expect, dirs[far], dist[far], tol)
+    new = [props, _bisections(S), splits]
+    exp = [pexp, np.full(len(new[1]), np.inf), sexp]
     if not np.any(S.status == kb.OK):
         new.append(_polar_directions(S.rays[np.all(np.isfinite(S.rays), axis=1)], n0))
     if not np.isfinite(bound) and not len(new[0]):
         new.append(uniform(4 * n0 * br.rounds))
-    return _fresh(np.vstack(new), S.C)
+    exp += [np.full(len(x), np.inf) for x in new[3:]]
+    C, keep = _fresh(np.vstack(new), S.C)
+    return C, np.concatenate(exp)[keep]
 
 
-def solve(br: Bracket, oracle: Oracle, C: np.ndarray) -> tuple[Bracket, tuple]:
+def solve(br: Bracket, oracle: Oracle, C: np.ndarray, expect: np.ndarray | None = None) -> tuple[Bracket, tuple]:
     """``br`` with the directions ``C`` solved (warm-started from the bracketing solved
     directions), and the oracle's outputs for them."""
     Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
-    res = oracle(C, Y0, warm)
-    return dataclasses.replace(br, S=Supports.join(br.S, res, C), rounds=br.rounds + 1), res
+    return joined(br, C, expect, oracle(C, Y0, warm))
+
+
+def joined(br: Bracket, C: np.ndarray, expect: np.ndarray | None, res: tuple) -> tuple[Bracket, tuple]:
+    """``br`` with the oracle's outputs ``res`` for the new directions ``C`` appended."""
+    expect = np.full(len(C), np.inf) if expect is None else expect
+    return dataclasses.replace(br, S=Supports.join(br.S, res, C), rounds=br.rounds + 1,
+                               expect=np.concatenate([br.expect, expect])), res
 
 
 def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_window: float, n0: int = 8,
@@ -233,11 +258,26 @@ def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_windo
     to, ``max_window`` the largest a bounded one grows it to. It stops at ``tol``, when the
     bound has not improved by 0.1% for ``STALL_ROUNDS`` rounds (support gaps that cannot close
     -- a reference solver's tolerance -- would double the directions each round), after
-    ``MAX_ROUNDS`` rounds or past ``MAX_SOLVES`` directions."""
+    ``MAX_ROUNDS`` rounds or past ``MAX_SOLVES`` directions. :func:`refinement` is the same loop
+    as a generator, for callers that solve many stances' directions together."""
+    run = refinement(data, tol, window, max_window, n0, seed)
+    request = next(run)
+    try:
+        while True:
+            request = run.send(oracle(*request))
+    except StopIteration as stop:
+        return stop.value
+
+
+def refinement(data: ExactData, tol: float, window: float, max_window: float, n0: int = 8,
+               seed: Callable[[], np.ndarray] | None = None) -> Generator[tuple, tuple, Refinement]:
+    """:func:`refine` as a generator: it yields the oracle's arguments ``(C, Y0, warm)`` for
+    each round, is sent the oracle's outputs, and returns the :class:`Refinement`."""
     C = uniform(n0)
-    res = oracle(C, np.zeros((n0, 4)), np.zeros(n0, np.bool_))
+    res = yield C, np.zeros((n0, 4)), np.zeros(n0, np.bool_)
     S = Supports.join(None, res, C)
-    br = Bracket(S, _plane.box(data.centre, window), np.zeros((0, 2)), np.zeros((0, 2)), window)
+    br = Bracket(S, _plane.box(data.centre, window), np.zeros((0, 2)), np.zeros((0, 2)), window,
+                 expect=np.full(n0, np.inf))
     while True:
         cut_br = cut(data, br, C, res[1])
         if cut_br is None:
@@ -250,10 +290,11 @@ def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_windo
         if (bound <= tol or br.rounds >= MAX_ROUNDS or br.rounds - br.best_round >= STALL_ROUNDS
                 or len(br.S.C) >= MAX_SOLVES):
             return done
-        C = next_directions(br, dist, dirs, bound, tol, n0)
+        C, expect = next_directions(br, dist, dirs, bound, tol, n0)
         if not len(C):
             return done
-        br, res = solve(br, oracle, C)
+        Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
+        br, res = joined(br, C, expect, (yield C, Y0, warm))
 
 
 def _solved_angles(S: Supports) -> np.ndarray:
@@ -282,6 +323,62 @@ def _warm_starts(C_old, Y_old, ok_old, C_new):
     warm = good & (al > 0) & (be > 0)
     Y0[warm] = al[warm, None] * Y_old[i[warm]] + be[warm, None] * Y_old[j[warm]]
     return Y0, warm
+def _splits(S: Supports, expect: np.ndarray, dirs: np.ndarray, dist: np.ndarray,
+            tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Extra directions for far outer vertices on curved arcs, and the gap each predicts: the
+    solved directions with both a certified half-plane and a certified point that bracket a
+    vertex's proposal ``dirs`` (gap ``dist``) cut their interval into ``m`` equal pieces (module
+    constants ``SPLIT_MARGIN``, ``MAX_SPLIT``), the proposal itself (solved anyway, by
+    :func:`_proposals`) standing in for the split point nearest it. Only where the gap behaves
+    as on an arc: the interval's gap is within a factor 4 of what its newer end predicted
+    (``expect``: the previous step's model held -- a flat edge closes at once instead), or
+    either neighbouring interval turns with a radius within a factor 2 of its own and the gap
+    is within a factor 2 of that circle's. One split per interval (its largest gap)."""
+    both = np.isfinite(S.outer) & np.all(np.isfinite(S.P), axis=1)
+    none = np.zeros((0, 2)), np.zeros(0)
+    if len(dirs) == 0 or both.sum() < 3:
+        return none
+    a = np.arctan2(S.C[both, 1], S.C[both, 0])
+    order = np.argsort(a)
+    a, P, ex = a[order], S.P[both][order], expect[both][order]
+    n = len(a)
+    # per interval j (sorted directions j, j + 1): its turn, and the radius its chord implies
+    w_all = (np.roll(a, -1) - a) % (2 * np.pi)
+    chord = np.hypot(*(np.roll(P, -1, axis=0) - P).T)
+    R = chord / np.where(w_all > 0, w_all, np.inf)
+    ap = np.arctan2(dirs[:, 1], dirs[:, 0])
+    hi = np.searchsorted(a, ap) % n
+    lo = (hi - 1) % n
+    width = w_all[lo]
+    m0 = np.ceil(np.sqrt(dist / (SPLIT_MARGIN * tol)))
+    Rm = R[lo]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        predicted = np.minimum(ex[lo], ex[hi])
+        held = np.abs(np.log(dist / predicted)) < np.log(HELD)
+        near = lambda x: (x >= 0.5 * Rm) & (x <= 2.0 * Rm)  # noqa: E731
+        circle = (near(R[(lo - 1) % n]) | near(R[hi])) & (np.abs(np.log(dist / (Rm * width ** 2 / 4))) < np.log(2))
+    pick = (m0 >= 3) & (width > 0) & (width < np.pi) & (held | circle)
+    if not pick.any():
+        return none
+    idx = np.flatnonzero(pick)
+    idx = idx[np.argsort(-dist[idx], kind="stable")]
+    _, first = np.unique(lo[idx], return_index=True)
+    sel = idx[first]
+    m = np.minimum(m0[sel], MAX_SPLIT).astype(int)
+    frac = ((ap[sel] - a[lo[sel]]) % (2 * np.pi)) / width[sel]
+    # one more piece where that puts a split point on the proposal
+    m += (np.abs(frac * m - np.round(frac * m)) >= 0.25) & (m < MAX_SPLIT)
+    j = np.round(frac * m).astype(int)  # the split point the proposal stands in for
+    on = (j >= 1) & (j <= m - 1) & (np.abs(frac * m - j) < 0.25)
+    start = np.cumsum(m - 1) - (m - 1)
+    which = np.repeat(np.arange(len(sel)), m - 1)
+    piece = np.arange(len(which)) - start[which] + 1  # 1 .. m - 1
+    keep = ~(on[which] & (piece == j[which]))
+    which, piece = which[keep], piece[keep]
+    ang = a[lo[sel]][which] + width[sel][which] * piece / m[which]
+    return np.column_stack([np.cos(ang), np.sin(ang)]), (dist[sel] / m ** 2)[which]
+
+
 def _polar_directions(R: np.ndarray, n: int) -> np.ndarray:
     """``n`` directions strictly inside the polar of the cone spanned by the recession
     directions ``R`` found so far (the only directions in which the section can be bounded),
@@ -323,30 +420,36 @@ def _angular_gap(ang: np.ndarray, old_sorted: np.ndarray) -> np.ndarray:
     return np.minimum(np.minimum(d_lo, d_hi), 2 * np.pi - np.maximum(d_lo, d_hi))
 
 
-def _fresh(C: np.ndarray, C_old: np.ndarray) -> np.ndarray:
-    """Unit directions of C not already solved (nor repeated), to ANGLE_TOL."""
+def _fresh(C: np.ndarray, C_old: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions of C not already solved (nor repeated), to ANGLE_TOL, and the indices of
+    the rows of C they come from."""
     if not len(C):
-        return C
+        return C, np.zeros(0, dtype=int)
     C = C / np.linalg.norm(C, axis=1, keepdims=True)
-    ang = np.sort(np.arctan2(C[:, 1], C[:, 0]))
+    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]), kind="stable")
+    ang = np.arctan2(C[order, 1], C[order, 0])
     keep = np.append(True, np.diff(ang) > ANGLE_TOL)
-    ang = ang[keep]
-    ang = ang[_angular_gap(ang, np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))) > ANGLE_TOL]
-    return np.column_stack([np.cos(ang), np.sin(ang)])
+    ang, order = ang[keep], order[keep]
+    new = _angular_gap(ang, np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))) > ANGLE_TOL
+    ang, order = ang[new], order[new]
+    return np.column_stack([np.cos(ang), np.sin(ang)]), order
 
 
-def _proposals(S: Supports, old: np.ndarray, V: np.ndarray, dirs: np.ndarray) -> np.ndarray:
+def _proposals(S: Supports, old: np.ndarray, V: np.ndarray, dirs: np.ndarray,
+               dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """New directions for the outer vertices ``V`` that are too far from inner (``old``: the
     sorted angles of the solved directions): the direction
     from the nearest inner point, or -- where that one is solved already (a vertex on the
     window of an unbounded section, whose nearest inner point lies on the window too) -- the
-    bisectors between the half-plane through the vertex and its angular neighbours."""
+    bisectors between the half-plane through the vertex and its angular neighbours. With each,
+    the gap predicted next to it: a quarter of its vertex's gap ``dist`` (a bisection of an
+    arc), ``inf`` for the bisectors."""
     if not len(V):
-        return dirs
+        return dirs, dist / 4
     stale = _angular_gap(np.arctan2(dirs[:, 1], dirs[:, 0]), old) <= ANGLE_TOL
     ok = np.isfinite(S.outer)
     if not stale.any() or ok.sum() < 2:
-        return dirs
+        return dirs, dist / 4
     C, h = S.C[ok], S.outer[ok]
     order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
     rank = np.empty(len(order), dtype=int)
@@ -358,7 +461,7 @@ def _proposals(S: Supports, old: np.ndarray, V: np.ndarray, dirs: np.ndarray) ->
     prev, nxt = order[(rank[j] - 1) % len(order)], order[(rank[j] + 1) % len(order)]
     extra = np.vstack([C[j] + C[prev], C[j] + C[nxt]])
     extra = extra[np.linalg.norm(extra, axis=1) > 1e-12]
-    return np.vstack([dirs[~stale], extra])
+    return np.vstack([dirs[~stale], extra]), np.concatenate([dist[~stale] / 4, np.full(len(extra), np.inf)])
 
 
 __all__ = ["Bracket", "Refinement", "Supports", "refine", "uniform"]

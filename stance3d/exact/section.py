@@ -39,6 +39,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import types
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -54,7 +55,7 @@ from ..problem import Wrench3, as_stance
 from . import barrier as kb
 from . import plane as _plane
 from .data import ExactData, exact_data, length_scale
-from .refine import Refinement, Supports, refine, uniform
+from .refine import Refinement, Supports, refine, refinement, uniform
 
 SOLVERS = ("native", "cvxpy", "clarabel")
 # relative slack below which a force counts as on its cone boundary (sliding) or zero (broken);
@@ -280,16 +281,73 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
     oracle = with_narrower_rays(oracle, stance, wrench, stol)
     run = refine(data, oracle, stol, WINDOW / length, MAX_WINDOW / length,
                  seed=lambda: data.from_world(_inscribed_points(stance, wrench)))
+    return _finish(data, run, stance, wrench, tol, solver, stats)
+
+
+def _finish(data: ExactData, run: Refinement, stance: Stance, wrench: Wrench3 | None, tol: float,
+            solver: str, stats: dict) -> ExactSection:
+    """The :class:`ExactSection` of a finished refinement: the statistics, the circumscribed
+    polyhedral cut of an unconverged outer bound, and :func:`_result`."""
     stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds)
     if run.empty:
         stats["empty_certificate"] = "certified half-planes with an empty intersection"
-    elif run.bound > stol:
+    elif run.bound > tol / data.length:
         run, cuts = _polyhedral_cut(data, run, stance, wrench)
         if cuts:
             stats["polyhedral_cuts"] = cuts
     if run.relaxed:
-        stats["relaxed"] = run.relaxed * length
+        stats["relaxed"] = run.relaxed * data.length
     return _result(data, run, tol, solver, stats)
+
+
+def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol: float = 1e-6,
+                   solver: str = "native") -> list[ExactSection]:
+    """:func:`exact_section` of each stance, the native solver's support solves of all stances
+    done together: the refinements (:func:`stance3d.exact.refine.refinement`) advance in
+    lockstep, and each round's new directions of every stance with the same number of contacts
+    go to one compiled call (:func:`stance3d.exact.barrier.support_multi`). Every direction is
+    solved and certified exactly as in :func:`exact_section`, so each result is the one a single
+    call gives. Stances that a single call treats specially (a reference ``solver``, a ``mu``
+    above ``RAY_MU``, an unreachable wrench component) are solved one by one."""
+    stances = [as_stance(s) for s in stances]
+    out: list[ExactSection | None] = [None] * len(stances)
+    jobs: dict[int, tuple] = {}
+    for i, st in enumerate(stances):
+        _, length = length_scale(st)
+        _check(tol, solver, length)
+        data = exact_data(st, wrench) if solver == "native" and not st.mu.max(initial=0.0) > RAY_MU else None
+        if data is None or data.unreachable > 1e-12:
+            out[i] = exact_section(st, wrench, tol, solver)
+            continue
+        stol = tol / length
+        seed = (lambda st=st, data=data: data.from_world(_inscribed_points(st, wrench)))
+        run = refinement(data, stol, WINDOW / length, MAX_WINDOW / length, seed=seed)
+        t = _t_final(len(data.B), stol)
+        jobs[i] = (st, data, run, t, next(run))
+    while jobs:
+        for k in sorted({len(job[1].B) for job in jobs.values()}):
+            group = [i for i, job in jobs.items() if len(job[1].B) == k]
+            reqs = [jobs[i][4] for i in group]
+            sid = np.repeat(np.arange(len(group)), [len(r[0]) for r in reqs])
+            res = kb.support_multi(np.stack([jobs[i][1].B for i in group]), np.stack([jobs[i][1].E for i in group]),
+                                   np.stack([jobs[i][1].b for i in group]),
+                                   np.stack([jobs[i][1].offset for i in group]), sid,
+                                   np.ascontiguousarray(np.vstack([r[0] for r in reqs])),
+                                   np.ascontiguousarray(np.vstack([r[1] for r in reqs])),
+                                   np.concatenate([r[2] for r in reqs]),
+                                   np.array([jobs[i][3] for i in group]), np.array([jobs[i][3] for i in group]))
+            ends = np.cumsum([len(r[0]) for r in reqs])
+            for g, i in enumerate(group):
+                lo, hi = ends[g] - len(reqs[g][0]), ends[g]
+                st, data, run, t, _ = jobs[i]
+                try:
+                    jobs[i] = (st, data, run, t, run.send(tuple(x[lo:hi] for x in res)))
+                except StopIteration as stop:
+                    del jobs[i]
+                    stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0,
+                             "length_scale": data.length}
+                    out[i] = _finish(data, stop.value, st, wrench, tol, solver, stats)
+    return out  # type: ignore[return-value]
 
 
 def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
@@ -384,7 +442,7 @@ def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: di
         # the smaller inner set is farther from outer: the bound is measured again
         bound = max(bound, float(_plane.distance_scan(outer, np.ascontiguousarray(inner))[0].max()))
     outer_poly = _outer_polygon(data, S, outer, run.half)
-    inner_poly = ConvexPolygon.from_points(data.to_world(inner))
+    inner_poly = _hull_polygon(data.to_world(inner))
     return section(inner_poly, outer_poly, bound, status, bound <= stol, S)
 
 
@@ -402,9 +460,9 @@ def _excess(P: np.ndarray, S: Supports) -> float:
     ok = np.isfinite(S.outer)
     if not len(P) or not ok.any():
         return 0.0
-    C, h = S.C[ok], S.outer[ok]
-    step = max(1, 1_000_000 // len(C))
-    return max(0.0, max(float((P[lo:lo + step] @ C.T - h).max()) for lo in range(0, len(P), step)))
+    # P is a convex hull (ccw): its support function per direction, O(n + m log m)
+    return max(0.0, float((_plane.support(np.ascontiguousarray(P), np.ascontiguousarray(S.C[ok]))
+                           - S.outer[ok]).max()))
 
 
 def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> ConvexPolygon:
@@ -418,7 +476,7 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
     # the clipping's micro-edges between near-parallel half-planes can leave a vertex turning
     # back by rounding (~1e-8 rad): its hull drops it, only ever enlarging this outer bound,
     # and keeps the remaining vertices on their certified lines
-    Vw = ConvexPolygon.from_points(Vw).vertices
+    Vw = _hull_polygon(Vw).vertices
     if len(Vw) < 3:
         return ConvexPolygon.from_points(Vw)
     ok = np.isfinite(S.outer)
@@ -430,6 +488,23 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
     for x in frozen:
         x.setflags(write=False)
     return ConvexPolygon(frozen[0], frozen[1], frozen[2], frozen[3], False, frozen[4])
+
+
+def _hull_polygon(P: np.ndarray) -> ConvexPolygon:
+    """:meth:`ConvexPolygon.from_points` of ``P`` ``(n, 2)`` (m) by the compiled hull of
+    :mod:`stance3d.exact.plane` (the same monotone chain, turn test and merging of points a few
+    ulps apart), checked as a ring by :meth:`ConvexPolygon.from_vertices`; ``from_points``
+    itself (interpreted, ~2 us per point) only if that check refuses it or the hull is
+    degenerate."""
+    P = np.ascontiguousarray(P, dtype=float)
+    if len(P) >= 3 and np.all(np.isfinite(P)):
+        H = _plane.ring(P, 8 * np.finfo(float).eps * float(np.abs(P).max()))
+        if len(H) >= 3:
+            try:
+                return ConvexPolygon.from_vertices(H)
+            except StanceError:
+                pass
+    return ConvexPolygon.from_points(P)
 
 
 def _shape(V: np.ndarray, tol: float) -> str:
@@ -459,4 +534,5 @@ def _extreme_rays(R: np.ndarray) -> np.ndarray:
     return np.array([[np.cos(lo), np.sin(lo)], [np.cos(hi), np.sin(hi)]])
 
 
-__all__ = ["MIN_RELATIVE_TOL", "SOLVERS", "ExactSection", "contact_modes", "exact_section", "native_oracle"]
+__all__ = ["MIN_RELATIVE_TOL", "SOLVERS", "ExactSection", "contact_modes", "exact_section", "exact_sections",
+           "native_oracle"]
