@@ -33,6 +33,21 @@ stances of each k only (default: all; its ratio then uses the same stances).
     .venv/bin/python benchmarks/bench_3d_exact.py            # full grid (about 4 minutes)
     .venv/bin/python benchmarks/bench_3d_exact.py --quick    # k in {3, 4}, tol in {1e-3, 1e-6}, 3 stances
 
+Targets of issue 17, in the same run (after the grid): the ratio clarabel / native at k = 4,
+tol = 1e-6 (from the grid's cell; target >= 25x); the README's example (its 4-foot uneven stance
+at tol 1e-6; best of ``README_REPEATS`` calls, CPU time ``time.process_time`` and wall time;
+target <= 5 ms); ``stance3d.cross_sections(stances, friction="exact", tol=1e-6)`` over
+``--batch`` (default 100) seeded k = 4 stances (drawn as above, another seed), time per stance
+(best of 3 batch calls) against the loop of single calls, every result checked identical to its
+single call and converged (target <= 3 ms per stance); and the directions each k = 4, tol = 1e-6
+section used against the minimum its boundary's curvature implies: an arc of radius R needs
+directions ``2 sqrt(tol / R)`` apart for an outer vertex to come within tol of the inner chord
+(its gap is ``R w^2 / 4`` for a turn w), i.e. ``perimeter / sqrt(4 R tol)``; summed over the
+outer vertices of the same section refined to ``tol / 100`` this is ``sum_v sqrt(g_v / tol)``
+("bracket minimum"; the issue's ``perimeter / sqrt(8 R tol)``, the sagitta of the chord alone,
+is that / sqrt 2, also reported). Flat edges and corners need no more than one direction each
+and count ~0 in the sum.
+
 Writes ``bench_3d_exact.json`` (every run) and ``bench_3d_exact.md`` (the tables) into ``--out``
 (default ``benchmarks/results``). Exit status 1 when two solvers disagree beyond their certified
 bounds, or a solver raises (a bug), else 0; the speed targets (native median <= 5 ms at k = 4,
@@ -82,6 +97,16 @@ MU_RANGE = (0.3, 1.0)
 
 TARGET_NATIVE_MS = 5.0  # native median at k = 4, tol = 1e-6
 TARGET_RATIO = 10.0  # cvxpy / native, every cell
+TARGET_CLARABEL_RATIO = 25.0  # clarabel / native at k = 4, tol = 1e-6 (issue 17)
+TARGET_README_MS = 5.0  # the README's exact example (issue 17)
+TARGET_BATCH_MS = 3.0  # cross_sections(friction="exact") per stance, k = 4, tol = 1e-6, 100 stances
+README_REPEATS = 30
+MINIMUM_REFINE = 100.0  # the curvature minimum is measured on the section refined to tol / this
+
+# the README's exact example (README.md, "With exact Coulomb cones")
+README_FEET = [[0.35, 0.25, 0.2], [0.35, -0.25, 0.1], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.05]]
+README_NORMALS = [[-0.47, -0.17, 0.87], [-0.43, 0.25, 0.87], [0.22, -0.13, 0.97], [0.09, 0.15, 0.98]]
+README_MU = 0.4
 
 
 # --------------------------------------------------------------------------------------------
@@ -208,6 +233,59 @@ def agreement(a, b) -> dict:
 
 
 # --------------------------------------------------------------------------------------------
+# issue 17: the README example, the batch, the curvature minimum
+
+
+def readme_example() -> dict:
+    """The README's exact example at tol 1e-6: best CPU and wall time of README_REPEATS calls."""
+    st = stance3d.Stance.from_arrays(np.array(README_FEET), np.array(README_NORMALS), README_MU)
+    res = solve(st, 1e-6, "native")
+    cpu, wall = [], []
+    for _ in range(README_REPEATS):
+        t0, c0 = time.perf_counter(), time.process_time()
+        solve(st, 1e-6, "native")
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    return {"solves": res.stats["solves"], "rounds": res.stats["rounds"],
+            "newton_steps": res.stats["newton_steps"], "hausdorff_bound": float(res.hausdorff_bound),
+            "inner_area": float(res.inner.area), "outer_area": float(res.outer.area),
+            "best_cpu_ms": min(cpu) * 1e3, "best_wall_ms": min(wall) * 1e3,
+            "median_wall_ms": statistics.median(wall) * 1e3}
+
+
+def batch_run(n: int, seed: int, tol: float = 1e-6) -> dict:
+    """``cross_sections`` of ``n`` k = 4 stances against the loop of single calls: time per
+    stance (best of 3 each), and whether every result is the single call's and converged."""
+    stances, _, _ = draw_stances(4, n, seed)
+    batch = stance3d.cross_sections(stances, friction="exact", tol=tol)
+    singles = [solve(st, tol, "native") for st in stances]
+    identical = all(np.array_equal(a.inner.vertices, b.inner.vertices)
+                    and np.array_equal(a.outer.vertices, b.outer.vertices)
+                    and a.hausdorff_bound == b.hausdorff_bound and np.array_equal(a.values, b.values)
+                    for a, b in zip(batch, singles, strict=True))
+    certified = all(r.converged and r.hausdorff_bound <= tol for r in batch)
+    t_batch = min(_common.time_call(lambda: stance3d.cross_sections(stances, friction="exact", tol=tol),
+                                    1, 1, 0.0)[0] for _ in range(3))
+    t_loop = min(_common.time_call(lambda: [solve(st, tol, "native") for st in stances], 1, 1, 0.0)[0]
+                 for _ in range(3))
+    return {"stances": len(stances), "batch_ms_per_stance": t_batch / len(stances) * 1e3,
+            "loop_ms_per_stance": t_loop / len(stances) * 1e3, "identical_to_single_calls": identical,
+            "all_certified": certified, "median_solves": statistics.median(r.stats["solves"] for r in batch)}
+
+
+def curvature_minimum(st, tol: float) -> dict:
+    """Directions the section of ``st`` used at ``tol`` against ``sum_v sqrt(g_v / tol)`` over the
+    outer vertices of the same section refined to ``tol / MINIMUM_REFINE`` (module docstring)."""
+    used = solve(st, tol, "native").stats["solves"]
+    fine = solve(st, tol / MINIMUM_REFINE, "native")
+    V = np.ascontiguousarray(fine.outer.vertices)
+    d = _distances(V, _ccw(fine.inner))[0]
+    bracket = float(np.sqrt(d / tol).sum())
+    return {"used": used, "bracket_minimum": bracket, "issue_minimum": bracket / math.sqrt(2.0),
+            "used_over_bracket_minimum": used / max(bracket, 1.0)}
+
+
+# --------------------------------------------------------------------------------------------
 # output
 
 
@@ -294,7 +372,7 @@ def table_rows(cells):
     return tbody, abody
 
 
-def evaluate_targets(cells):
+def evaluate_targets(cells, issue=None):
     out = {}
     c4 = [c for c in cells if c["k"] == 4 and c["tol"] == 1e-6]
     t = c4[0]["summary"]["native"]["median_time_s"] if c4 else None
@@ -308,7 +386,41 @@ def evaluate_targets(cells):
                 "status": "n/a" if not known else ("PASS" if not failed else "FAIL"),
                 "failed_cells": failed,
                 "min_ratio": min((r for _, _, r in known), default=None)}
+    if issue is None:
+        return out
+    r = issue.get("clarabel_ratio")
+    out["c"] = {"text": f"clarabel / native >= {TARGET_CLARABEL_RATIO:g}x at k=4, tol=1e-6 "
+                        "(median per stance)",
+                "status": "n/a" if r is None else ("PASS" if r >= TARGET_CLARABEL_RATIO else "FAIL"),
+                "value": r, "fmt": "{:.3g}x"}
+    rm = issue["readme"]
+    out["d"] = {"text": f"README example (tol 1e-6, {rm['solves']} solves, {rm['rounds']} rounds) <= "
+                        f"{TARGET_README_MS:g} ms (best CPU time of {README_REPEATS})",
+                "status": "PASS" if rm["best_cpu_ms"] <= TARGET_README_MS else "FAIL",
+                "value": rm["best_cpu_ms"], "fmt": "{:.2f} ms"}
+    b = issue["batch"]
+    ok = b["batch_ms_per_stance"] <= TARGET_BATCH_MS and b["identical_to_single_calls"] and b["all_certified"]
+    out["e"] = {"text": f"cross_sections(friction='exact') <= {TARGET_BATCH_MS:g} ms per stance at k=4, "
+                        "tol=1e-6 "
+                        f"over {b['stances']} stances, each identical to its single call and certified "
+                        f"(identical: {_yes(b['identical_to_single_calls'])}, "
+                        f"certified: {_yes(b['all_certified'])}; "
+                        f"loop of single calls {b['loop_ms_per_stance']:.2f} ms)",
+                "status": "PASS" if ok else "FAIL", "value": b["batch_ms_per_stance"], "fmt": "{:.2f} ms"}
+    mins = issue.get("minimum") or []
+    if mins:
+        ratio = statistics.median(m["used_over_bracket_minimum"] for m in mins)
+        out["f"] = {"text": "directions used / bracket curvature minimum at k=4, tol=1e-6 (median; reported)",
+                    "status": "reported", "value": ratio, "fmt": "{:.2f}"}
     return out
+
+
+MIN_HEADER = ["stance", "directions used", "bracket minimum", "issue's minimum", "used / bracket minimum"]
+
+
+def minimum_rows(mins):
+    return [[str(j), str(m["used"]), f"{m['bracket_minimum']:.0f}", f"{m['issue_minimum']:.0f}",
+             f"{m['used_over_bracket_minimum']:.2f}"] for j, m in enumerate(mins)]
 
 
 def write_markdown(path, report, tbody, abody):
@@ -351,8 +463,34 @@ def write_markdown(path, report, tbody, abody):
         "Targets (reported, not asserted):",
         "",
     ]
+    issue = report.get("issue17")
+    if issue:
+        rm, b = issue["readme"], issue["batch"]
+        lines[-2:-2] = [
+            "",
+            f"README example (`cross_section(stance, friction=\"exact\", tol=1e-6)` on its 4-foot uneven "
+            f"stance): {rm['solves']} solves in {rm['rounds']} rounds, {rm['newton_steps']} Newton steps, "
+            "best "
+            f"CPU {rm['best_cpu_ms']:.2f} ms, best wall {rm['best_wall_ms']:.2f} ms, median wall "
+            f"{rm['median_wall_ms']:.2f} ms ({README_REPEATS} calls); bound {rm['hausdorff_bound']:.2e} m.",
+            "",
+            f"Batch: `cross_sections(stances, friction=\"exact\", tol=1e-6)` over {b['stances']} k = 4 "
+            "stances "
+            f"(seed + 1): {b['batch_ms_per_stance']:.2f} ms per stance (best of 3), the loop of single calls "
+            f"{b['loop_ms_per_stance']:.2f} ms; median {b['median_solves']:g} solves; every result "
+            f"identical to its single call: {_yes(b['identical_to_single_calls'])}; all converged: "
+            f"{_yes(b['all_certified'])}.",
+        ]
+        if issue.get("minimum"):
+            lines[-2:-2] = ["", "Directions used at k = 4, tol = 1e-6 against the curvature minimum (module "
+                            "docstring; bracket minimum = sum over the outer vertices of the section "
+                            f"refined to tol / {MINIMUM_REFINE:g} of sqrt(gap / tol); the issue's formula "
+                            "is that / sqrt 2):",
+                            "", _common.markdown_table(MIN_HEADER, minimum_rows(issue["minimum"]))]
     for key, tgt in report["targets"].items():
         extra = ""
+        if tgt.get("fmt") and tgt.get("value") is not None:
+            extra = " (" + tgt["fmt"].format(tgt["value"]) + ")"
         if key == "a" and tgt.get("native_ms") is not None:
             extra = f" ({tgt['native_ms']:.2f} ms)"
         if key == "b":
@@ -382,6 +520,8 @@ def main(argv=None):
                          "takes about 3 s per stance there)")
     ap.add_argument("--out", type=Path, default=HERE / "results", help="output directory")
     ap.add_argument("--seed", type=int, default=20240601, help="stance seed (default %(default)s)")
+    ap.add_argument("--batch", type=int, default=100,
+                    help="stances in the cross_sections batch (default 100)")
     args = ap.parse_args(argv)
     Ks, tols, n = (QUICK_KS, QUICK_TOLS, QUICK_STANCES) if args.quick else (FULL_KS, FULL_TOLS, FULL_STANCES)
     n = args.stances or n
@@ -408,9 +548,10 @@ def main(argv=None):
         except SolverError:
             pass
 
-    cells, problems, notes, skipped, stance_record = [], [], [], {}, {}
+    cells, problems, notes, skipped, stance_record, kept = [], [], [], {}, {}, {}
     for k in Ks:
         stances, draws, skipped[k] = draw_stances(k, n, args.seed)
+        kept[k] = stances
         stance_record[k] = [{"draw": d, "positions": st.positions.tolist(), "normals": st.normals.tolist(),
                              "mu": st.mu.tolist()} for d, st in zip(draws, stances, strict=True)]
         if len(stances) < n:
@@ -455,9 +596,17 @@ def main(argv=None):
             print(f"k={k} tol={tol:g}: median ms per stance {ms}; solves {solves}; ratios cvxpy/native "
                   f"{fmt_ratio(summ['cvxpy_over_native'])}, clarabel/native "
                   f"{fmt_ratio(summ['clarabel_over_native'])}; converged {conv}", flush=True)
+    # issue 17: the Clarabel ratio at k = 4, tol = 1e-6, the README example, the batch, the minimum
+    c4 = [c for c in cells if c["k"] == 4 and c["tol"] == 1e-6]
+    issue = {"clarabel_ratio": c4[0]["summary"]["clarabel_over_native"] if c4 else None,
+             "readme": readme_example(), "batch": batch_run(args.batch, args.seed + 1),
+             "minimum": [curvature_minimum(st, 1e-6) for st in kept.get(4, [])] if c4 else []}
+    if not (issue["batch"]["identical_to_single_calls"] and issue["batch"]["all_certified"]):
+        problems.append(f"batch: identical to single calls {issue['batch']['identical_to_single_calls']}, "
+                        f"all certified {issue['batch']['all_certified']}")
     elapsed = time.perf_counter() - t_start
 
-    targets = evaluate_targets(cells)
+    targets = evaluate_targets(cells, issue)
     tbody, abody = table_rows(cells)
     print()
     print("median time per stance (ms), median support solves, median time ratios:")
@@ -466,8 +615,22 @@ def main(argv=None):
     print("convergence and agreement (m):")
     print(_common.text_table(ACC_HEADER, abody))
     print()
+    if issue["minimum"]:
+        print("directions used vs the curvature minimum (k=4, tol=1e-6):")
+        print(_common.text_table(MIN_HEADER, minimum_rows(issue["minimum"])))
+        print()
+    rm = issue["readme"]
+    print(f"README example: {rm['solves']} solves, {rm['rounds']} rounds, "
+          f"best CPU {rm['best_cpu_ms']:.2f} ms, "
+          f"best wall {rm['best_wall_ms']:.2f} ms, median wall {rm['median_wall_ms']:.2f} ms")
+    b = issue["batch"]
+    print(f"batch of {b['stances']} (k=4, tol 1e-6): {b['batch_ms_per_stance']:.2f} ms per stance, loop "
+          f"{b['loop_ms_per_stance']:.2f} ms; identical {b['identical_to_single_calls']}, "
+          f"certified {b['all_certified']}")
     for key, tgt in targets.items():
         print(f"target ({key}) {tgt['text']}: {tgt['status']}"
+              + (" (" + tgt["fmt"].format(tgt["value"]) + ")"
+                 if tgt.get("fmt") and tgt.get("value") is not None else "")
               + (f"  ({tgt['native_ms']:.2f} ms)" if tgt.get("native_ms") is not None else "")
               + (f"  failed: {tgt['failed_cells']}" if tgt.get("failed_cells") else "")
               + (f"  smallest ratio {tgt['min_ratio']:.3g}x" if tgt.get("min_ratio") is not None else ""))
@@ -496,6 +659,7 @@ def main(argv=None):
         "skipped": {str(k): v for k, v in skipped.items()},
         "cells": cells,
         "targets": targets,
+        "issue17": issue,
         "problems": problems,
         "notes": notes,
         "elapsed_s": elapsed,

@@ -109,7 +109,8 @@ def cross_sections(stances: Sequence[Stance], friction: str = "polyhedral", edge
         # the stances without force limits as one batch (exact_sections), the others one by one
         plain = [i for i, lim in enumerate(per) if lim is None]
         out = dict(zip(plain, exact_sections([stances[i] for i in plain], w, **opts), strict=True))
-        return [out[i] if lim is None else limited_exact_section(s, w, as_limits(lim, s, "cross_sections"), **opts)
+        return [out[i] if lim is None
+                else limited_exact_section(s, w, as_limits(lim, s, "cross_sections"), **opts)
                 for i, (s, lim) in enumerate(zip(stances, per, strict=True))]
     return polyhedral_sections(stances, wrench=wrench, **opts)
 

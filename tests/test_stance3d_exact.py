@@ -844,3 +844,57 @@ def test_two_feet_side_by_side_give_their_segment_quickly(x, dy, tilt, mu):
     S = s3.support_polygon(stance)
     assert_subset(S, E.outer, "feet segment in outer")
     assert hausdorff(E.inner, S) <= E.hausdorff_bound + TOL
+
+
+# ------------------------------------------------------------------ batches (cross_sections)
+
+
+def assert_identical_exact(a, b, what):
+    """Two sections computed alike: the same certificates, to the bit."""
+    for name in ("status", "converged", "hausdorff_bound"):
+        assert getattr(a, name) == getattr(b, name), (what, name, a, b)
+    for name in ("directions", "values", "points", "forces", "rays"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), (what, name)
+    for name in ("inner", "outer"):
+        assert np.array_equal(getattr(a, name).vertices, getattr(b, name).vertices), (what, name)
+    for name in ("solves", "rounds", "newton_steps"):
+        assert a.stats[name] == b.stats[name], (what, name, a.stats, b.stats)
+
+
+@settings(max_examples=10, phases=NO_SHRINK)
+@given(st.lists(any_stances, min_size=1, max_size=5), st.integers(0, 2**32 - 1))
+def test_a_batch_gives_each_single_call_result_and_every_one_is_certified(stances, seed):
+    """``cross_sections(friction="exact")`` solves every stance's directions of a round in one
+    compiled call (``exact_sections``); each direction is solved and checked as in a single call,
+    so each result is the single call's to the bit, and each is certified (well formed, the
+    oracle finds its inner points feasible and its outer complement infeasible)."""
+    note(code(stances[0]))
+    batch = s3.cross_sections(stances, friction="exact", tol=EXACT_TOL)
+    assert len(batch) == len(stances)
+    rng = np.random.default_rng(seed)
+    for i, (stance, E) in enumerate(zip(stances, batch, strict=True)):
+        assert_identical_exact(E, exact(stance), f"stance {i}")
+        assert_exact_well_formed(E, stance, f"stance {i}")
+        assert_bounded_converged(E, f"stance {i}")
+    _oracle_check(stances[0], batch[0], rng)
+
+
+def test_a_batch_of_mixed_sizes_wrench_and_huge_friction_matches_single_calls():
+    """Stances of 3 to 6 contacts (grouped by size into separate compiled calls), a general
+    wrench, and a stance with mu above RAY_MU (solved one by one, as a single call retries its
+    rays): every result is the single call's, converged and certified."""
+    from stance3d.exact.section import RAY_MU, exact_sections
+
+    stances = [random_stance(seed, k_range=(3, 7)) for seed in range(8)]
+    huge = stances[0]
+    stances.append(s3.Stance.from_arrays(huge.positions, huge.normals, np.full(len(huge), 2 * RAY_MU)))
+    wrench = s3.Wrench3(force=(0.3, -0.2, -9.0), torque=(0.1, 0.2, -0.05))
+    assert len({len(s) for s in stances}) >= 3, [len(s) for s in stances]
+    batch = exact_sections(stances, wrench, tol=1e-6)
+    assert len(batch) == len(stances)
+    for i, (stance, E) in enumerate(zip(stances, batch, strict=True)):
+        single = s3.cross_section(stance, friction="exact", tol=1e-6, wrench=wrench)
+        assert_identical_exact(E, single, f"stance {i}")
+        assert_exact_well_formed(E, stance, f"stance {i}")
+        assert_bounded_converged(E, f"stance {i}")
+    assert s3.cross_sections([], friction="exact") == []

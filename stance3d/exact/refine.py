@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import barrier as kb
+from . import placement as _placement
 from . import plane as _plane
 from .data import ExactData
 
@@ -187,7 +188,8 @@ def grow_inner(data: ExactData, br: Bracket, P: np.ndarray, seed: Callable[[], n
     inner = hull
     if len(rays):
         inner = _plane.hull(np.ascontiguousarray(np.vstack([hull, swept(hull, rays, br.half)])))
-    if len(inner) >= 2:
+    # the clip to the window cuts nothing (and the hull of a hull is itself) well inside it
+    if len(inner) >= 2 and not np.abs(inner - data.centre).max() < 0.5 * br.half:
         square = uniform(4)
         inner = _plane.hull(_plane.clip(inner, square, square @ data.centre + br.half))
     return dataclasses.replace(br, hull=hull, inner=inner, seeded=seeded)
@@ -237,7 +239,8 @@ def next_directions(br: Bracket, dist: np.ndarray, dirs: np.ndarray, bound: floa
     return C, np.concatenate(exp)[keep]
 
 
-def solve(br: Bracket, oracle: Oracle, C: np.ndarray, expect: np.ndarray | None = None) -> tuple[Bracket, tuple]:
+def solve(br: Bracket, oracle: Oracle, C: np.ndarray,
+          expect: np.ndarray | None = None) -> tuple[Bracket, tuple]:
     """``br`` with the directions ``C`` solved (warm-started from the bracketing solved
     directions), and the oracle's outputs for them."""
     Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
@@ -298,85 +301,39 @@ def refinement(data: ExactData, tol: float, window: float, max_window: float, n0
 
 
 def _solved_angles(S: Supports) -> np.ndarray:
-    return np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
+    return _solved_angles_of(S.C)
+
+
+def _solved_angles_of(C: np.ndarray) -> np.ndarray:
+    return np.sort(np.arctan2(C[:, 1], C[:, 0]))
 
 
 def _warm_starts(C_old, Y_old, ok_old, C_new):
     """For each new direction, the conic combination of the duals of the two solved directions
-    that bracket it (strictly feasible when theirs are)."""
-    Y0 = np.zeros((len(C_new), 4))
-    warm = np.zeros(len(C_new), dtype=np.bool_)
-    idx = np.flatnonzero(ok_old)
-    if len(idx) < 2:
-        return Y0, warm
-    ang = np.arctan2(C_old[idx, 1], C_old[idx, 0])
-    order = idx[np.argsort(ang)]
-    a_sorted = np.sort(ang)
-    pos = np.searchsorted(a_sorted, np.arctan2(C_new[:, 1], C_new[:, 0]))
-    i = order[(pos - 1) % len(order)]
-    j = order[pos % len(order)]
-    ca, cb = C_old[i], C_old[j]
-    det = ca[:, 0] * cb[:, 1] - ca[:, 1] * cb[:, 0]
-    good = det > 1e-12  # bracketing pair less than half a turn apart
-    al = np.where(good, (C_new[:, 0] * cb[:, 1] - C_new[:, 1] * cb[:, 0]) / np.where(good, det, 1.0), -1.0)
-    be = np.where(good, (ca[:, 0] * C_new[:, 1] - ca[:, 1] * C_new[:, 0]) / np.where(good, det, 1.0), -1.0)
-    warm = good & (al > 0) & (be > 0)
-    Y0[warm] = al[warm, None] * Y_old[i[warm]] + be[warm, None] * Y_old[j[warm]]
-    return Y0, warm
+    that bracket it (strictly feasible when theirs are; :func:`stance3d.exact.placement.warm_starts`)."""
+    return _placement.warm_starts(*(np.ascontiguousarray(x, dtype=float) for x in (C_old, Y_old)),
+                                  np.ascontiguousarray(ok_old, dtype=np.bool_),
+                                  np.ascontiguousarray(C_new, dtype=float))
+
+
 def _splits(S: Supports, expect: np.ndarray, dirs: np.ndarray, dist: np.ndarray,
             tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Extra directions for far outer vertices on curved arcs, and the gap each predicts: the
-    solved directions with both a certified half-plane and a certified point that bracket a
-    vertex's proposal ``dirs`` (gap ``dist``) cut their interval into ``m`` equal pieces (module
-    constants ``SPLIT_MARGIN``, ``MAX_SPLIT``), the proposal itself (solved anyway, by
-    :func:`_proposals`) standing in for the split point nearest it. Only where the gap behaves
-    as on an arc: the interval's gap is within a factor 4 of what its newer end predicted
-    (``expect``: the previous step's model held -- a flat edge closes at once instead), or
-    either neighbouring interval turns with a radius within a factor 2 of its own and the gap
-    is within a factor 2 of that circle's. One split per interval (its largest gap)."""
+    """Extra directions for far outer vertices on curved arcs, and the gap each predicts
+    (:func:`stance3d.exact.placement.splits`): the solved directions with both a certified
+    half-plane and a certified point that bracket a vertex's proposal ``dirs`` (gap ``dist``)
+    cut their interval into ``m`` equal pieces (module constants ``SPLIT_MARGIN``,
+    ``MAX_SPLIT``), where the gap behaves as on an arc: within a factor ``HELD`` of what the
+    interval's newer end predicted (``expect``; a flat edge closes at once instead), or a
+    neighbouring interval turns with a similar radius and the gap is that circle's."""
     both = np.isfinite(S.outer) & np.all(np.isfinite(S.P), axis=1)
-    none = np.zeros((0, 2)), np.zeros(0)
     if len(dirs) == 0 or both.sum() < 3:
-        return none
+        return np.zeros((0, 2)), np.zeros(0)
     a = np.arctan2(S.C[both, 1], S.C[both, 0])
     order = np.argsort(a)
-    a, P, ex = a[order], S.P[both][order], expect[both][order]
-    n = len(a)
-    # per interval j (sorted directions j, j + 1): its turn, and the radius its chord implies
-    w_all = (np.roll(a, -1) - a) % (2 * np.pi)
-    chord = np.hypot(*(np.roll(P, -1, axis=0) - P).T)
-    R = chord / np.where(w_all > 0, w_all, np.inf)
-    ap = np.arctan2(dirs[:, 1], dirs[:, 0])
-    hi = np.searchsorted(a, ap) % n
-    lo = (hi - 1) % n
-    width = w_all[lo]
-    m0 = np.ceil(np.sqrt(dist / (SPLIT_MARGIN * tol)))
-    Rm = R[lo]
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        predicted = np.minimum(ex[lo], ex[hi])
-        held = np.abs(np.log(dist / predicted)) < np.log(HELD)
-        near = lambda x: (x >= 0.5 * Rm) & (x <= 2.0 * Rm)  # noqa: E731
-        circle = (near(R[(lo - 1) % n]) | near(R[hi])) & (np.abs(np.log(dist / (Rm * width ** 2 / 4))) < np.log(2))
-    pick = (m0 >= 3) & (width > 0) & (width < np.pi) & (held | circle)
-    if not pick.any():
-        return none
-    idx = np.flatnonzero(pick)
-    idx = idx[np.argsort(-dist[idx], kind="stable")]
-    _, first = np.unique(lo[idx], return_index=True)
-    sel = idx[first]
-    m = np.minimum(m0[sel], MAX_SPLIT).astype(int)
-    frac = ((ap[sel] - a[lo[sel]]) % (2 * np.pi)) / width[sel]
-    # one more piece where that puts a split point on the proposal
-    m += (np.abs(frac * m - np.round(frac * m)) >= 0.25) & (m < MAX_SPLIT)
-    j = np.round(frac * m).astype(int)  # the split point the proposal stands in for
-    on = (j >= 1) & (j <= m - 1) & (np.abs(frac * m - j) < 0.25)
-    start = np.cumsum(m - 1) - (m - 1)
-    which = np.repeat(np.arange(len(sel)), m - 1)
-    piece = np.arange(len(which)) - start[which] + 1  # 1 .. m - 1
-    keep = ~(on[which] & (piece == j[which]))
-    which, piece = which[keep], piece[keep]
-    ang = a[lo[sel]][which] + width[sel][which] * piece / m[which]
-    return np.column_stack([np.cos(ang), np.sin(ang)]), (dist[sel] / m ** 2)[which]
+    ang, pred = _placement.splits(a[order], np.ascontiguousarray(S.P[both][order]), expect[both][order],
+                                  np.arctan2(dirs[:, 1], dirs[:, 0]), np.ascontiguousarray(dist, dtype=float),
+                                  float(tol), SPLIT_MARGIN, MAX_SPLIT, HELD)
+    return np.column_stack([np.cos(ang), np.sin(ang)]), pred
 
 
 def _polar_directions(R: np.ndarray, n: int) -> np.ndarray:
@@ -422,17 +379,11 @@ def _angular_gap(ang: np.ndarray, old_sorted: np.ndarray) -> np.ndarray:
 
 def _fresh(C: np.ndarray, C_old: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit directions of C not already solved (nor repeated), to ANGLE_TOL, and the indices of
-    the rows of C they come from."""
+    the rows of C they come from (:func:`stance3d.exact.placement.fresh`)."""
     if not len(C):
         return C, np.zeros(0, dtype=int)
-    C = C / np.linalg.norm(C, axis=1, keepdims=True)
-    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]), kind="stable")
-    ang = np.arctan2(C[order, 1], C[order, 0])
-    keep = np.append(True, np.diff(ang) > ANGLE_TOL)
-    ang, order = ang[keep], order[keep]
-    new = _angular_gap(ang, np.sort(np.arctan2(C_old[:, 1], C_old[:, 0]))) > ANGLE_TOL
-    ang, order = ang[new], order[new]
-    return np.column_stack([np.cos(ang), np.sin(ang)]), order
+    ang, keep = _placement.fresh(np.ascontiguousarray(C, dtype=float), _solved_angles_of(C_old), ANGLE_TOL)
+    return np.column_stack([np.cos(ang), np.sin(ang)]), keep
 
 
 def _proposals(S: Supports, old: np.ndarray, V: np.ndarray, dirs: np.ndarray,

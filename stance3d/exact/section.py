@@ -37,6 +37,7 @@ ones, so its section contains the exact section) cut the outer bound too.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 from collections.abc import Sequence
@@ -280,7 +281,7 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
         oracle = reference_oracle(data, stol, solver)
     oracle = with_narrower_rays(oracle, stance, wrench, stol)
     run = refine(data, oracle, stol, WINDOW / length, MAX_WINDOW / length,
-                 seed=lambda: data.from_world(_inscribed_points(stance, wrench)))
+                 seed=functools.partial(_seed_points, data, stance, wrench))
     return _finish(data, run, stance, wrench, tol, solver, stats)
 
 
@@ -311,7 +312,7 @@ def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol
     above ``RAY_MU``, an unreachable wrench component) are solved one by one."""
     stances = [as_stance(s) for s in stances]
     out: list[ExactSection | None] = [None] * len(stances)
-    jobs: dict[int, tuple] = {}
+    jobs: dict[int, list] = {}  # stance index -> [data, refinement generator, t_final, request]
     for i, st in enumerate(stances):
         _, length = length_scale(st)
         _check(tol, solver, length)
@@ -319,35 +320,37 @@ def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol
         if data is None or data.unreachable > 1e-12:
             out[i] = exact_section(st, wrench, tol, solver)
             continue
-        stol = tol / length
-        seed = (lambda st=st, data=data: data.from_world(_inscribed_points(st, wrench)))
-        run = refinement(data, stol, WINDOW / length, MAX_WINDOW / length, seed=seed)
-        t = _t_final(len(data.B), stol)
-        jobs[i] = (st, data, run, t, next(run))
+        run = refinement(data, tol / length, WINDOW / length, MAX_WINDOW / length,
+                         seed=functools.partial(_seed_points, data, st, wrench))
+        jobs[i] = [data, run, _t_final(len(data.B), tol / length), next(run)]
     while jobs:
-        for k in sorted({len(job[1].B) for job in jobs.values()}):
-            group = [i for i, job in jobs.items() if len(job[1].B) == k]
-            reqs = [jobs[i][4] for i in group]
-            sid = np.repeat(np.arange(len(group)), [len(r[0]) for r in reqs])
-            res = kb.support_multi(np.stack([jobs[i][1].B for i in group]), np.stack([jobs[i][1].E for i in group]),
-                                   np.stack([jobs[i][1].b for i in group]),
-                                   np.stack([jobs[i][1].offset for i in group]), sid,
+        for k in sorted({len(job[0].B) for job in jobs.values()}):
+            group = [i for i, job in jobs.items() if len(job[0].B) == k]
+            datas, reqs = [jobs[i][0] for i in group], [jobs[i][3] for i in group]
+            sizes = [len(r[0]) for r in reqs]
+            t = np.array([jobs[i][2] for i in group])
+            res = kb.support_multi(np.stack([d.B for d in datas]), np.stack([d.E for d in datas]),
+                                   np.stack([d.b for d in datas]), np.stack([d.offset for d in datas]),
+                                   np.repeat(np.arange(len(group)), sizes),
                                    np.ascontiguousarray(np.vstack([r[0] for r in reqs])),
                                    np.ascontiguousarray(np.vstack([r[1] for r in reqs])),
-                                   np.concatenate([r[2] for r in reqs]),
-                                   np.array([jobs[i][3] for i in group]), np.array([jobs[i][3] for i in group]))
-            ends = np.cumsum([len(r[0]) for r in reqs])
+                                   np.concatenate([r[2] for r in reqs]), t, t)
+            ends = np.cumsum(sizes)
             for g, i in enumerate(group):
-                lo, hi = ends[g] - len(reqs[g][0]), ends[g]
-                st, data, run, t, _ = jobs[i]
+                part = tuple(x[ends[g] - sizes[g]:ends[g]] for x in res)
                 try:
-                    jobs[i] = (st, data, run, t, run.send(tuple(x[lo:hi] for x in res)))
+                    jobs[i][3] = jobs[i][1].send(part)
                 except StopIteration as stop:
-                    del jobs[i]
+                    data = jobs.pop(i)[0]
                     stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0,
                              "length_scale": data.length}
-                    out[i] = _finish(data, stop.value, st, wrench, tol, solver, stats)
+                    out[i] = _finish(data, stop.value, stances[i], wrench, tol, solver, stats)
     return out  # type: ignore[return-value]
+
+
+def _seed_points(data: ExactData, stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
+    """:func:`_inscribed_points` in the scaled units of ``data`` (the refinement's seed)."""
+    return data.from_world(_inscribed_points(stance, wrench))
 
 
 def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
