@@ -37,8 +37,9 @@ Targets of issue 17, in the same run (after the grid): the ratio clarabel / nati
 tol = 1e-6 (from the grid's cell; target >= 25x); the README's example (its 4-foot uneven stance
 at tol 1e-6; best of ``README_REPEATS`` calls, CPU time ``time.process_time`` and wall time;
 target <= 5 ms); ``stance3d.cross_sections(stances, friction="exact", tol=1e-6)`` over
-``--batch`` (default 100) seeded k = 4 stances (drawn as above, another seed), time per stance
-(best of 3 batch calls) against the loop of single calls, every result checked identical to its
+``--batch`` (default 100) seeded k = 4 stances (drawn as above, another seed), CPU and wall time
+per stance (best of 3 batch calls; the target on CPU time, which a loaded machine inflates less)
+against the loop of single calls, every result checked identical to its
 single call and converged (target <= 3 ms per stance); and the directions each k = 4, tol = 1e-6
 section used against the minimum its boundary's curvature implies: an arc of radius R needs
 directions ``2 sqrt(tol / R)`` apart for an outer vertex to come within tol of the inner chord
@@ -268,7 +269,13 @@ def batch_run(n: int, seed: int, tol: float = 1e-6) -> dict:
                                     1, 1, 0.0)[0] for _ in range(3))
     t_loop = min(_common.time_call(lambda: [solve(st, tol, "native") for st in stances], 1, 1, 0.0)[0]
                  for _ in range(3))
+    cpu = []
+    for _ in range(3):
+        c0 = time.process_time()
+        stance3d.cross_sections(stances, friction="exact", tol=tol)
+        cpu.append(time.process_time() - c0)
     return {"stances": len(stances), "batch_ms_per_stance": t_batch / len(stances) * 1e3,
+            "batch_cpu_ms_per_stance": min(cpu) / len(stances) * 1e3,
             "loop_ms_per_stance": t_loop / len(stances) * 1e3, "identical_to_single_calls": identical,
             "all_certified": certified, "median_solves": statistics.median(r.stats["solves"] for r in batch)}
 
@@ -399,14 +406,16 @@ def evaluate_targets(cells, issue=None):
                 "status": "PASS" if rm["best_cpu_ms"] <= TARGET_README_MS else "FAIL",
                 "value": rm["best_cpu_ms"], "fmt": "{:.2f} ms"}
     b = issue["batch"]
-    ok = b["batch_ms_per_stance"] <= TARGET_BATCH_MS and b["identical_to_single_calls"] and b["all_certified"]
+    ok = (b["batch_cpu_ms_per_stance"] <= TARGET_BATCH_MS and b["identical_to_single_calls"]
+          and b["all_certified"])
     out["e"] = {"text": f"cross_sections(friction='exact') <= {TARGET_BATCH_MS:g} ms per stance at k=4, "
                         "tol=1e-6 "
                         f"over {b['stances']} stances, each identical to its single call and certified "
                         f"(identical: {_yes(b['identical_to_single_calls'])}, "
-                        f"certified: {_yes(b['all_certified'])}; "
-                        f"loop of single calls {b['loop_ms_per_stance']:.2f} ms)",
-                "status": "PASS" if ok else "FAIL", "value": b["batch_ms_per_stance"], "fmt": "{:.2f} ms"}
+                        f"certified: {_yes(b['all_certified'])}; best CPU time of 3 batches; wall "
+                        f"{b['batch_ms_per_stance']:.2f} ms, loop of single calls "
+                        f"{b['loop_ms_per_stance']:.2f} ms wall)",
+                "status": "PASS" if ok else "FAIL", "value": b["batch_cpu_ms_per_stance"], "fmt": "{:.2f} ms"}
     mins = issue.get("minimum") or []
     if mins:
         ratio = statistics.median(m["used_over_bracket_minimum"] for m in mins)
@@ -476,7 +485,8 @@ def write_markdown(path, report, tbody, abody):
             "",
             f"Batch: `cross_sections(stances, friction=\"exact\", tol=1e-6)` over {b['stances']} k = 4 "
             "stances "
-            f"(seed + 1): {b['batch_ms_per_stance']:.2f} ms per stance (best of 3), the loop of single calls "
+            f"(seed + 1): {b['batch_cpu_ms_per_stance']:.2f} ms CPU per stance and "
+            f"{b['batch_ms_per_stance']:.2f} ms wall (best of 3), the loop of single calls "
             f"{b['loop_ms_per_stance']:.2f} ms; median {b['median_solves']:g} solves; every result "
             f"identical to its single call: {_yes(b['identical_to_single_calls'])}; all converged: "
             f"{_yes(b['all_certified'])}.",
@@ -624,7 +634,8 @@ def main(argv=None):
           f"best CPU {rm['best_cpu_ms']:.2f} ms, "
           f"best wall {rm['best_wall_ms']:.2f} ms, median wall {rm['median_wall_ms']:.2f} ms")
     b = issue["batch"]
-    print(f"batch of {b['stances']} (k=4, tol 1e-6): {b['batch_ms_per_stance']:.2f} ms per stance, loop "
+    print(f"batch of {b['stances']} (k=4, tol 1e-6): {b['batch_cpu_ms_per_stance']:.2f} ms CPU, "
+          f"{b['batch_ms_per_stance']:.2f} ms wall per stance, loop "
           f"{b['loop_ms_per_stance']:.2f} ms; identical {b['identical_to_single_calls']}, "
           f"certified {b['all_certified']}")
     for key, tgt in targets.items():

@@ -47,6 +47,10 @@ RUNAWAY = 1e6
 # Newton decrement^2 at which the last stage stops: the certificates do not need centring, and
 # off-centre the gap grows by ~sqrt(2k) lambda / t only
 FINAL_DECREMENT = 1e-4
+# Newton steps a warm start gets at the final t before it is restarted staged from
+# WARM_RESTART * t_final (see _solve_one)
+WARM_STEPS = 25
+WARM_RESTART = 1e-4
 
 
 @njit(cache=True, error_model="numpy")
@@ -562,10 +566,26 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
         t = 1.0
     _fill_g(E, c, g)
     have_lo = False
+    # a warm start far from the final central point (a wide bracketing pair, a corner between
+    # them) can take 80 damped steps at t_final and fail; after WARM_STEPS it is restarted from
+    # the same point at t_final * WARM_RESTART and staged up instead (14% fewer steps in all on
+    # bench_3d_exact's k = 4 stances at 1e-6)
+    restart = warm and t_warm >= t_final
+    if restart:
+        for q in range(4):
+            Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
     while True:
         t = min(t, t_final)
-        it, _, _ = _centre(B, g, b, y, 4, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
+        cap = WARM_STEPS if restart else 80
+        it, _, conv = _centre(B, g, b, y, 4, t, cap, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
         steps[d] += it
+        if restart and not conv and it >= cap:
+            restart = False
+            for q in range(4):
+                y[q] = Y[d, q]
+            t = t_final * WARM_RESTART
+            continue
+        restart = False
         if _dot4(b, y) < -RUNAWAY:
             # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
             # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
@@ -684,8 +704,9 @@ def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
             outer[d] = np.inf
             P[d, 0] = np.nan
             P[d, 1] = np.nan
-            _solve_one(B[s], E[s], b[s], off[s], C[d], y, False, t_final[s], t_warm[s], ws, d, status, outer,
-                       P, Wf, Y, rays, steps)
+            # cold: ``not warm[d]`` (False here) keeps the flag's type that of the first call
+            _solve_one(B[s], E[s], b[s], off[s], C[d], y, not warm[d], t_final[s], t_warm[s], ws, d, status,
+                       outer, P, Wf, Y, rays, steps)
     return status, outer, P, Wf, Y, rays, steps
 
 
