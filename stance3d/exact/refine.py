@@ -7,14 +7,20 @@ linear in ``(y, c)``, so a conic combination of feasible duals is feasible). ``o
 intersection of the certified half-planes (clipped to a square window), ``inner`` the hull of
 the certified points (and, for an unbounded section, the certified points swept along the
 certified recession directions to the window); the gap is the largest distance of an outer
-vertex from ``inner``.
+vertex from ``inner``. On a curved arc the proposal bisects the interval of the two solved
+directions around the vertex, and once that quadratic model has held for a step (or the
+neighbouring intervals turn with the same radius) the interval is cut at once into the
+``ceil(sqrt(gap / tol))`` pieces the circle needs (:func:`_splits`, at most ``MAX_SPLIT`` per
+round); each vertex's interval stops as soon as its gap is below ``tol``.
 
 One round is a sequence of small steps on a frozen :class:`Bracket`: :func:`cut` (the outer
 polygon by the new half-planes, relaxed when rounding empties a point section),
 :func:`grow_window` (a bounded section longer than the window), :func:`grow_inner` (the new
 points), :func:`gap` (the bound, with exact scans where the local descent is stale) and
 :func:`next_directions`; :func:`refine` runs rounds until the bound is below ``tol``, stalls or a
-limit is reached.
+limit is reached. :func:`refinement` is the same loop as a generator (it yields each round's
+directions and is sent the oracle's answers), which :func:`stance3d.exact.section.exact_sections`
+drives for many stances at once.
 """
 
 from __future__ import annotations
