@@ -263,7 +263,7 @@ def _solved_angles(S: Supports) -> np.ndarray:
 def _warm_starts(C_old, Y_old, ok_old, C_new):
     """For each new direction, the conic combination of the duals of the two solved directions
     that bracket it (strictly feasible when theirs are)."""
-    Y0 = np.zeros((len(C_new), 4))
+    Y0 = np.zeros((len(C_new), Y_old.shape[1]))  # 4, or 4 + r with limit rows (exact.rows)
     warm = np.zeros(len(C_new), dtype=np.bool_)
     idx = np.flatnonzero(ok_old)
     if len(idx) < 2:
