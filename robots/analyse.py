@@ -18,6 +18,7 @@ import numpy as np
 
 from stance2d import ConvexPolygon
 from stance3d import ForceLimits, Wrench3, binding_limits, cross_section, polygon_margin, support_polygon
+from stance3d.exact.limited import exact_binding
 
 from .catalog import RobotError
 from .lump import GAP_TOL, Body
@@ -130,8 +131,11 @@ class Analysis:
     and joint torques, :mod:`robots.actuation`), ``friction_region`` the friction-only one,
     ``force_limits`` the :class:`stance3d.ForceLimits` used, and ``binding`` per boundary edge of
     the region (edge ``i`` from vertex ``i`` to vertex ``i + 1``; of ``region.inner`` for exact
-    cones, labelled by the LPs of 32-edge inscribed cones in those edges' normals) the name of
-    the joint whose torque limit binds there, ``"friction"``, or ``"unknown"`` where that LP failed."""
+    cones, labelled by the torque rows' multipliers of the native solve nearest each edge's
+    normal, :func:`stance3d.exact.limited.exact_binding`, or -- for an exact region bracketed by
+    polyhedral cones, one unbounded with the limits -- by the LPs of 32-edge inscribed cones in
+    those normals) the name of the joint whose torque limit binds there, ``"friction"``, or
+    ``"unknown"`` where that LP failed."""
 
     body: Body
     friction: str
@@ -558,13 +562,21 @@ def analyse(body: Body, friction: str = "exact", edges: int | None = None, tol: 
         friction_region = region
         wrench = Wrench3(force=weight(body))
         region = cross_section(body.stance, wrench=wrench, force_limits=limits, **options)
-        # exact cones: labels from the LPs of 32-edge inscribed cones in the inner bound's edge
-        # normals (an LP with the bracket's 512+ edges per contact costs ~0.1 s, and the inner
-        # bound has hundreds of edges)
+        # exact cones: labels from the limit rows' multipliers of the native solves (the row
+        # with the largest multiplier at the solved direction nearest each inner edge's normal,
+        # stance3d.exact.limited.exact_binding); a section bracketed by polyhedral cones instead
+        # (unbounded with the limits) has none, and is labelled by the LPs of 32-edge inscribed
+        # cones; polyhedral cones: the section's own LPs
         poly = region.inner
-        ne = BINDING_EDGES if friction == "exact" else region.edges
-        binding = tuple(binding_limits(body.stance, limits, _edge_normals(poly), wrench=wrench, edges=ne,
-                                       cone="inscribed")) if not poly.is_empty and poly.is_bounded else ()
+        binding = ()
+        if not poly.is_empty and poly.is_bounded:
+            normals = _edge_normals(poly)
+            if friction == "exact" and "row_binding" in region.stats:
+                binding = tuple(exact_binding(region, normals))
+            else:
+                ne = BINDING_EDGES if friction == "exact" else region.edges
+                binding = tuple(binding_limits(body.stance, limits, normals, wrench=wrench, edges=ne,
+                                               cone="inscribed"))
     sp = support_polygon(body.stance)
     lo, hi = region_margin_bounds(region, body.com)
     status = region.status

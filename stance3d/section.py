@@ -55,10 +55,13 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | Non
     inner and outer polygons ``tol`` (default 1e-6 m) apart, support solves by ``solver``
     (``"native"``, ``"cvxpy"`` or ``"clarabel"``). ``force_limits`` (a :class:`ForceLimits`,
     both models) bounds the stacked contact forces, ``G f <= h`` in the wrench's units; with exact
-    cones the section is then certified by the polyhedral sections of inscribed and circumscribed
-    cones with the same limits (:mod:`stance3d.exact.limited`). An argument that does not apply
-    to the chosen friction model raises :class:`StanceError`. Empty, point, segment, polygon and
-    unbounded regions are all results.
+    cones the native solver then carries a log-barrier term per limit row and certifies both
+    bounds with the rows' multipliers in the dual (real forces at the certified points; which
+    limit binds in ``stats["row_binding"]``); a section unbounded with the limits, or
+    ``solver="polyhedral"``, is bracketed by the polyhedral sections of inscribed and
+    circumscribed cones with the same limits (:mod:`stance3d.exact.limited`). An argument that
+    does not apply to the chosen friction model raises :class:`StanceError`. Empty, point,
+    segment, polygon and unbounded regions are all results.
     """
     return _section("cross_section", stance, friction, wrench,
                     dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver,

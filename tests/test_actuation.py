@@ -221,19 +221,93 @@ def _socp_support(body, tau, d):
     return prob.value
 
 
+def _socp_held(body, tau, xy):
+    """Is the CoM ``(x, y, com_z)`` held with exact Coulomb cones and ``|tau_a| <= tau`` (a scalar
+    or one per joint), the torques assembled from the independent Jacobians (cvxpy + Clarabel)."""
+    st = body.stance
+    J, ga = _independent_torque_rows(body)
+    W = weight(body)
+    k = len(st)
+    f = cp.Variable((k, 3))
+    cons = []
+    for i in range(k):
+        n = st.normals[i]
+        fn = f[i] @ n
+        cons.append(cp.norm(f[i] - fn * n) <= st.mu[i] * fn)
+    cons.append(cp.sum(f, axis=0) == -W)
+    c = np.array([xy[0], xy[1], body.com[2]])
+    mom = sum(cp.hstack([st.positions[i, 1] * f[i, 2] - st.positions[i, 2] * f[i, 1],
+                         st.positions[i, 2] * f[i, 0] - st.positions[i, 0] * f[i, 2],
+                         st.positions[i, 0] * f[i, 1] - st.positions[i, 1] * f[i, 0]]) for i in range(k))
+    cons.append(mom + np.cross(c, W) == 0)
+    tq = ga - sum(J[i].T @ f[i] for i in range(k))
+    tm = np.broadcast_to(np.asarray(tau, dtype=float), ga.shape)
+    cons += [tq <= tm, tq >= -tm]
+    prob = cp.Problem(cp.Minimize(0), cons)
+    prob.solve(solver=cp.CLARABEL)
+    assert prob.status in ("optimal", "infeasible"), prob.status
+    return prob.status == "optimal"
+
+
 def test_exact_cones_are_bracketed_with_limits(hyq):
     tau = 40.0
-    ex = stance3d.cross_section(hyq.stance, friction="exact", tol=1e-5, wrench=_wrench(hyq),
+    ex = stance3d.cross_section(hyq.stance, friction="exact", tol=1e-6, wrench=_wrench(hyq),
                                 force_limits=torque_limits(hyq, tau))
-    assert ex.converged and ex.hausdorff_bound <= 1e-5 and ex.status == "polygon"
-    inscribed, circumscribed = _section(hyq, tau, edges=8), _section(hyq, tau, edges=8, cone="circumscribed")
-    assert _inside(inscribed, ex.outer) and _inside(ex.inner, circumscribed)
-    assert circumscribed.area > ex.outer.area >= ex.inner.area > inscribed.area
+    assert ex.solver == "native" and ex.converged and ex.hausdorff_bound <= 1e-6 and ex.status == "polygon"
+    assert _inside(ex.inner, ex.outer)
+    for edges in (64, 128):
+        inscribed, circumscribed = _section(hyq, tau, edges=edges), _section(hyq, tau, edges=edges,
+                                                                              cone="circumscribed")
+        assert _inside(inscribed, ex.outer) and _inside(ex.inner, circumscribed)
+        assert circumscribed.area >= ex.outer.area >= ex.inner.area >= inscribed.area
+    # the certified points' forces: real, balancing the weight, within every torque limit as
+    # assembled here from the independent Jacobians
+    J, ga = _independent_torque_rows(hyq)
+    ok = np.all(np.isfinite(ex.points), axis=1)
+    assert ok.sum() >= 16 and not np.isnan(ex.forces[ok]).any()
+    for F in ex.forces[ok]:
+        assert np.allclose(F.sum(axis=0), -weight(hyq), atol=1e-6)
+        tq = ga - np.einsum("ixa,ix->a", J, F)
+        assert np.all(np.abs(tq) <= tau + 1e-6)
     for ang in np.linspace(0, 2 * np.pi, 6, endpoint=False):
         d = np.array([np.cos(ang), np.sin(ang)])
         h = _socp_support(hyq, tau, d)
         # the SOCP solver's own tolerance (~1e-8 relative) is the slack
         assert ex.inner.support(d) - 1e-6 <= h <= ex.outer.support(d) + 1e-6
+
+
+def test_exact_analysis_labels_joints_from_the_multipliers(anymal):
+    tau = 20.0
+    report = analyse(anymal, friction="exact", torque_limits=tau)
+    region, free = report.region, report.friction_region
+    assert region.solver == "native" and region.converged
+    V = region.inner.vertices
+    names = actuated_joints(anymal.model)[1]
+    assert len(report.binding) == len(V) and set(report.binding) <= set(names) | {"friction"}
+    # edges spread around the boundary, checked by the SOCP: just outside, friction alone holds
+    # the CoM where a joint is named (and freeing that joint does too), and does not where
+    # "friction" is named
+    step = max(1, len(V) // 24)
+    kinds, passed, tried = set(), 0, 0
+    for i in range(0, len(V), step):
+        label = report.binding[i]
+        a, b = V[i], V[(i + 1) % len(V)]
+        e = b - a
+        n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
+        out = 0.5 * (a + b) + (region.hausdorff_bound + 1e-4) * n
+        tried += 1
+        if label == "friction":
+            kinds.add("friction")
+            passed += free.contains(out) == -1
+            continue
+        kinds.add("joint")
+        relaxed = np.full(len(names), tau)
+        relaxed[names.index(label)] = 10 * tau
+        passed += free.contains(out) == 1 and _socp_held(anymal, relaxed, out)
+    assert kinds == {"friction", "joint"} and tried >= 12
+    # a label is that of the solved direction nearest the edge normal: at the switch between two
+    # limits an edge may take its neighbour's label
+    assert passed >= 0.8 * tried, (passed, tried)
 
 
 def test_infeasible_limits_give_an_empty_region_naming_a_joint(hyq):

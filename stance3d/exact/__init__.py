@@ -7,6 +7,9 @@
 * :mod:`.refine` -- the adaptive refinement of the certified bracket;
 * :mod:`.plane` -- compiled polygon clipping, hulls and distances;
 * :mod:`.section` -- :func:`exact_section` and its result :class:`ExactSection`;
+* :mod:`.rows` -- the compiled support solver with a log-barrier term per force-limit row;
+* :mod:`.limited` -- the section with force limits ``G f <= h`` (native, or bracketed by
+  polyhedral cones when unbounded) and which limit binds (``exact_binding``);
 * :mod:`.membership` -- the independent membership oracle (``is_feasible_exact``,
   ``exact_balancing_forces``), which shares no code with the section paths.
 """

@@ -45,7 +45,7 @@ from ..problem import Wrench3, as_wrench3
 from . import barrier as kb
 from .data import ExactData, exact_data, length_scale
 from .refine import Refinement, Supports, refine
-from .rows import row_support_batch
+from .rows import ROW_TOL, row_support_batch
 from .section import MAX_WINDOW, WINDOW, ExactSection, _check, _result, exact_section
 
 MAX_EDGES = 1024
@@ -55,6 +55,8 @@ PRECHECK_EDGES = 16
 # row that does not bind keeps a multiplier of ~2 / (t s_j) on the central path (s_j its slack),
 # below 1e-6 at the final t for any slack above 1e-3 of the weight
 BIND_TOL = 1e-4
+# the gap (scaled units) of the rounds that find which limit rows bind (active_refine)
+COARSE_TOL = 1e-3
 SOLVERS = ("native", "polyhedral")
 
 
@@ -146,10 +148,11 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
         return bracketed_section(plain, w, limits, tol)
     inscribed = polyhedral_section(plain, PRECHECK_EDGES, "inscribed", wrench=w, force_limits=limits)
     seed_pts = np.zeros((0, 2)) if inscribed.is_empty else np.asarray(inscribed.vertices, dtype=float)
-    run = refine(data, row_oracle(data, R, hr, stol), stol, WINDOW / length, MAX_WINDOW / length,
-                 seed=lambda: data.from_world(seed_pts))
-    stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds)
-    Z = run.S.Y[:, 4:] if run.S.Y.shape[1] > 4 else np.zeros((len(run.S.C), len(keep)))
+    run, active, work = active_refine(data, R, hr, stol, lambda: data.from_world(seed_pts))
+    stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds,
+                 active_rows=len(active), **work)
+    Z = np.zeros((len(run.S.C), len(keep)))
+    Z[:, active] = run.S.Y[:, 4:4 + len(active)]
     labels = _labels(Z, keep, limits)
     multipliers = np.zeros((len(run.S.C), len(limits.h)))
     multipliers[:, keep] = Z * (length / (data.scale * size))[None, :]
@@ -177,6 +180,52 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
     if run.relaxed:
         stats["relaxed"] = run.relaxed * length
     return _result(data, run, tol, "native", stats)
+
+
+def _violated(R: np.ndarray, hr: np.ndarray, S: Supports) -> np.ndarray:
+    """Indices of the rows ``(R, hr)`` that some certified point's forces in ``S`` exceed by more
+    than ``ROW_TOL`` of the row's terms (as :func:`stance3d.exact.rows.row_violation`)."""
+    ok = np.all(np.isfinite(S.P), axis=1)
+    if not ok.any() or not len(R):
+        return np.zeros(0, dtype=int)
+    W = S.W[ok]
+    terms = np.einsum("jia,dia->dj", R, W)
+    mag = 1.0 + np.abs(hr)[None, :] + np.einsum("jia,dia->dj", np.abs(R), np.abs(W))
+    return np.flatnonzero(((terms - hr[None, :]) / mag > ROW_TOL).any(axis=0))
+
+
+def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
+                  seed) -> tuple[Refinement, np.ndarray, dict]:
+    """The refinement with only the rows that matter: each row costs a variable and a barrier
+    term in every Newton step, and most limit rows never bind (a joint's other sign, joints the
+    posture loads lightly). Rounds at the coarse gap ``COARSE_TOL`` (scaled units) start from no
+    rows and add every row that a certified point's forces exceed, until none does; the final
+    refinement to ``tol`` is checked the same way and redone with the rows its points exceed.
+    Sound with any subset: a dual with ``z_j = 0`` on the rows left out certifies the full
+    problem's half-plane (weak duality holds term by term), and every certified point of the
+    returned refinement is checked against every row. A coarse round that is not bounded (no
+    strictly feasible dual without the missing rows) switches to all rows. Returns the
+    refinement, the active row indices (into ``R``; ``run.S.Y[:, 4:]`` are their multipliers)
+    and the work of the rounds before the last (``stats``)."""
+    active = np.zeros(0, dtype=int)
+    work = {"active_rounds": 0, "active_solves": 0}
+    coarse = max(tol, COARSE_TOL)
+    final = False
+    while True:
+        step = tol if final else coarse
+        Ra, ha = np.ascontiguousarray(R[active]), np.ascontiguousarray(hr[active])
+        run = refine(data, row_oracle(data, Ra, ha, step), step, WINDOW / data.length,
+                     MAX_WINDOW / data.length, seed=seed)
+        bounded = run.empty or (np.isfinite(run.bound) and np.all(run.S.status != kb.UNDECIDED))
+        new = np.setdiff1d(_violated(R, hr, run.S), active) if bounded else np.setdiff1d(np.arange(len(R)),
+                                                                                          active)
+        if not len(new) and (final or step == tol):
+            return run, active, work
+        work["active_rounds"] += 1
+        work["active_solves"] += len(run.S.C)
+        if not len(new):
+            final = True
+        active = np.union1d(active, new)
 
 
 def _labels(Z: np.ndarray, keep: np.ndarray, limits: ForceLimits) -> list[str]:
