@@ -225,3 +225,24 @@ def test_random_stances_with_normal_limits_are_bracketed(stance, fmax):
     if ex.solver == "native":
         assert ex.converged and ex.hausdorff_bound <= 1e-5
         assert not np.isnan(ex.forces[np.all(np.isfinite(ex.points), axis=1)]).any()
+
+
+def test_native_and_polyhedral_bracket_agree(limited):
+    st_, lim, ex = limited
+    br = s3.cross_section(st_, friction="exact", tol=1e-5, force_limits=lim, solver="polyhedral")
+    assert br.solver == "polyhedral bracket" and br.converged and np.isnan(br.forces).all()
+    assert _inside(ex.inner, br.outer) and _inside(br.inner, ex.outer)
+    assert abs(ex.area - br.area) <= 2e-5 * (ex.outer.area + br.outer.area)
+
+
+def test_unbounded_with_the_limits_falls_back_to_the_polyhedral_bracket():
+    # a chimney: two pairs of opposite wall contacts squeeze without bound, and one row on a
+    # vertical force does not bound the squeeze
+    pos = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [-1.0, 0.5, 1.0], [1.0, 0.5, 0.0]])
+    nrm = np.array([[1.0, 0, 0], [-1.0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0]])
+    st_ = s3.Stance.from_arrays(pos, nrm, [1.2] * 4)
+    G = np.zeros((1, 12))
+    G[0, 2] = 1.0
+    ex = s3.cross_section(st_, friction="exact", tol=1e-4, force_limits=s3.ForceLimits(G, [10.0], ["lift"]))
+    assert ex.status == "unbounded" and ex.solver == "polyhedral bracket" and not ex.converged
+    assert s3.cross_section(st_, friction="exact", tol=1e-4).status == "unbounded"
