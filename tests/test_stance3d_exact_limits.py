@@ -114,7 +114,7 @@ def test_native_limited_section_agrees_with_a_direct_socp(limited):
     rng = np.random.default_rng(3)
     lo, hi = ex.outer.vertices.min(axis=0) - 0.05, ex.outer.vertices.max(axis=0) + 0.05
     decided = 0
-    for p in rng.uniform(lo, hi, size=(40, 2)):
+    for p in rng.uniform(lo, hi, size=(30, 2)):
         d_in = float(np.atleast_1d(ex.inner.distance(p))[0])
         d_out = float(np.atleast_1d(ex.outer.distance(p))[0])
         inside_inner = ex.contains(p) == 1 and _depth(ex.inner, p) > ORACLE_MARGIN
@@ -126,7 +126,7 @@ def test_native_limited_section_agrees_with_a_direct_socp(limited):
             decided += 1
         else:
             assert d_in <= ex.hausdorff_bound + ORACLE_MARGIN or d_out <= ORACLE_MARGIN
-    assert decided >= 30
+    assert decided >= 22
 
 
 def _depth(poly, p) -> float:

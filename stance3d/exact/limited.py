@@ -8,7 +8,9 @@ primal forces in the cones, in equilibrium and within every row (checked after a
 projection, to 1e-12 of their terms) are certified section points. The refinement of
 :mod:`stance3d.exact.refine` then brackets the section as for friction alone: ``inner`` the hull
 of certified points (with their world forces in ``forces``), ``outer`` the certified
-half-planes, ``hausdorff_bound <= tol`` when ``converged``.
+half-planes, ``hausdorff_bound <= tol`` when ``converged``. Only the rows that some certified
+point's forces would exceed enter the solves (:func:`active_refine`: coarse rounds from no rows,
+then the final one, each checked against every row); ``stats["active_rows"]`` counts them.
 
 Which limit binds: per solved direction the row with the largest multiplier (rows scaled to
 unit largest entry, per unit weight) when it exceeds ``BIND_TOL`` -- the support would grow
@@ -17,11 +19,18 @@ metres of support per unit of ``h`` are ``stats["row_multipliers"]`` ``(n, r)``,
 bound nothing); :func:`exact_binding` reads them for any directions (e.g. ``inner``'s edge
 normals).
 
+Empty sections: when no forces meet the limits the dual objective runs off to ``-inf`` along
+strictly feasible duals, and opposite half-planes below ``-RUNAWAY`` certify the empty set (as
+without limits); ``stats["empty_limit"]`` names the row with the largest multiplier in those
+runaway duals (the limit the infeasibility certificate leans on most). A row that is zero on the
+forces with a negative bound names itself without a solve.
+
 Before solving, the circumscribed polyhedral section with the same limits (``PRECHECK_EDGES``
-edges; its cones contain the exact ones, so its section contains the exact one) decides two
-cases: empty there means empty here (the reason names the limit its elastic LP finds must be
-exceeded most, :func:`stance3d.polyhedral.limited.blocking`), and unbounded there means the
-native solver may meet directions with no strictly feasible dual. Those unbounded sections
+edges; its cones contain the exact ones, so its section contains the exact one) is computed:
+unbounded there means the native solver may meet directions with no strictly feasible dual, and
+empty there certifies emptiness should the native half-planes not close (the reason then names
+the limit its elastic LP finds must be exceeded most,
+:func:`stance3d.polyhedral.limited.blocking`). Unbounded sections
 (and ``solver="polyhedral"``) are bracketed instead by the inscribed and circumscribed
 polyhedral sections with the same limits (:func:`bracketed_section`): ``S(C_in, G, h) ⊆ S(C, G,
 h) ⊆ S(C_out, G, h)``, ``N`` doubling from 16 to ``MAX_EDGES``; that bracket has no forces
@@ -200,7 +209,8 @@ def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
     term in every Newton step, and most limit rows never bind (a joint's other sign, joints the
     posture loads lightly). Rounds at the coarse gap ``COARSE_TOL`` (scaled units) start from no
     rows and add every row that a certified point's forces exceed, until none does; the final
-    refinement to ``tol`` is checked the same way and redone with the rows its points exceed.
+    refinement to ``tol`` is checked the same way and redone with the rows its points exceed;
+    rows whose multipliers stay below ``BIND_TOL`` in the last coarse round leave it first.
     Sound with any subset: a dual with ``z_j = 0`` on the rows left out certifies the full
     problem's half-plane (weak duality holds term by term), and every certified point of the
     returned refinement is checked against every row. A coarse round that is not bounded (no
@@ -224,7 +234,13 @@ def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
         work["active_rounds"] += 1
         work["active_solves"] += len(run.S.C)
         if not len(new):
+            # the coarse set is complete: rows whose multiplier stayed below BIND_TOL in every
+            # direction bind nowhere at the coarse gap and leave the final solves (the final
+            # check puts any back that a certified point then exceeds)
             final = True
+            Z = run.S.Y[:, 4:4 + len(active)]
+            if len(Z) and not run.empty:
+                active = active[np.abs(Z).max(axis=0) > BIND_TOL]
         active = np.union1d(active, new)
 
 
