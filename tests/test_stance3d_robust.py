@@ -656,13 +656,18 @@ def test_a_failed_facet_list_falls_back_to_the_vertex_lp(monkeypatch):
 
 def test_a_section_with_no_certified_inner_point_gives_an_empty_inner_region():
     """Was: numpy's "zero-size array ... no identity" ValueError from the bounding box (found by
-    review): exact cones at the edge of friction with a normal-force limit certify a vertex
-    wrench's section only from outside. The inner region is then empty and the bound infinite."""
+    review): exact cones at the edge of friction with a normal-force limit, bracketed by
+    polyhedral cones (solver="polyhedral"), certify a vertex wrench's section only from outside.
+    The inner region is then empty and the bound infinite. The native solver with a barrier term
+    per limit row certifies it from both sides, as without the (non-binding) limits."""
     st = s3.Stance.from_arrays([[.3, .2, 0], [.3, -.2, 0], [-.3, .2, 0], [-.3, -.2, 0]], [[0, 0, 1]] * 4, 0.3)
     m, th = 0.3 - 1e-9, 0.3
     W = s3.WrenchSet([[-m * np.cos(th), -m * np.sin(th), -1, 0, 0, 0], [0, 0, -1, 0, 0, 0]])
-    R = s3.robust_region(st, W, friction="exact", force_limits=s3.ForceLimits.normal(st, 10))
+    lim = s3.ForceLimits.normal(st, 10)
+    R = s3.robust_region(st, W, friction="exact", force_limits=lim, solver="polyhedral")
     assert R.inner.is_empty and R.hausdorff_bound == np.inf and not R.outer.is_empty
+    native = s3.robust_region(st, W, friction="exact", force_limits=lim)
+    assert not native.inner.is_empty and native.hausdorff_bound <= 1e-6
 
 
 def test_robust_results_are_read_only_values():

@@ -55,7 +55,7 @@ from . import barrier as kb
 from .data import ExactData, exact_data, length_scale
 from .refine import Refinement, Supports, refine
 from .rows import ROW_TOL, row_support_batch
-from .section import MAX_WINDOW, WINDOW, ExactSection, _check, _result, exact_section
+from .section import MAX_WINDOW, WINDOW, ExactSection, _check, _polyhedral_cut, _result, exact_section
 
 MAX_EDGES = 1024
 START_EDGES = 16
@@ -160,6 +160,12 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
     run, active, work = active_refine(data, R, hr, stol, lambda: data.from_world(seed_pts))
     stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds,
                  active_rows=len(active), **work)
+    if not run.empty and run.bound > stol:
+        # as without limits (exact_section): where the support half-planes do not close the
+        # bracket, those of the circumscribed polyhedral section with the same limits cut it
+        run, cuts = _polyhedral_cut(data, run, plain, w, limits)
+        if cuts:
+            stats["polyhedral_cuts"] = cuts
     Z = np.zeros((len(run.S.C), len(keep)))
     Z[:, active] = run.S.Y[:, 4:4 + len(active)]
     labels = _labels(Z, keep, limits)
@@ -207,8 +213,9 @@ def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
                   seed) -> tuple[Refinement, np.ndarray, dict]:
     """The refinement with only the rows that matter: each row costs a variable and a barrier
     term in every Newton step, and most limit rows never bind (a joint's other sign, joints the
-    posture loads lightly). Rounds at the coarse gap ``COARSE_TOL`` (scaled units) start from no
-    rows and add every row that a certified point's forces exceed, until none does; the final
+    posture loads lightly). A first round to ``tol`` with no rows is the answer when no certified
+    point's forces exceed a row; otherwise rounds at the coarse gap ``COARSE_TOL`` (scaled
+    units) add every row that a certified point's forces exceed, until none does; the final
     refinement to ``tol`` is checked the same way and redone with the rows its points exceed;
     rows whose multipliers stay below ``BIND_TOL`` in the last coarse round leave it first.
     Sound with any subset: a dual with ``z_j = 0`` on the rows left out certifies the full
@@ -222,7 +229,10 @@ def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
     coarse = max(tol, COARSE_TOL)
     final = False
     while True:
-        step = tol if final else coarse
+        # the first round, with no rows, is at the final gap: when no certified point exceeds a
+        # row it is the answer (friction-only sections are cheap: often polygons), and a
+        # section that stalls without the polyhedral cut is then solved once, not twice
+        step = tol if final or not work["active_rounds"] else coarse
         Ra, ha = np.ascontiguousarray(R[active]), np.ascontiguousarray(hr[active])
         run = refine(data, row_oracle(data, Ra, ha, step), step, WINDOW / data.length,
                      MAX_WINDOW / data.length, seed=seed)

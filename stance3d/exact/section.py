@@ -302,9 +302,10 @@ def _inscribed_points(stance: Stance, wrench: Wrench3 | None) -> np.ndarray:
 
 
 def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
-                    wrench: Wrench3 | None) -> tuple[Refinement, int]:
+                    wrench: Wrench3 | None, force_limits=None) -> tuple[Refinement, int]:
     """``run`` with its outer bound cut by the half-planes of the circumscribed polyhedral
-    section (which contains the exact one), each relaxed by ``POLYHEDRAL_SLACK`` of the
+    section (with ``force_limits`` too when given: it contains the exact section with the same
+    limits, :mod:`stance3d.exact.limited`), each relaxed by ``POLYHEDRAL_SLACK`` of the
     stance's size and its offset, appended to the supports as certified directions without a
     point; the bound measured again. Unchanged (and 0 cuts) when that section is empty or has no
     half-planes, or when they do not lower the bound."""
@@ -312,7 +313,7 @@ def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
         return run, 0  # no certified point: nothing to measure a bound against
     try:
         poly = polyhedral_section(stance, edges=CIRCUMSCRIBED_EDGES, cone="circumscribed",
-                                  wrench=wrench).outer
+                                  wrench=wrench, force_limits=force_limits).outer
     except SolverError:
         return run, 0
     if poly.is_empty or not len(poly.normals):
@@ -327,7 +328,8 @@ def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
     if not bound < run.bound:
         return run, 0
     n, k = len(N), len(data.B)
-    extra = (np.zeros(n, np.int64) + kb.OK, h, np.full((n, 2), np.nan), np.zeros((n, k, 3)), np.zeros((n, 4)),
+    extra = (np.zeros(n, np.int64) + kb.OK, h, np.full((n, 2), np.nan), np.zeros((n, k, 3)),
+             np.zeros((n, run.S.Y.shape[1])),  # 4 dual components, or 4 + r with limit rows
              np.full((n, 2), np.nan), np.zeros(n, np.int64))
     S = Supports.join(run.S, extra, N)
     return dataclasses.replace(run, S=S, outer=outer, bound=bound), n
