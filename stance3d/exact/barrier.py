@@ -666,3 +666,9 @@ def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
     st, steps = _phase1(np.ascontiguousarray(B, dtype=float), np.ascontiguousarray(E, dtype=float),
                         np.ascontiguousarray(c, dtype=float), M5, g5, x5, W5, ray_w)
     return (x5[:4].copy() if st == OK else None), int(steps)
+
+
+# Public names of the Newton and double-double kernels for the support solver with force-limit
+# rows (stance3d.exact.rows), which stacks each row as a degenerate cone and reuses them as they are.
+centre, newton_primal, margins, fill_g, work_arrays = _centre, _newton_primal, _margins, _fill_g, _work
+two_prod, dd_add, dd_mul = _two_prod, _dd_add, _dd_mul

@@ -21,7 +21,7 @@ it. The multiplier ``z_j`` is the rate at which the support grows with ``h_j``: 
 The sign constraint ``z_j >= 0`` is written as a degenerate cone ``(z_j, 0, 0) in Q``, whose
 barrier ``-log z_j^2`` is the log-barrier term of the row: the stacked problem then has ``k + r``
 cones over ``n = 4 + r`` variables and the Newton kernels of :mod:`stance3d.exact.barrier`
-(``_centre``, ``_newton_primal``, ``project``, ``cone_violation``) solve it unchanged; the row's
+(``centre``, ``newton_primal``, ``project``, ``cone_violation``) solve it unchanged; the row's
 "force" in the Newton primal is the row's slack ``h_j - sum_i R_ji . w_i``. The barrier parameter
 is ``2 (k + r)``, so the central-path gap is ``2 (k + r) / t``. Certification re-checks every
 answer as there: ``u_i`` in double-double (:func:`row_margin`), ``z`` exactly positive, the
@@ -50,17 +50,17 @@ from .barrier import (
     RUNAWAY,
     START_MARGIN,
     UNDECIDED,
-    _centre,
-    _dd_add,
-    _dd_mul,
-    _fill_g,
-    _margins,
-    _newton_primal,
-    _two_prod,
-    _work,
+    centre,
     cone_violation,
+    dd_add,
+    dd_mul,
+    fill_g,
+    margins,
+    newton_primal,
     point_of,
     project,
+    two_prod,
+    work_arrays,
 )
 
 # rows: sum_i R_ji . w_i - h_j <= ROW_TOL (1 + |h_j| + the magnitude of the terms) after the
@@ -109,29 +109,29 @@ def row_margin(B, E, R, c, x):
         for a in range(3):
             h, l = 0.0, 0.0
             for q in range(4):
-                p, e = _two_prod(B[i, a, q], x[q])
-                h, l = _dd_add(h, l, p)
-                h, l = _dd_add(h, l, e)
+                p, e = two_prod(B[i, a, q], x[q])
+                h, l = dd_add(h, l, p)
+                h, l = dd_add(h, l, e)
                 mag = max(mag, abs(p))
             for j in range(r):
-                p, e = _two_prod(R[j, i, a], x[4 + j])
-                h, l = _dd_add(h, l, p)
-                h, l = _dd_add(h, l, e)
+                p, e = two_prod(R[j, i, a], x[4 + j])
+                h, l = dd_add(h, l, p)
+                h, l = dd_add(h, l, e)
                 mag = max(mag, abs(p))
             for q in range(2):
-                p, e = _two_prod(-E[i, a, q], c[q])
-                h, l = _dd_add(h, l, p)
-                h, l = _dd_add(h, l, e)
+                p, e = two_prod(-E[i, a, q], c[q])
+                h, l = dd_add(h, l, p)
+                h, l = dd_add(h, l, e)
                 mag = max(mag, abs(p))
             hs[a] = h
             ls[a] = l
         if not (hs[0] > 0.0):
             return -np.inf
-        d, dl = _dd_mul(hs[0], ls[0], hs[0], ls[0])
+        d, dl = dd_mul(hs[0], ls[0], hs[0], ls[0])
         for a in (1, 2):
-            s, sl = _dd_mul(hs[a], ls[a], hs[a], ls[a])
-            d, dl = _dd_add(d, dl, -s)
-            d, dl = _dd_add(d, dl, -sl)
+            s, sl = dd_mul(hs[a], ls[a], hs[a], ls[a])
+            d, dl = dd_add(d, dl, -s)
+            d, dl = dd_add(d, dl, -sl)
         # each u within ~(n + 2) 2^-104 of its terms' largest magnitude times their count
         terms = 6.0 + r
         size = abs(hs[0]) + abs(hs[1]) + abs(hs[2])
@@ -151,18 +151,18 @@ def row_value(b, hr, off, c, x):
     h, l = 0.0, 0.0
     slack = 0.0
     for q in range(4):
-        p, e = _two_prod(b[q], x[q])
-        h, l = _dd_add(h, l, p)
-        h, l = _dd_add(h, l, e)
+        p, e = two_prod(b[q], x[q])
+        h, l = dd_add(h, l, p)
+        h, l = dd_add(h, l, e)
     for j in range(hr.shape[0]):
-        p, e = _two_prod(hr[j], x[4 + j])
-        h, l = _dd_add(h, l, p)
-        h, l = _dd_add(h, l, e)
+        p, e = two_prod(hr[j], x[4 + j])
+        h, l = dd_add(h, l, p)
+        h, l = dd_add(h, l, e)
         slack += abs(p)
     for j in range(2):
-        p, e = _two_prod(c[j], off[j])
-        h, l = _dd_add(h, l, p)
-        h, l = _dd_add(h, l, e)
+        p, e = two_prod(c[j], off[j])
+        h, l = dd_add(h, l, p)
+        h, l = dd_add(h, l, e)
     v = (h + l) + H_ROUNDING * slack
     return np.nextafter(np.nextafter(v, np.inf), np.inf)
 
@@ -194,7 +194,7 @@ def _phase1(M, E, c, M5, g5, x5, W5, u):
     dual: an unbounded direction) or not decided."""
     K, _, n = M.shape
     k = E.shape[0]
-    _fill_g(E, c, g5)
+    fill_g(E, c, g5)
     for i in range(K + 1):
         for a in range(3):
             for q in range(n + 1):
@@ -230,10 +230,10 @@ def _phase1(M, E, c, M5, g5, x5, W5, u):
     stalled = 0
     size = 0.0
     while steps < 800 and t <= 1e14:
-        _, lam2, conv = _centre(M5, g5, cost, x5, n + 1, t, 1, 1e-10, W5)
+        _, lam2, conv = centre(M5, g5, cost, x5, n + 1, t, 1, 1e-10, W5)
         steps += 1
         at_t += 1
-        if x5[n] > 0.0 and _margins(M, g5, x5, n, u) > START_MARGIN:
+        if x5[n] > 0.0 and margins(M, g5, x5, n, u) > START_MARGIN:
             return OK, steps
         grown = 0.0
         for q in range(n):
@@ -273,11 +273,11 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
     for i in range(K):
         for a in range(3):
             g[i, a] = 0.0
-    _fill_g(E, c, g)
+    fill_g(E, c, g)
     have_lo = False
     while True:
         t = min(t, t_final)
-        it, _, _ = _centre(M, g, cost, x, n, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W)
+        it, _, _ = centre(M, g, cost, x, n, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W)
         steps[d] += it
         lin = 0.0
         for q in range(n):
@@ -295,7 +295,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         if t >= t_final:
             break
         if t * 1000.0 >= t_final and not have_lo:
-            _newton_primal(M, g, cost, x, n, t, W, outlo)
+            newton_primal(M, g, cost, x, n, t, W, outlo)
             for i in range(k):
                 for a in range(3):
                     wlo[i, a] = outlo[i, a]
@@ -307,7 +307,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         outer[d] = row_value(b, hr, off, c, x)
     for q in range(n):
         X[d, q] = x[q]
-    _newton_primal(M, g, cost, x, n, t, W, out)
+    newton_primal(M, g, cost, x, n, t, W, out)
     for i in range(k):
         for a in range(3):
             w[i, a] = out[i, a]
@@ -370,7 +370,7 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
     rays = np.full((D, 2), np.nan)
     steps = np.zeros(D, dtype=np.int64)
     ws = (np.zeros((K, 3)), np.zeros((K + 1, 3)), np.zeros((K + 1, 3, n + 1)), np.empty(n + 1),
-          _work(K + 1, n + 1), _work(K, n), np.zeros((K, 3)), np.zeros((K, 3)), np.zeros((k, 3)),
+          work_arrays(K + 1, n + 1), work_arrays(K, n), np.zeros((K, 3)), np.zeros((K, 3)), np.zeros((k, 3)),
           np.zeros((k, 3)), np.zeros((k, 3)), np.zeros((K, 3)))
     x = np.empty(n)
     for d in range(D):
