@@ -256,7 +256,8 @@ def active_refine(data: ExactData, R: np.ndarray, hr: np.ndarray, tol: float,
 
 def _labels(Z: np.ndarray, keep: np.ndarray, limits: ForceLimits) -> list[str]:
     """Per solved direction the name of the row with the largest multiplier above ``BIND_TOL``,
-    else ``"friction"`` (``""`` for a direction without a dual point: all multipliers zero)."""
+    else ``"friction"`` (also for directions without a dual point, whose multipliers are zero:
+    :func:`exact_binding` reads only directions with a certified point)."""
     if not len(keep):
         return ["friction"] * len(Z)
     j = np.argmax(Z, axis=1)
