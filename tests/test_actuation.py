@@ -192,14 +192,15 @@ def test_three_methods_agree_with_normal_force_limits():
     assert batch[0].hausdorff(one) <= 1e-12 and batch[1].hausdorff(free) <= 1e-12
 
 
-def _socp_support(body, tau, d):
-    """max d . (x, y) over exact Coulomb cones with the torque limits (cvxpy + Clarabel)."""
+def _socp_problem(body, tau, xy, objective):
+    """Exact Coulomb cones on the world forces, the weight balanced with the CoM at ``(x, y,
+    com_z)`` (``xy`` numbers or a cvxpy variable), ``|tau_a| <= tau`` (a scalar or one per joint)
+    with the torques from the independent Jacobians; solved by Clarabel through cvxpy."""
     st = body.stance
     J, ga = _independent_torque_rows(body)
     W = weight(body)
     k = len(st)
     f = cp.Variable((k, 3))
-    c = cp.Variable(2)
     cons = []
     for i in range(k):
         n = st.normals[i]
@@ -211,40 +212,27 @@ def _socp_support(body, tau, d):
     mom = sum(cp.hstack([st.positions[i, 1] * f[i, 2] - st.positions[i, 2] * f[i, 1],
                          st.positions[i, 2] * f[i, 0] - st.positions[i, 0] * f[i, 2],
                          st.positions[i, 0] * f[i, 1] - st.positions[i, 1] * f[i, 0]]) for i in range(k))
-    cw = cp.hstack([c[1] * W[2] - cz * W[1], cz * W[0] - c[0] * W[2], c[0] * W[1] - c[1] * W[0]])
+    cw = cp.hstack([xy[1] * W[2] - cz * W[1], cz * W[0] - xy[0] * W[2], xy[0] * W[1] - xy[1] * W[0]])
     cons.append(mom + cw == 0)
     tq = ga - sum(J[i].T @ f[i] for i in range(k))
-    cons += [tq <= tau, tq >= -tau]
-    prob = cp.Problem(cp.Maximize(d @ c), cons)
+    tm = np.broadcast_to(np.asarray(tau, dtype=float), ga.shape)
+    cons += [tq <= tm, tq >= -tm]
+    prob = cp.Problem(objective, cons)
     prob.solve(solver=cp.CLARABEL)
+    return prob
+
+
+def _socp_support(body, tau, d):
+    """max d . (x, y) over exact Coulomb cones with the torque limits."""
+    c = cp.Variable(2)
+    prob = _socp_problem(body, tau, c, cp.Maximize(d @ c))
     assert prob.status == "optimal"
     return prob.value
 
 
 def _socp_held(body, tau, xy):
-    """Is the CoM ``(x, y, com_z)`` held with exact Coulomb cones and ``|tau_a| <= tau`` (a scalar
-    or one per joint), the torques assembled from the independent Jacobians (cvxpy + Clarabel)."""
-    st = body.stance
-    J, ga = _independent_torque_rows(body)
-    W = weight(body)
-    k = len(st)
-    f = cp.Variable((k, 3))
-    cons = []
-    for i in range(k):
-        n = st.normals[i]
-        fn = f[i] @ n
-        cons.append(cp.norm(f[i] - fn * n) <= st.mu[i] * fn)
-    cons.append(cp.sum(f, axis=0) == -W)
-    c = np.array([xy[0], xy[1], body.com[2]])
-    mom = sum(cp.hstack([st.positions[i, 1] * f[i, 2] - st.positions[i, 2] * f[i, 1],
-                         st.positions[i, 2] * f[i, 0] - st.positions[i, 0] * f[i, 2],
-                         st.positions[i, 0] * f[i, 1] - st.positions[i, 1] * f[i, 0]]) for i in range(k))
-    cons.append(mom + np.cross(c, W) == 0)
-    tq = ga - sum(J[i].T @ f[i] for i in range(k))
-    tm = np.broadcast_to(np.asarray(tau, dtype=float), ga.shape)
-    cons += [tq <= tm, tq >= -tm]
-    prob = cp.Problem(cp.Minimize(0), cons)
-    prob.solve(solver=cp.CLARABEL)
+    """Is the CoM ``(x, y, com_z)`` held with exact Coulomb cones and the torque limits."""
+    prob = _socp_problem(body, tau, np.asarray(xy, dtype=float), cp.Minimize(0))
     assert prob.status in ("optimal", "infeasible"), prob.status
     return prob.status == "optimal"
 
