@@ -276,8 +276,9 @@ def test_exact_analysis_labels_joints_from_the_multipliers(anymal):
     # the CoM where a joint is named (and freeing that joint does too), and does not where
     # "friction" is named
     step = max(1, len(V) // 24)
+    friction_edges = [i for i, lab in enumerate(report.binding) if lab == "friction"]
     kinds, passed, tried = set(), 0, 0
-    for i in range(0, len(V), step):
+    for i in sorted(set(range(0, len(V), step)) | set(friction_edges[:4])):
         label = report.binding[i]
         a, b = V[i], V[(i + 1) % len(V)]
         e = b - a
