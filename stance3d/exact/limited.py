@@ -155,9 +155,14 @@ def limited_exact_section(stance: Stance, wrench: Wrench3 | None, limits: ForceL
     circ = polyhedral_section(plain, PRECHECK_EDGES, "circumscribed", wrench=w, force_limits=limits)
     if not circ.is_empty and not circ.is_bounded:
         return bracketed_section(plain, w, limits, tol)
-    inscribed = polyhedral_section(plain, PRECHECK_EDGES, "inscribed", wrench=w, force_limits=limits)
-    seed_pts = np.zeros((0, 2)) if inscribed.is_empty else np.asarray(inscribed.vertices, dtype=float)
-    run, active, work = active_refine(data, R, hr, stol, lambda: data.from_world(seed_pts))
+
+    def seed() -> np.ndarray:
+        # points of the inscribed section with the limits (inside the exact one), computed only
+        # when no direction has a certified point yet
+        ins = polyhedral_section(plain, PRECHECK_EDGES, "inscribed", wrench=w, force_limits=limits)
+        return data.from_world(np.zeros((0, 2)) if ins.is_empty else np.asarray(ins.vertices, dtype=float))
+
+    run, active, work = active_refine(data, R, hr, stol, seed)
     stats.update(solves=len(run.S.C), newton_steps=int(run.S.steps.sum()), rounds=run.rounds,
                  active_rows=len(active), **work)
     if not run.empty and run.bound > stol:
