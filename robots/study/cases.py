@@ -125,14 +125,18 @@ def robot_stance(rng: np.random.Generator, group: Group, sample: int) -> tuple[s
         terrain, slope = f"random:{seed}:{rough!r}", 0.0
     else:
         terrain, rough = f"{kind}:{slope!r}:{az!r}", 0.0
-    body = lump(robot, terrain=terrain, mu=mu)
+    from ..terrain import parse as parse_terrain
+
+    # one Terrain for both placements: building a mesh terrain costs as much as a placement
+    ground = parse_terrain(terrain)
+    body = lump(robot, terrain=ground, mu=mu)
     if group.posture > 0:
         model = body.model
         q = body.q.copy()
         first = 7 if model.nq - model.nv == 1 else 0  # free-flyer base: 7 numbers, not perturbed
         q[first:] += rng.normal(0.0, group.posture, model.nq - first)
         q[first:] = np.clip(q[first:], model.lowerPositionLimit[first:], model.upperPositionLimit[first:])
-        body = lump(robot, q=q, terrain=terrain, mu=mu, place=True)
+        body = lump(robot, q=q, terrain=ground, mu=mu, place=True)
     return body.stance, body.com[:2].copy(), {"k": len(body.stance), "slope": slope, "roughness": rough,
                                                "mu": mu, "robot": robot, "terrain": terrain}
 
