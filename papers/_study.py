@@ -39,7 +39,8 @@ def sliced(spec: study.Spec, factor: int) -> study.Spec:
 
 
 def _keyed(df):
-    return df.drop(columns=["case", *TIMING]).set_index(["group", "sample", "friction"]).sort_index()
+    keys = ["group", "sample", "friction", "disturbance", "torque_limits"]
+    return df.drop(columns=["case", *TIMING]).set_index(keys).sort_index()
 
 
 def dask_check(spec: study.Spec, reference: Path, factor: int, out: Path) -> dict:

@@ -88,8 +88,10 @@ def manifest(spec: Spec) -> dict:
     return {"spec_hash": spec.hash, "name": spec.name, "stancelab_version": _version(), "seed": spec.seed,
             "cases": spec.cases, "chunk_size": spec.chunk_size, "chunks": spec.chunks,
             "groups": [{"name": g.name, "source": g.source, "count": g.count} for g in spec.groups],
-            "frictions": [f.label for f in spec.frictions], "columns": SCHEMA.names,
-            "spec": spec.to_dict()}
+            "frictions": [f.label for f in spec.frictions],
+            **({"disturbances": [d.label for d in spec.disturbances]} if spec.disturbances else {}),
+            **({"torque_limits": [t.label for t in spec.limits]} if spec.limits else {}),
+            "columns": SCHEMA.names, "spec": spec.to_dict()}
 
 
 def prepare(spec: Spec, out: str | Path, spec_text: str | None = None) -> Path:
@@ -213,8 +215,24 @@ def read(out: str | Path, complete: bool = True):
                         "run` with the same spec and --out to finish it")
     if not files:
         return SCHEMA.empty_table().to_pandas()
-    table = pa.concat_tables([pq.read_table(f, schema=SCHEMA) for f in files])
+    table = pa.concat_tables([_conform(pq.read_table(f)) for f in files])
     return table.to_pandas().sort_values("case", kind="stable").reset_index(drop=True)
+
+
+def _conform(table: pa.Table) -> pa.Table:
+    """A chunk in :data:`SCHEMA`: the columns a chunk written before they existed lacks are
+    filled as a case without disturbance or limits fills them (NaN, ``""``, 0, ``[]``)."""
+    n = table.num_rows
+    cols = []
+    for field in SCHEMA:
+        if field.name in table.column_names:
+            cols.append(table.column(field.name).cast(field.type))
+            continue
+        t = field.type
+        value = (float("nan") if pa.types.is_floating(t) else "" if pa.types.is_string(t)
+                 else [] if pa.types.is_list(t) else False if pa.types.is_boolean(t) else 0)
+        cols.append(pa.array([value] * n, type=t))
+    return pa.Table.from_arrays(cols, schema=SCHEMA)
 
 
 def local_cluster(n_workers: int = 2, processes: bool = True):

@@ -16,7 +16,18 @@ keeps, and the mean case time. Figures (matplotlib, PNG):
 * ``unsafe_rates.png``: the support polygon's unsafe rate and unsafe area fraction against
   slope, roughness and mu;
 * ``friction_errors.png`` (studies with an exact model and polyhedral ones on the same samples):
-  polyhedral area and margin errors against the exact model by number of edges.
+  polyhedral area and margin errors against the exact model by number of edges;
+* ``robust.png`` (studies with disturbances or force limits): the disturbance scale and force
+  margin at the CoM per disturbance model, and the fraction of the region the limits keep per
+  limit model.
+
+The tables and figures above use the gravity-only rows (``disturbance == torque_limits == ""``);
+studies with disturbances add ``robust.csv`` (one row per group, friction and disturbance model:
+robust region status counts, the CoM held under the whole set, median robust volume and slice
+area, the disturbance scale's quantiles and how often it is below 1, the force margin, notes)
+and studies with force limits ``limited.csv`` (per group, friction and limit model: the area
+kept, how often the limits move the CoM out, the binding limit nearest the CoM and how often
+each kind binds).
 """
 
 from __future__ import annotations
@@ -50,10 +61,18 @@ class StudyReport:
     figures: tuple[Path, ...] = field(default_factory=tuple)
 
 
+def gravity_rows(df):
+    """The gravity-only rows (no disturbance, no force limits): the rows every study has."""
+    if "disturbance" not in df:
+        return df
+    return df[(df.disturbance == "") & (df.torque_limits == "")]
+
+
 def summary(df):
     """One row per (group, friction): see the module docstring."""
     import pandas as pd
 
+    df = gravity_rows(df)
     rows = []
     for (group, friction), d in df.groupby(["group", "friction"], sort=False):
         ok = d[d.error == ""]
@@ -92,6 +111,7 @@ def robot_summary(df):
     the area the conservative polygon keeps."""
     import pandas as pd
 
+    df = gravity_rows(df)
     ok = df[(df.error == "") & (df.robot != "")]
     if ok.empty:
         return None
@@ -119,6 +139,7 @@ def friction_errors(df):
     (a lower bound on the Hausdorff distance)."""
     import pandas as pd
 
+    df = gravity_rows(df)
     ok = df[df.error == ""]
     exact = ok[ok.friction.str.startswith("exact")]
     poly = ok[ok.friction.str.startswith("polyhedral")]
@@ -168,6 +189,8 @@ def figures(df, folder: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     folder.mkdir(parents=True, exist_ok=True)
+    full = df
+    df = gravity_rows(df)
     ok = df[df.error == ""]
     keys = list(ok.groupby(["group", "friction"], sort=False).groups)
     paths = []
@@ -238,7 +261,115 @@ def figures(df, folder: Path) -> list[Path]:
             ax.legend()
         fig.suptitle("Polyhedral cones against exact ones")
         paths.append(_save(fig, folder / "friction_errors.png"))
+    robust_fig = _robust_figure(full, folder)
+    if robust_fig is not None:
+        paths.append(robust_fig)
     return paths
+
+
+def _quantile(x, q: float) -> float:
+    x = np.asarray(x, dtype=float)
+    x = x[~np.isnan(x)]
+    # an order statistic, not an interpolation: a scale may be inf (held at any size)
+    return float(np.quantile(x, q, method="lower")) if len(x) else math.nan
+
+
+def robust_summary(df):
+    """One row per (group, friction, disturbance) of the disturbed rows (``None`` without any):
+    cases, errors, rows with notes, empty robust regions, the CoM held under the whole set
+    (``robust_in == 1``; undecided ones counted apart), the median robust volume (m³) and slice
+    area at the CoM (m²), the median highest robust CoM (m), the disturbance scale's 10th, 50th
+    and 90th percentiles and the fraction below 1 (the set as given is not held), and the median
+    force margin (per unit weight)."""
+    import pandas as pd
+
+    if "disturbance" not in df:
+        return None
+    d0 = df[df.disturbance != ""]
+    if d0.empty:
+        return None
+    rows = []
+    for (group, friction, dist), d in d0.groupby(["group", "friction", "disturbance"], sort=False):
+        ok = d[d.error == ""]
+        s = ok.disturbance_scale[ok.scale_status != ""]
+        rows.append({"group": group, "friction": friction, "disturbance": dist, "cases": len(d),
+                     "errors": int((d.error != "").sum()), "notes": int((ok.notes != "").sum()),
+                     "robust_empty": int((ok.robust_status == "empty").sum()),
+                     "com_held": float((ok.robust_in == 1).mean()) if len(ok) else math.nan,
+                     "com_undecided": int((ok.robust_in == 0).sum()),
+                     "volume_median": _quantile(ok.robust_volume, 0.5),
+                     "slice_area_median": _quantile(ok.robust_area, 0.5),
+                     "max_height_median": _quantile(ok.robust_max_height, 0.5),
+                     "scale_p10": _quantile(s, 0.1), "scale_median": _quantile(s, 0.5),
+                     "scale_p90": _quantile(s, 0.9),
+                     "scale_below_1": float((s < 1).mean()) if len(s) else math.nan,
+                     "force_margin_median": _quantile(ok.force_margin, 0.5),
+                     "ms_per_case": 1e3 * float(d.seconds.mean())})
+    return pd.DataFrame(rows)
+
+
+def limited_summary(df):
+    """One row per (group, friction, limit model) of the force-limited rows (``None`` without
+    any): cases, errors, empty limited regions, the median and 10th percentile of the area kept
+    (``limited_kept``), how often the limits cut the region (keep less than ``1 - AFFECTED``),
+    how often they move a balanced CoM out (in the region without them, out with them), the
+    share of rows whose nearest binding limit is friction, and the most common binding limit
+    other than friction."""
+    import pandas as pd
+
+    if "torque_limits" not in df:
+        return None
+    d0 = df[df.torque_limits != ""]
+    if d0.empty:
+        return None
+    rows = []
+    for (group, friction, lim), d in d0.groupby(["group", "friction", "torque_limits"], sort=False):
+        ok = d[d.error == ""]
+        held = ok[ok.in_region == 1]
+        bound = ok.binding[ok.binding != ""]
+        other = bound[bound != "friction"]
+        rows.append({"group": group, "friction": friction, "torque_limits": lim, "cases": len(d),
+                     "errors": int((d.error != "").sum()),
+                     "limited_empty": int((ok.limited_status == "empty").sum()),
+                     "kept_median": _quantile(ok.limited_kept, 0.5),
+                     "kept_p10": _quantile(ok.limited_kept, 0.1),
+                     "cut": float((ok.limited_kept < 1 - AFFECTED).mean()) if len(ok) else math.nan,
+                     "com_lost": float((held.limited_in == -1).mean()) if len(held) else math.nan,
+                     "binding_friction": float((bound == "friction").mean()) if len(bound) else math.nan,
+                     "binding_top": str(other.mode().iloc[0]) if len(other) else "",
+                     "ms_per_case": 1e3 * float(d.seconds.mean())})
+    return pd.DataFrame(rows)
+
+
+def _robust_figure(df, folder: Path):
+    """``robust.png``: disturbance scale and force margin per disturbance model, area kept per
+    limit model (``None`` without either)."""
+    import matplotlib.pyplot as plt
+
+    if "disturbance" not in df:
+        return None
+    ok = df[df.error == ""]
+    dist = ok[ok.disturbance != ""]
+    lim = ok[ok.torque_limits != ""]
+    if dist.empty and lim.empty:
+        return None
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    for (g, f, m), d in dist.groupby(["group", "friction", "disturbance"], sort=False):
+        s = d.disturbance_scale[np.isfinite(d.disturbance_scale)]
+        _hist(axes[0], np.clip(s, 0, 5), f"{g}, {f}, {m}", np.linspace(0, 5, 51))
+        _hist(axes[1], np.clip(d.force_margin, 0, 1), f"{g}, {f}, {m}", np.linspace(0, 1, 51))
+    axes[0].axvline(1, color="k", lw=0.5)
+    axes[0].set(xlabel="disturbance scale at the CoM (clipped at 5; < 1: the set is not held)",
+                ylabel="density", title="How much of the disturbance the CoM holds")
+    axes[1].set(xlabel="force margin at the CoM (per unit weight, clipped at 1)",
+                title="Largest extra force held under gravity")
+    for (g, f, m), d in lim.groupby(["group", "friction", "torque_limits"], sort=False):
+        _hist(axes[2], np.clip(d.limited_kept, 0, 1), f"{g}, {f}, {m}", np.linspace(0, 1, 51))
+    axes[2].set(xlabel="region area with the limits / without", title="Area the force limits keep")
+    for ax in axes:
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    return _save(fig, folder / "robust.png")
 
 
 def _binned(d, by: str, edges: np.ndarray):
@@ -285,7 +416,8 @@ def report(out: str | Path, draw: bool = True) -> StudyReport:
     parts = [_text(s)]
     md = [_markdown(s)]
     rs = robot_summary(df)
-    for name, extra in (("friction_errors", fe), ("robots", rs)):
+    for name, extra in (("friction_errors", fe), ("robots", rs), ("robust", robust_summary(df)),
+                        ("limited", limited_summary(df))):
         if extra is not None:
             extra.to_csv(folder / f"{name}.csv", index=False)
             parts.append(_text(extra))
@@ -308,4 +440,5 @@ def _markdown(table) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["StudyReport", "figures", "friction_errors", "report", "robot_summary", "summary"]
+__all__ = ["StudyReport", "figures", "friction_errors", "gravity_rows", "limited_summary", "report",
+           "robot_summary", "robust_summary", "summary"]

@@ -44,21 +44,44 @@ uniformly, or one number for a constant)::
     oracle_every = 20            # direct oracle on its vertices every n-th sample (0: never)
     support_directions = 0       # support values of the region in n directions (a list column)
 
-Reserved, optional sections for the disturbance sets of issue 12 and the torque limits of
-issue 14 (``[disturbance]``, ``[torque_limits]``) are recognised and refused with a message
-saying so until the study engine supports them (stance3d's robust regions and force limits
-landed as this engine was finished): a spec that asks for them is never silently run without.
-They are meant to slot in as one more factor of the case product, each entry of their list a
-model like the friction ones, e.g.::
+Optional disturbance sets and force (joint-torque) limits, each a list of models. They are
+*variants* of a (sample, friction model) case, not crossed with each other: every sample and
+friction model has the gravity-only row, then one row per disturbance model that applies to the
+sample's group, then one per force-limit model that applies to it, in that order (``(group,
+sample, friction, variant)``, the variant fastest). Every row carries the gravity-only columns;
+a disturbance row adds the robust ones, a limited row the limited ones. Without these tables a
+spec's cases and rows are those it always had (the new columns empty), and so is its hash::
 
-    [disturbance]                # each case's robust region under a wrench box about gravity
-    boxes = [{p = [[-0.1, 0.1], [-0.1, 0.1]], q = [[-0.02, 0.02], [-0.02, 0.02], [-0.01, 0.01]]}]
+    [disturbance]                # the robust region of each case's stance (stance3d.robust_region)
+    com_height = 0.5             # m: a random stance's CoM is this high above its contacts' mean
+                                 # height (optional, default 0.5; robots use their own CoM)
+    models = [
+      # a box of homogeneous coordinates about gravity (stance3d.WrenchSet.box): p the horizontal
+      # force per unit weight, q the torque per unit weight (m); each a number h for [-h, h] on
+      # every axis, or [[lo, hi], [lo, hi]] (p: x, y) / [[lo, hi], [lo, hi], [lo, hi]] (q: x, y, z)
+      {kind = "box", name = "push", p = 0.1, q = 0.02},
+      # robots only: a limb's motion (robots.limb_disturbance), |qdd| <= qdd rad/s^2 and
+      # |qd| <= qd rad/s on each of its joints; limb: a name or a list, the first name the robot
+      # has is used ("auto", the default: a humanoid's arm_left, else the robot's first limb);
+      # a limb that carries feet is lifted off the stance (robots.lump(lift=...)) for these rows
+      {kind = "limbs", name = "swing", limb = "auto", qdd = 5.0, qd = 0.0},
+    ]
 
-    [torque_limits]              # robots only: the region with actuation
-    scales = [1.0, 0.5]          # fractions of the model's effortLimit
+    [torque_limits]              # the region with force limits (stance3d.cross_section(force_limits=))
+    models = [
+      "model",                   # robots only: the model's effortLimit (robots.torque_limits)
+      "scale:0.5",               # robots only: 0.5 times effortLimit
+      "nm:20",                   # robots only: 20 N m on every actuated joint
+      "normal:0.6",              # any stance: each contact's normal force at most 0.6 weights
+    ]
 
-adding columns (robust area and margin, disturbance scale; region and binding joints with
-torque limits) to :data:`robots.study.cases.SCHEMA` and leaving the existing ones unchanged.
+A model applies to the groups it can describe: ``limbs``, ``model``, ``scale`` and ``nm`` to
+``source = "robots"`` groups only, the others to every group; a model that applies to no group
+is a :class:`SpecError` (naming it), and so is a name listed twice. A box's torque is
+per unit weight and its force scale is irrelevant: robust regions and disturbance scales are
+invariant under scaling the whole wrench set. Disturbed rows compute the robust region with
+friction only (as ``robots.analyse(disturbance=)`` does), limited rows the region under gravity
+with the limits; their columns are listed in :mod:`robots.study.cases`.
 """
 
 from __future__ import annotations
@@ -80,8 +103,12 @@ else:  # pragma: no cover
 SOURCES = ("random", "robots")
 TERRAINS = ("slope", "random", "trough")
 CONES = ("inscribed", "circumscribed")
-RESERVED = {"disturbance": "disturbance sets", "torque_limits": "torque limits"}
+DISTURBANCE_KINDS = ("box", "limbs")
+LIMIT_KINDS = ("model", "scale", "nm", "normal")
+LIMIT_FORMS = '"model", "scale:S", "nm:T" or "normal:F"'
+ROBOT_ONLY = ("limbs", "model", "scale", "nm")
 DEFAULT_CHUNK = 1000
+DEFAULT_COM_HEIGHT = 0.5  # m above a random stance's contacts' mean height
 
 
 class SpecError(StanceError):
@@ -121,6 +148,52 @@ class Friction:
 
 
 @dataclass(frozen=True)
+class Disturbance:
+    """One disturbance model: ``"none"`` (the gravity-only row), a ``"box"`` of homogeneous
+    coordinates (``p`` the horizontal force per unit weight, ``q`` the torque per unit weight, m;
+    intervals per axis) or a ``"limbs"`` motion (``limb`` names to choose from, ``()`` for auto;
+    ``qdd`` rad/s^2, ``qd`` rad/s). ``label`` is ``""`` for none, else ``name``."""
+
+    kind: str = "none"
+    name: str = ""
+    p: tuple = ((0.0, 0.0), (0.0, 0.0))
+    q: tuple = ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0))
+    limb: tuple[str, ...] = ()
+    qdd: float = 0.0
+    qd: float = 0.0
+
+    @property
+    def label(self) -> str:
+        return "" if self.kind == "none" else self.name
+
+    def applies(self, source: str) -> bool:
+        return self.kind not in ROBOT_ONLY or source == "robots"
+
+
+@dataclass(frozen=True)
+class Limits:
+    """One force-limit model: ``"none"``, ``"model"`` (effortLimit), ``"scale"`` (``value`` times
+    effortLimit), ``"nm"`` (``value`` N m per actuated joint) or ``"normal"`` (normal forces at most
+    ``value`` weights). ``label`` is its text form (``""`` for none)."""
+
+    kind: str = "none"
+    value: float = 0.0
+
+    @property
+    def label(self) -> str:
+        if self.kind in ("none", "model"):
+            return "" if self.kind == "none" else "model"
+        return f"{self.kind}:{self.value:g}"
+
+    def applies(self, source: str) -> bool:
+        return self.kind not in ROBOT_ONLY or source == "robots"
+
+
+NO_DISTURBANCE = Disturbance()
+NO_LIMITS = Limits()
+
+
+@dataclass(frozen=True)
 class Group:
     """One group of stances (see the module docstring for the fields)."""
 
@@ -149,10 +222,31 @@ class Spec:
     conservative: tuple[str, ...] = ()
     oracle_every: int = 0
     support_directions: int = 0
+    disturbances: tuple[Disturbance, ...] = ()
+    limits: tuple[Limits, ...] = ()
+    com_height: float = DEFAULT_COM_HEIGHT
+
+    def variants(self, group: int) -> tuple[tuple[int, int], ...]:
+        """The ``(disturbance, limits)`` index pairs of a (sample, friction) of group ``group``,
+        in case order; ``-1`` is none: ``(-1, -1)`` (gravity only), then ``(d, -1)`` per
+        disturbance model and ``(-1, t)`` per limit model that applies to the group."""
+        source = self.groups[group].source
+        return ((-1, -1), *((d, -1) for d, m in enumerate(self.disturbances) if m.applies(source)),
+                *((-1, t) for t, m in enumerate(self.limits) if m.applies(source)))
+
+    def disturbance(self, d: int) -> Disturbance:
+        return NO_DISTURBANCE if d < 0 else self.disturbances[d]
+
+    def limit(self, t: int) -> Limits:
+        return NO_LIMITS if t < 0 else self.limits[t]
+
+    def per_sample(self, group: int) -> int:
+        """Cases per sample of group ``group``: friction models times variants."""
+        return len(self.frictions) * len(self.variants(group))
 
     @property
     def cases(self) -> int:
-        return sum(g.count for g in self.groups) * len(self.frictions)
+        return sum(g.count * self.per_sample(i) for i, g in enumerate(self.groups))
 
     @property
     def chunks(self) -> int:
@@ -161,20 +255,30 @@ class Spec:
     def chunk_range(self, c: int) -> range:
         return range(c * self.chunk_size, min(self.cases, (c + 1) * self.chunk_size))
 
-    def locate(self, index: int) -> tuple[int, int, int]:
-        """``(group, sample, friction)`` indices of case ``index``."""
+    def locate(self, index: int) -> tuple[int, int, int, int, int]:
+        """``(group, sample, friction, disturbance, limits)`` indices of case ``index`` (``-1``:
+        none, :meth:`variants`)."""
         if not 0 <= index < self.cases:
             raise SpecError(f"case {index} is not in 0..{self.cases - 1}")
-        nf = len(self.frictions)
         for g, group in enumerate(self.groups):
-            n = group.count * nf
+            variants = self.variants(g)
+            per = len(self.frictions) * len(variants)
+            n = group.count * per
             if index < n:
-                return g, index // nf, index % nf
+                sample, rest = divmod(index, per)
+                f, v = divmod(rest, len(variants))
+                return (g, sample, f, *variants[v])
             index -= n
         raise AssertionError("unreachable")
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        # a spec without disturbances and limits hashes as it did before they existed, so its
+        # study folders still resume
+        if not self.disturbances and not self.limits:
+            for key in ("disturbances", "limits", "com_height"):
+                out.pop(key)
+        return out
 
     @property
     def hash(self) -> str:
@@ -318,12 +422,103 @@ def _group(table: object, where: str) -> Group:
                  posture=posture.lo)
 
 
+def _intervals(raw: object, axes: int, key: str) -> tuple:
+    """A number ``h`` (``[-h, h]`` on every axis) or ``axes`` ``[lo, hi]`` pairs."""
+    if isinstance(raw, bool):
+        raise SpecError(f"{key}: expected a number or {axes} [low, high] pairs, got {raw!r}")
+    if isinstance(raw, int | float):
+        h = _number(raw, key)
+        if h < 0:
+            raise SpecError(f"{key}: a half-width must be >= 0, got {h:g}")
+        return ((-h, h),) * axes
+    if not isinstance(raw, list) or len(raw) != axes:
+        raise SpecError(f"{key}: expected a number or {axes} [low, high] pairs, got {raw!r}")
+    out = []
+    for i, pair in enumerate(raw):
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise SpecError(f"{key}[{i}]: expected [low, high], got {pair!r}")
+        lo, hi = (_number(v, f"{key}[{i}]") for v in pair)
+        if lo > hi:
+            raise SpecError(f"{key}[{i}]: low {lo:g} is above high {hi:g}")
+        out.append((lo, hi))
+    return tuple(out)
+
+
+def parse_disturbance(raw: object, where: str) -> Disturbance:
+    """A table ``{kind = "box" | "limbs", name, ...}`` (module docstring)."""
+    if not isinstance(raw, dict):
+        raise SpecError(f"{where}: expected a table {{kind = \"box\" | \"limbs\", ...}}, got {raw!r}")
+    kind = _take(raw, "kind", where, (str,))
+    if kind not in DISTURBANCE_KINDS:
+        raise SpecError(f"{where}.kind: expected box or limbs, got {kind!r}")
+    name = _take(raw, "name", where, (str,), kind)
+    if not name or name == "none":
+        raise SpecError(f"{where}.name: must be a non-empty name other than 'none', got {name!r}")
+    if kind == "box":
+        _unknown(raw, {"kind", "name", "p", "q"}, where)
+        p = _intervals(_take(raw, "p", where, (int, float, list), 0.0), 2, f"{where}.p")
+        q = _intervals(_take(raw, "q", where, (int, float, list), 0.0), 3, f"{where}.q")
+        return Disturbance("box", name, p=p, q=q)
+    _unknown(raw, {"kind", "name", "limb", "qdd", "qd"}, where)
+    limb = _take(raw, "limb", where, (str, list), "auto")
+    limb = [limb] if isinstance(limb, str) else limb
+    if not limb or not all(isinstance(x, str) and x for x in limb):
+        raise SpecError(f"{where}.limb: expected a limb name or a list of them, got {limb!r}")
+    if "auto" in limb and limb != ["auto"]:
+        raise SpecError(f"{where}.limb: 'auto' stands alone, got {limb!r}")
+    qdd = _range(raw, "qdd", where, 0.0, 1e6, Range(1.0, 1.0))
+    qd = _range(raw, "qd", where, 0.0, 1e3, Range(0.0, 0.0))
+    for key, r in (("qdd", qdd), ("qd", qd)):
+        if r.lo != r.hi:
+            raise SpecError(f"{where}.{key}: must be one number")
+    if qdd.lo == 0 and qd.lo == 0:
+        raise SpecError(f"{where}: qdd and qd are both 0 (no motion: the gravity-only row)")
+    return Disturbance("limbs", name, limb=() if limb == ["auto"] else tuple(limb), qdd=qdd.lo, qd=qd.lo)
+
+
+def parse_limits(raw: object, where: str) -> Limits:
+    """``"model"``, ``"scale:S"``, ``"nm:T"`` or ``"normal:F"``."""
+    if not isinstance(raw, str):
+        raise SpecError(f"{where}: expected {LIMIT_FORMS}, got {raw!r}")
+    kind, colon, rest = raw.strip().lower().partition(":")
+    if kind == "model" and not colon:
+        return Limits(kind)
+    if kind in ("scale", "nm", "normal") and colon:
+        try:
+            value = float(rest)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value > 0):
+            raise SpecError(f"{where}: {kind}:VALUE needs a number > 0, got {raw!r}")
+        return Limits(kind, value)
+    raise SpecError(f"{where}: expected {LIMIT_FORMS}, got {raw!r}")
+
+
+def _factor(data: dict, key: str, parse_one, groups: tuple[Group, ...], extra: set) -> tuple[tuple, dict]:
+    """The model list of the optional table ``key`` (``()`` when absent), checked against the
+    groups: every model applies to some group."""
+    table = _take(data, key, "spec", (dict,), None)
+    if table is None:
+        return (), {}
+    _unknown(table, {"models"} | extra, key)
+    raw = _take(table, "models", key, (list,))
+    if not raw:
+        raise SpecError(f"{key}.models: at least one model is needed (leave the table out for none)")
+    models = tuple(parse_one(m, f"{key}.models[{i}]") for i, m in enumerate(raw))
+    labels = [m.label for m in models]
+    if len(set(labels)) != len(labels):
+        dup = next(lab for lab in labels if labels.count(lab) > 1)
+        raise SpecError(f"{key}.models: {dup!r} is listed twice")
+    for i, m in enumerate(models):
+        if not any(m.applies(g.source) for g in groups):
+            raise SpecError(f"{key}.models[{i}]: {m.label!r} applies to catalog robots only and no "
+                            "[[stances]] group has source = \"robots\"")
+    return models, table
+
+
 def parse(data: dict) -> Spec:
     """Check a spec given as the dict TOML reads into."""
-    for key, what in RESERVED.items():
-        if key in data:
-            raise SpecError(f"{key}: {what} are not supported by stancelab studies yet")
-    _unknown(data, {"study", "stances", "friction", "checks"}, "spec")
+    _unknown(data, {"study", "stances", "friction", "checks", "disturbance", "torque_limits"}, "spec")
     study = _take(data, "study", "spec", (dict,))
     _unknown(study, {"name", "seed", "chunk_size"}, "study")
     name = _take(study, "name", "study", (str,))
@@ -355,9 +550,17 @@ def parse(data: dict) -> Spec:
         for i, c in enumerate(cons):
             if c not in labels:
                 raise SpecError(f"checks.conservative[{i}]: {c} is not one of friction.models")
+    disturbances, dtable = _factor(data, "disturbance", parse_disturbance, groups, {"com_height"})
+    height = _range(dtable, "com_height", "disturbance", 0.0, 100.0,
+                    Range(DEFAULT_COM_HEIGHT, DEFAULT_COM_HEIGHT))
+    if height.lo != height.hi:
+        raise SpecError("disturbance.com_height: must be one number (m)")
+    limits, _ = _factor(data, "torque_limits", parse_limits, groups, set())
     return Spec(name, seed, chunk, groups, frictions, conservative=tuple(cons),
                 oracle_every=_count(checks, "oracle_every", "checks", 0, 0),
-                support_directions=_count(checks, "support_directions", "checks", 0, 0))
+                support_directions=_count(checks, "support_directions", "checks", 0, 0),
+                disturbances=disturbances, limits=limits,
+                com_height=height.lo)
 
 
 def loads(text: str, where: str = "spec") -> Spec:
@@ -380,4 +583,5 @@ def load(path: str | Path) -> Spec:
     return loads(p.read_text(), str(path))
 
 
-__all__ = ["Friction", "Group", "Range", "Spec", "SpecError", "load", "loads", "parse", "parse_friction"]
+__all__ = ["NO_DISTURBANCE", "NO_LIMITS", "Disturbance", "Friction", "Group", "Limits", "Range", "Spec",
+           "SpecError", "load", "loads", "parse", "parse_disturbance", "parse_friction", "parse_limits"]
