@@ -96,7 +96,8 @@ def reference(tmp_path_factory):
     (("count = 9\n", ""), "stances[0].count"),
     (('models = ["polyhedral:4", "exact:1e-3"]', 'models = ["polyhedral:two"]'), "friction.models[0]"),
     (("chunk_size = 4", "chunk_size = 4\ncolour = 3"), "study.colour"),
-    (("[checks]", "[disturbance]\nbox = 1\n[checks]"), "disturbance"),
+    (("[checks]", "[disturbance]\nbox = 1\n[checks]"), "disturbance.box"),
+    (("[checks]", '[torque_limits]\nmodels = ["model", "model"]\n[checks]'), "torque_limits.models"),
     (("[checks]", '[checks]\nconservative = ["polyhedral:5"]'), "checks.conservative[0]"),
 ])
 def test_bad_spec_names_the_key(tmp_path, capsys, edit, key):
@@ -114,7 +115,10 @@ def test_bad_spec_names_the_key(tmp_path, capsys, edit, key):
 def test_spec_cases_are_numbered_sample_major():
     spec = study.loads(SPEC)
     assert spec.cases == (9 + 2) * 2 and spec.chunks == 6
-    assert spec.locate(0) == (0, 0, 0) and spec.locate(1) == (0, 0, 1) and spec.locate(18) == (1, 0, 0)
+    assert spec.locate(0) == (0, 0, 0, -1, -1) and spec.locate(1) == (0, 0, 1, -1, -1)
+    assert spec.locate(18) == (1, 0, 0, -1, -1)
+    # no disturbance or limits: the hash of the spec as it was before they existed
+    assert not {"disturbances", "limits", "com_height"} & set(spec.to_dict())
     assert study.loads(SPEC + "\n# a comment\n").hash == spec.hash
     assert spec.conservative == ("polyhedral:4:inscribed", "exact:0.001")
     some = study.loads(SPEC.replace("[checks]", '[checks]\nconservative = ["exact:1e-3"]'))
@@ -244,6 +248,209 @@ def test_report_cli_prints_summary(reference, capsys):
     assert cli_main(["study", "report", str(out), "--no-figures"]) == 0
     text = capsys.readouterr().out
     assert "polyhedral:4:inscribed" in text and "exact:0.001" in text
+
+
+# ------------------------------------------------------------------------ disturbances and limits
+
+VARIANTS = """
+[study]
+name = "tiny_variants"
+seed = 5
+chunk_size = 4
+
+[[stances]]
+name = "random"
+source = "random"
+count = 3
+k = [3, 5]
+slope = [0, 25]
+mu = [0.5, 1.0]
+
+[[stances]]
+name = "robots"
+source = "robots"
+robots = ["hyq"]
+count = 1
+terrains = ["slope"]
+slope = [0, 10]
+mu = [0.7, 0.9]
+
+[friction]
+models = ["polyhedral:4"]
+
+[checks]
+conservative = false
+
+[disturbance]
+com_height = 0.4
+models = [{kind = "box", name = "push", p = 0.05, q = [[-0.01, 0.01], [-0.01, 0.01], [0, 0]]},
+          {kind = "limbs", name = "swing", limb = ["arm_left", "lf"], qdd = 2.0}]
+
+[torque_limits]
+models = ["normal:0.5", "scale:0.5"]
+"""
+
+
+@pytest.mark.parametrize("edit, key", [
+    (("com_height = 0.4", "com_height = 0.4\nspeed = 1"), "disturbance.speed"),
+    (('{kind = "box"', '{kind = "cube"'), "disturbance.models[0].kind"),
+    (("p = 0.05", "p = [0.05]"), "disturbance.models[0].p"),
+    (("[0, 0]]}", "[1, 0]]}"), "disturbance.models[0].q[2]"),
+    (('name = "swing"', 'name = "push"'), "disturbance.models"),
+    (("qdd = 2.0", "qdd = -2.0"), "disturbance.models[1].qdd"),
+    (("com_height = 0.4", "com_height = [0.1, 0.4]"), "disturbance.com_height"),
+    (('"normal:0.5", "scale:0.5"', '"normal:0.5", "scale:-1"'), "torque_limits.models[1]"),
+    (('"normal:0.5", "scale:0.5"', '"normal:0.5", "newton"'), "torque_limits.models[1]"),
+    (('robots = ["hyq"]\ncount = 1', 'robots = ["hyq"]\ncount = 0'), "stances[1].count"),
+])
+def test_bad_variant_spec_names_the_key(tmp_path, capsys, edit, key):
+    text = VARIANTS.replace(*edit)
+    assert text != VARIANTS
+    with pytest.raises(study.SpecError) as err:
+        study.loads(text)
+    assert key in str(err.value) and "\n" not in str(err.value)
+    spec = _write_spec(tmp_path, text)
+    assert cli_main(["study", "run", str(spec), "--out", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0]
+
+
+def test_robot_only_models_need_a_robot_group():
+    cut = VARIANTS.index("[[stances]]\nname = \"robots\"")
+    random_only = VARIANTS[:cut] + VARIANTS[VARIANTS.index("[friction]"):]
+    with pytest.raises(study.SpecError, match=r"disturbance.models\[1\]: 'swing' applies to catalog robots"):
+        study.loads(random_only)
+    limbs = ',\n          {kind = "limbs", name = "swing", limb = ["arm_left", "lf"], qdd = 2.0}'
+    no_limbs = random_only.replace(limbs, "")
+    with pytest.raises(study.SpecError, match=r"torque_limits.models\[1\]: 'scale:0.5'"):
+        study.loads(no_limbs)
+    spec = study.loads(no_limbs.replace(', "scale:0.5"', ""))
+    assert spec.variants(0) == ((-1, -1), (0, -1), (-1, 0))
+
+
+def test_variant_cases_are_numbered_sample_major():
+    spec = study.loads(VARIANTS)
+    # random: gravity, push, normal; robots: gravity, push, swing, normal, scale
+    assert spec.variants(0) == ((-1, -1), (0, -1), (-1, 0))
+    assert spec.variants(1) == ((-1, -1), (0, -1), (1, -1), (-1, 0), (-1, 1))
+    assert spec.cases == 3 * 3 + 5 and spec.chunks == 4
+    assert [spec.locate(i) for i in (0, 1, 2, 3, 9, 13)] == [
+        (0, 0, 0, -1, -1), (0, 0, 0, 0, -1), (0, 0, 0, -1, 0), (0, 1, 0, -1, -1), (1, 0, 0, -1, -1),
+        (1, 0, 0, -1, 1)]
+    assert {"disturbances", "limits"} <= set(spec.to_dict())
+
+
+@pytest.fixture(scope="module")
+def variants(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("variants")
+    spec = _write_spec(tmp, VARIANTS)
+    res = study.run(spec, tmp / "out", n_jobs=1, progress=False)
+    assert res.computed == 4
+    return study.load(spec), tmp / "out", study.read(tmp / "out")
+
+
+def test_variant_rows_against_the_direct_oracle(variants):
+    spec, _, df = variants
+    assert (df.error == "").all(), df.error[df.error != ""].tolist()
+    assert (df.notes == "").all(), df.notes[df.notes != ""].tolist()
+    assert df.disturbance.tolist()[:3] == ["", "push", ""]
+    assert df.torque_limits.tolist()[:3] == ["", "", "normal:0.5"]
+    gravity = df[(df.disturbance == "") & (df.torque_limits == "")].set_index(["group", "sample"])
+    base = ["status", "region_area", "margin", "in_region", "sp_area", "com_x", "com_y", "com_z"]
+    for _, row in df.iterrows():  # a variant row carries its sample's gravity-only columns
+        assert row[base].tolist() == gravity.loc[(row.group, row["sample"]), base].tolist()
+    robust = df[df.disturbance != ""]
+    assert len(robust) == 3 + 2 and (robust.robust_status != "").all()
+    checked = 0
+    for _, row in robust.iterrows():
+        g, sample = spec.groups.index(next(x for x in spec.groups if x.name == row.group)), row["sample"]
+        drawn = study_cases.draw(spec, g, sample)
+        dist = next(d for d in spec.disturbances if d.label == row.disturbance)
+        W, stance = study_cases.disturbance_set(dist, drawn)
+        assert row.robust_contacts == len(stance) == (3 if dist.kind == "limbs" else len(drawn.stance))
+        # the robust verdict against one LP per vertex wrench at the 3D CoM
+        held = all(s3.is_feasible(stance, drawn.com, wrench=w, edges=4) for w in W.wrenches())
+        if abs(row.robust_margin) > 1e-7:
+            assert (row.robust_in == 1) == held
+            checked += 1
+        # ... against the disturbance scale (an LP over the set's vertices, another algorithm)
+        if abs(row.disturbance_scale - 1) > 1e-7 and row.robust_status != "empty":
+            assert (row.robust_in == 1) == (row.disturbance_scale > 1)
+        # the set holds gravity itself: its slice at the CoM lies in the gravity region
+        assert row.robust_area <= row.region_area * (1 + 1e-9) + 1e-12
+        assert row.force_margin >= 0
+        if dist.kind == "box":  # on the sample's own stance: a positive margin is the CoM held
+            assert (row.force_margin > 0) == (row.in_region == 1)
+    assert checked >= 3, "the oracle must have decided some rows"
+    lim = df[df.torque_limits != ""]
+    assert len(lim) == 3 + 2 and (lim.limited_status != "").all()
+    for _, row in lim.iterrows():
+        assert 0 <= row.limited_kept <= 1 + 1e-9 and row.limited_area <= row.region_area * (1 + 1e-9)
+        if row.limited_in == 1:  # limits only remove CoM positions
+            assert row.in_region == 1 and row.limited_margin <= row.margin + 1e-9
+        names = set(row.binding_joints)
+        if row.torque_limits.startswith("normal"):
+            assert names <= {"friction"} | {f"contact {i} normal force" for i in range(row.k)}
+        else:
+            assert names and all(n == "friction" or n[:3] in ("lf_", "lh_", "rf_", "rh_") for n in names)
+        assert row.binding in names or (row.binding == "" and not names)
+    assert df[df.disturbance == ""].robust_volume.isna().all()
+    assert df[df.torque_limits == ""].limited_area.isna().all()
+
+
+def test_variant_rows_do_not_depend_on_chunking(variants, tmp_path):
+    _, _, df = variants
+    spec = study.loads(VARIANTS.replace("chunk_size = 4", "chunk_size = 5"))
+    again = study.run(spec, tmp_path / "out", n_jobs=1, progress=False)
+    assert again.computed == 3
+    pd.testing.assert_frame_equal(_table(tmp_path / "out"), df.drop(columns=list(TIMING)))
+
+
+def test_a_failing_optional_value_is_a_note(monkeypatch):
+    spec = study.loads(VARIANTS)
+
+    def broken(*args, **kwargs):
+        raise s3.SolverError("cdd gave up\nsecond line")
+
+    monkeypatch.setattr(s3, "force_margin", broken)
+    row = study_cases.run_case(spec, 1)  # the push row of sample 0
+    assert row["error"] == "" and row["notes"] == "force_margin: SolverError: cdd gave up"
+    assert math.isnan(row["force_margin"])
+    assert row["robust_status"] != "" and math.isfinite(row["robust_volume"])
+
+
+def test_variant_report_matches_the_data(variants):
+    _, out, df = variants
+    rep = study.report(out)
+    assert {"robust.png", "area_ratios.png"} <= {p.name for p in rep.figures}
+    assert (rep.summary.cases.sum() == 3 + 1)  # the gravity-only rows alone
+    rob = pd.read_csv(out / "report" / "robust.csv").set_index(["group", "disturbance"])
+    for (g, d), part in df[df.disturbance != ""].groupby(["group", "disturbance"]):
+        row = rob.loc[(g, d)]
+        assert row.cases == len(part) and row.com_held == pytest.approx((part.robust_in == 1).mean())
+        assert row.scale_below_1 == pytest.approx((part.disturbance_scale < 1).mean())
+    lim = pd.read_csv(out / "report" / "limited.csv").set_index(["group", "torque_limits"])
+    for (g, t), part in df[df.torque_limits != ""].groupby(["group", "torque_limits"]):
+        assert lim.loc[(g, t)].cases == len(part)
+        median = np.quantile(part.limited_kept, 0.5, method="lower")
+        assert lim.loc[(g, t)].kept_median == pytest.approx(median)
+
+
+def test_chunks_written_before_the_variant_columns_still_read(reference, tmp_path):
+    import shutil
+
+    import pyarrow.parquet as pq
+
+    _, out, ref = reference
+    old = tmp_path / "old"
+    shutil.copytree(out, old)
+    new_columns = ["disturbance", "torque_limits", "com_z", "robust_volume", "binding_joints", "notes",
+                   "seconds_robust", "limited_in"]
+    for f in (old / CHUNKS).glob("chunk-*.parquet"):
+        pq.write_table(pq.read_table(f).drop_columns(new_columns), f)
+    table = study.read(old)
+    pd.testing.assert_frame_equal(table.drop(columns=[*TIMING, "com_z"]), ref.drop(columns=["com_z"]))
+    assert table.com_z.isna().all() and (table.notes == "").all()
 
 
 # ------------------------------------------------------------------------ the conservative polygon

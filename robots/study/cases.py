@@ -279,15 +279,16 @@ def run_case(spec: Spec, index: int, drawn_samples: dict | None = None) -> dict:
         # next cases (the disturbance and limit models of one sample are consecutive); both
         # are pure functions of the spec and the indices, so the rows do not depend on chunking
         cache = {} if drawn_samples is None else drawn_samples
+        # (a key is set only once its value is: a draw that raises raises again for each case)
         if cache.get("sample") != (g, sample):
             cache.clear()
-            cache["sample"] = (g, sample)
             cache["draw"] = draw(spec, g, sample)
+            cache["sample"] = (g, sample)
         drawn = cache["draw"]
         row.update(drawn.drawn)
         if cache.get("friction") != f:
-            cache["friction"] = f
             cache["measure"] = _measure(spec, f, drawn.stance, drawn.com[:2], sample)
+            cache["friction"] = f
         base = cache["measure"]
         row.update({k: v for k, v in base.items() if not k.startswith("_")})
         row["com_z"] = float(drawn.com[2])
