@@ -206,7 +206,8 @@ def figures(df, folder: Path) -> list[Path]:
                 title="Equilibrium region against the support polygon")
     axes[1].set(xlabel="conservative polygon area / region area", title="Area the conservative polygon keeps")
     for ax in axes:
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:  # a study without conservative polygons leaves one empty
+            ax.legend(fontsize=7)
     paths.append(_save(fig, folder / "area_ratios.png"))
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4), sharey=True)
