@@ -71,13 +71,17 @@ def _git(root: Path) -> str:
 
 
 def _cpu_seconds() -> float:
-    """CPU time (user + system, s) of this process and its live children (loky keeps its
-    workers alive after a run, so their time is still readable): the load-independent cost."""
+    """CPU time (user + system, s) of this process, its live children (loky keeps its workers
+    alive after a run, so their time is still readable) and its children that ended and were
+    reaped (a worker loky replaced when its memory grew): the load-independent cost."""
+    import resource
+
     import psutil
 
     me = psutil.Process()
     procs = [me, *me.children(recursive=True)]
-    total = 0.0
+    done = resource.getrusage(resource.RUSAGE_CHILDREN)
+    total = done.ru_utime + done.ru_stime
     for p in procs:
         try:
             t = p.cpu_times()
