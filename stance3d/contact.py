@@ -24,6 +24,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from stance2d.contact import MU_MAX, MU_WHY
 from stance2d.errors import StanceError
@@ -104,6 +105,82 @@ def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
     return g
 
 
+@njit(cache=True)
+def _unit_rows3(rows):
+    """:func:`stance2d.validate.unit_rows` of finite rows ``(n, 3)``, compiled, by the same
+    arithmetic in the same order (the largest component, the scaled squares summed left to
+    right as numpy's reduction does, the same unit test), so the same bits: ~1 us instead of
+    ~20 us of numpy calls, paid for every stance built."""
+    n = rows.shape[0]
+    out = np.empty((n, 3))
+    norms = np.empty(n)
+    eps4 = 4.0 * 2.220446049250313e-16
+    for i in range(n):
+        big = max(abs(rows[i, 0]), abs(rows[i, 1]), abs(rows[i, 2]))
+        d = big if big > 0 else 1.0
+        s0, s1, s2 = rows[i, 0] / d, rows[i, 1] / d, rows[i, 2] / d
+        acc = s0 * s0
+        acc = acc + s1 * s1
+        acc = acc + s2 * s2
+        length = np.sqrt(acc)
+        norms[i] = big * length
+        if abs(norms[i] - 1.0) <= eps4:
+            out[i, 0], out[i, 1], out[i, 2] = rows[i, 0], rows[i, 1], rows[i, 2]
+        else:
+            q = length if length > 0 else 1.0
+            out[i, 0], out[i, 1], out[i, 2] = s0 / q, s1 / q, s2 / q
+    return out, norms
+
+
+def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
+                    gens: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
+    """:meth:`Stance.from_arrays`'s contacts checked and normalised all at once, by the same
+    arithmetic as :class:`Contact` (so the same bits), or ``None`` when any contact fails a check
+    (the caller then builds them one by one, whose errors name the contact and field). Checking
+    ``k`` contacts in one pass costs a few numpy calls instead of ~10 per contact, which
+    dominated a small section."""
+    # (ndarray methods: numpy's function wrappers cost more than these small arrays' arithmetic;
+    # NaN and inf mu fail the range test itself)
+    if not (np.isfinite(pos).all() and np.isfinite(nor).all() and ((mus >= 0.0) & (mus <= MU_MAX)).all()):
+        return None
+    normals, norms = _unit_rows3(np.ascontiguousarray(nor))
+    if not (norms > 1e-12).all():
+        return None
+    explicit: list = [None] * len(pos)
+    given = [i for i, g in enumerate(gens) if g is not None]
+    if given:
+        try:
+            arrays = [np.array(gens[i], dtype=float) for i in given]
+        except (TypeError, ValueError):
+            return None
+        shape = arrays[0].shape
+        if (len(shape) != 2 or shape[1] != 3 or shape[0] == 0
+                or any(a.shape != shape for a in arrays)):
+            return None  # (generators of different counts: one by one, still correct)
+        g = np.stack(arrays)  # (c, m, 3)
+        if not np.isfinite(g).all():
+            return None
+        c, m = g.shape[:2]
+        flat, gnorms = _unit_rows3(np.ascontiguousarray(g.reshape(-1, 3)))
+        g = flat.reshape(c, m, 3)
+        if not (gnorms > 0).all():
+            return None
+        n = normals[given]
+        cosine = g[..., 0] * n[:, None, 0] + g[..., 1] * n[:, None, 1] + g[..., 2] * n[:, None, 2]
+        # a margin over the bound (which is positive, so no generator pulls either): a cosine
+        # within rounding of it is left to the per-contact check, whose dot product may round
+        # differently
+        if not (cosine >= _MIN_COSINE * (1.0 + 1e-12)).all():
+            return None
+        g.setflags(write=False)
+        for q, i in enumerate(given):
+            explicit[i] = g[q]
+    mu = np.array(mus, dtype=float)
+    for arr in (pos, normals, mu):
+        arr.setflags(write=False)
+    return pos, normals, mu, tuple(explicit)
+
+
 @dataclass(frozen=True, eq=False)
 class Contact(Value):
     """A frictional point contact in 3D: ``position`` (m), inward ``normal`` (normalised), ``mu``,
@@ -169,8 +246,22 @@ class Stance(Value):
                                   f"contact, got {type(generators).__name__}") from exc
         if len(gens) != len(pos):
             raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
+        fast = _checked_arrays(pos, nor, mus, gens)
+        if fast is not None:
+            return cls._of(*fast)
+        # some contact fails a check: the per-contact constructors name it and the field
         return cls(Contact(p, n, m, g, name=f"contact {i}")
                    for i, (p, n, m, g) in enumerate(zip(pos, nor, mus, gens, strict=True)))
+
+    @classmethod
+    def _of(cls, positions: np.ndarray, normals: np.ndarray, mu: np.ndarray, explicit: tuple) -> Stance:
+        """A stance of arrays that passed every check of :class:`Contact` (read-only already)."""
+        self = object.__new__(cls)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "normals", normals)
+        object.__setattr__(self, "mu", mu)
+        object.__setattr__(self, "explicit", explicit)
+        return self
 
     def __len__(self) -> int:
         return len(self.positions)
@@ -187,6 +278,9 @@ class Stance(Value):
         if all(g is None for g in self.explicit):
             g = cone_edges(self.normals, self.mu, edges, cone)
             return g.reshape(-1, 3), np.repeat(np.arange(len(self)), g.shape[1])
+        if all(g is not None for g in self.explicit):  # (one concatenation, not a loop of them)
+            counts = [len(g) for g in self.explicit]
+            return np.concatenate(self.explicit), np.repeat(np.arange(len(self)), counts)
         parts, owner = [], []
         poly = None
         for i, gi in enumerate(self.explicit):

@@ -47,6 +47,10 @@ RUNAWAY = 1e6
 # Newton decrement^2 at which the last stage stops: the certificates do not need centring, and
 # off-centre the gap grows by ~sqrt(2k) lambda / t only
 FINAL_DECREMENT = 1e-4
+# Newton steps a warm start gets at the final t before it is restarted staged from
+# WARM_RESTART * t_final (see _solve_one)
+WARM_STEPS = 25
+WARM_RESTART = 1e-4
 
 
 @njit(cache=True, error_model="numpy")
@@ -562,10 +566,26 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
         t = 1.0
     _fill_g(E, c, g)
     have_lo = False
+    # a warm start far from the final central point (a wide bracketing pair, a corner between
+    # them) can take 80 damped steps at t_final and fail; after WARM_STEPS it is restarted from
+    # the same point at t_final * WARM_RESTART and staged up instead (14% fewer steps in all on
+    # bench_3d_exact's k = 4 stances at 1e-6)
+    restart = warm and t_warm >= t_final
+    if restart:
+        for q in range(4):
+            Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
     while True:
         t = min(t, t_final)
-        it, _, _ = _centre(B, g, b, y, 4, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
+        cap = WARM_STEPS if restart else 80
+        it, _, conv = _centre(B, g, b, y, 4, t, cap, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
         steps[d] += it
+        if restart and not conv and it >= cap:
+            restart = False
+            for q in range(4):
+                y[q] = Y[d, q]
+            t = t_final * WARM_RESTART
+            continue
+        restart = False
         if _dot4(b, y) < -RUNAWAY:
             # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
             # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
@@ -652,6 +672,41 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
             P[d, 1] = np.nan
             _solve_one(B, E, b, off, C[d], y, False, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays,
                        steps)
+    return status, outer, P, Wf, Y, rays, steps
+
+
+@njit(cache=True, error_model="numpy")
+def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
+    """:func:`support_batch` for the directions of many stances with the same number of contacts
+    in one call: ``B`` ``(S, k, 3, 4)``, ``E`` ``(S, k, 3, 2)``, ``b`` ``(S, 4)``, ``off`` ``(S, 2)``,
+    ``t_final`` and ``t_warm`` ``(S,)`` per stance, ``sid`` ``(D,)`` the stance of each direction.
+    Each direction is solved exactly as :func:`support_batch` solves it (same steps, same
+    checks), so a batch gives the single calls' answers."""
+    D = C.shape[0]
+    k = B.shape[1]
+    status = np.full(D, OK, dtype=np.int64)
+    outer = np.full(D, np.inf)
+    P = np.full((D, 2), np.nan)
+    Wf = np.zeros((D, k, 3))
+    Y = np.zeros((D, 4))
+    rays = np.full((D, 2), np.nan)
+    steps = np.zeros(D, dtype=np.int64)
+    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5), _work(k + 1, 5),
+          _work(k, 4), np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3)), np.empty((k + 1, 3)))
+    y = np.empty(4)
+    for d in range(D):
+        s = sid[d]
+        for q in range(4):
+            y[q] = Y0[d, q]
+        done = _solve_one(B[s], E[s], b[s], off[s], C[d], y, warm[d], t_final[s], t_warm[s], ws, d, status,
+                          outer, P, Wf, Y, rays, steps)
+        if warm[d] and not done:
+            outer[d] = np.inf
+            P[d, 0] = np.nan
+            P[d, 1] = np.nan
+            # cold: ``not warm[d]`` (False here) keeps the flag's type that of the first call
+            _solve_one(B[s], E[s], b[s], off[s], C[d], y, not warm[d], t_final[s], t_warm[s], ws, d, status,
+                       outer, P, Wf, Y, rays, steps)
     return status, outer, P, Wf, Y, rays, steps
 
 
