@@ -613,7 +613,10 @@ class Terrain:
         start = np.flatnonzero(np.r_[True, row[1:] != row[:-1]])
         best = np.maximum.reduceat(score, start)
         tie = score >= best[row] - t.ztol
-        _, first = np.unique(row[tie], return_index=True)  # the first tie of a row has the lowest face index
+        # row is sorted, so each row's ties form one run; its first has the lowest face index (the
+        # same pick as np.unique(return_index=True), without sorting what is already sorted)
+        tied = row[tie]
+        first = np.flatnonzero(np.r_[True, tied[1:] != tied[:-1]])
         return col[tie][first], z[tie][first]
 
 
