@@ -41,6 +41,7 @@ bench: $(BENCH_STAMP)
 	MPLBACKEND=Agg $(BIN)/python benchmarks/bench_boundary.py
 	$(BIN)/python benchmarks/bench_robust3d.py
 	$(BIN)/python benchmarks/bench_actuation.py
+	$(BIN)/python benchmarks/bench_exact_limits.py
 	$(BIN)/python benchmarks/bench_first_call.py
 
 clean:
