@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import sys
+import types
 from dataclasses import dataclass
 from functools import cache, cached_property
 
@@ -684,6 +685,11 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
             if q > CHECK_TOL:
                 return 4, k, q
     tol = CHECK_TOL * size
+    # a bounded convex ring is checked against the half-planes in O(n + m log m) (the largest
+    # exact-cone bounds have hundreds of each); the O(n m) scan below decides when that finds a
+    # fault (and reports it) or the ring is not convex
+    if pairs and m > 0 and ring and r == 0 and n >= 3 and _convex_ring(V) and _ring_pairs(N, c, V, tol):
+        pairs = False
     if pairs and m > 0:
         for i in range(n):
             out, near = -np.inf, np.inf
@@ -715,6 +721,76 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     return 0, 0, 0.0
 
 
+def _convex_ring(V):  # compiled by _kernel
+    """Whether ``V`` ``(n >= 3, 2)`` turns counter-clockwise once around with no turn below
+    ``-CHECK_TOL`` rad and no repeated vertex (the ring conditions of :func:`_numbers`)."""
+    n = V.shape[0]
+    total = 0.0
+    prev = 0.0
+    for i in range(n + 1):
+        ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
+        if ex == 0.0 and ey == 0.0:
+            return False
+        ang = np.arctan2(ey, ex)
+        if i > 0:
+            turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
+            if turn < -CHECK_TOL:
+                return False
+            total += turn
+        prev = ang
+    return 3.0 < total < 9.0
+
+
+def _ring_pairs(N, c, V, tol):  # compiled by _kernel
+    """The vertex checks of :func:`_numbers` (every vertex inside the half-planes and within
+    ``tol`` of one of their lines) for a convex ccw ring ``V``, in O(n + m log m): the vertex
+    maximising each normal turns monotonically with the normal's angle, so it is followed around
+    (climbing while the next vertex is not lower, as a rotating caliper) and checked with its
+    neighbours; the vertices within ``tol`` of each line are an arc about that maximum, walked
+    to mark them; a vertex left unmarked is scanned against every line. ``False`` when some
+    check fails (the O(n m) scan then reports which)."""
+    n, m = V.shape[0], N.shape[0]
+    order = np.argsort(np.arctan2(N[:, 1], N[:, 0]))
+    on = np.zeros(n, dtype=np.bool_)
+    j0 = order[0]
+    e = 0
+    best = -np.inf
+    for a in range(n):
+        s = N[j0, 0] * V[a, 0] + N[j0, 1] * V[a, 1]
+        if s > best:
+            best, e = s, a
+    for jj in range(m):
+        j = order[jj]
+        n0, n1, cj = N[j, 0], N[j, 1], c[j]
+        cur = n0 * V[e, 0] + n1 * V[e, 1]
+        for _ in range(n):
+            f = (e + 1) % n
+            s = n0 * V[f, 0] + n1 * V[f, 1]
+            if s >= cur:
+                e, cur = f, s
+            else:
+                break
+        b = (e - 1) % n
+        if max(cur, n0 * V[b, 0] + n1 * V[b, 1]) - cj > tol:
+            return False
+        if cur - cj >= -tol:
+            for step in (1, -1):
+                a = e
+                for _ in range(n):
+                    if abs(n0 * V[a, 0] + n1 * V[a, 1] - cj) > tol:
+                        break
+                    on[a] = True
+                    a = (a + step) % n
+    for i in range(n):
+        if not on[i]:
+            near = np.inf
+            for j in range(m):
+                near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
+            if near > tol:
+                return False
+    return True
+
+
 _FAULTS = {
     1: "{what} must be finite (entry {i}: {v:.3g})",
     10: "anchors must be finite (anchor {i})",
@@ -736,7 +812,11 @@ def _kernel():
     builds polygons directly (stance3d, which imports numba anyway)."""
     from numba import njit
 
-    return njit(cache=True)(_numbers)
+    # _numbers with its helpers compiled too (a copy of the function seeing them, so that the
+    # interpreted _numbers keeps calling the interpreted ones)
+    scope = {**globals(), "_convex_ring": njit(cache=True)(_convex_ring),
+             "_ring_pairs": njit(cache=True)(_ring_pairs)}
+    return njit(cache=True)(types.FunctionType(_numbers.__code__, scope, "_numbers"))
 
 
 def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:

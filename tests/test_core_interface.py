@@ -320,3 +320,32 @@ def test_the_interpreted_and_compiled_checks_agree():
         assert got == polygon._kernel()(*args)
         codes.append(got[0])
     assert codes == [0, 8, 6, 2, 4]
+
+
+def test_the_ring_check_against_half_planes_is_the_full_scan():
+    """A bounded convex ring is checked against its half-planes by following the maximising
+    vertex around (O(n + m log m)); on random rings with redundant, touching and violated
+    half-planes and perturbed vertices it finds exactly the faults of the O(n m) scan (which
+    ``ring=False`` runs alone, the ring being convex)."""
+    from stance2d import polygon
+
+    rng = np.random.default_rng(7)
+    none = np.zeros((0, 2))
+    codes = []
+    for _ in range(400):
+        a = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 40)))
+        Q = ConvexPolygon.from_points(np.c_[np.cos(a), np.sin(a)] * rng.uniform(0.5, 5))
+        V = Q.vertices.copy()
+        b = rng.uniform(0, 2 * np.pi, rng.integers(0, 40))
+        extra = np.c_[np.cos(b), np.sin(b)]
+        slack = rng.choice([0.0, 1e-12, 2e-10, 1e-3], len(b)) - (rng.random(len(b)) < 0.01) * 1e-3
+        N = np.vstack([Q.normals, extra])
+        c = np.concatenate([Q.offsets, np.max(extra @ V.T, axis=1) + slack])
+        if rng.random() < 0.1:
+            V[rng.integers(len(V))] *= rng.choice([0.999, 1.001, 1 - 1e-11])
+        fast = polygon._kernel()(N, c, V, none, V, True, True)
+        assert fast == polygon._numbers(N, c, V, none, V, True, True)  # interpreted, same path
+        if polygon._convex_ring(V):
+            assert fast == polygon._numbers(N, c, V, none, V, False, True)
+            codes.append(fast[0])
+    assert codes.count(0) > 100 and {5, 6} <= set(codes)

@@ -201,17 +201,19 @@ def grow_inner(data: ExactData, br: Bracket, P: np.ndarray, seed: Callable[[], n
     return dataclasses.replace(br, hull=hull, inner=inner, seeded=seeded)
 
 
-def gap(br: Bracket, tol: float) -> tuple[np.ndarray, np.ndarray, float]:
+def gap(br: Bracket, tol: float, old: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
     """Per outer vertex its distance to ``inner`` (an upper bound) and the direction from its
     nearest inner point, and the largest distance. The local descent can stop at a local
     minimum, which shows as a proposal that is solved already (those vertices are scanned
     exactly), and it may be stuck on wrong edges for many vertices when the bound makes no
-    progress (then every far vertex is scanned)."""
+    progress (then every far vertex is scanned). ``old``: the sorted solved angles
+    (:func:`_solved_angles`), if known."""
     dist, dirs = _plane.distance(br.outer, br.inner)
     far = dist > tol
     if far.any():
         idx = np.flatnonzero(far)
-        stale = idx[_angular_gap(np.arctan2(dirs[idx, 1], dirs[idx, 0]), _solved_angles(br.S)) <= ANGLE_TOL]
+        old = _solved_angles(br.S) if old is None else old
+        stale = idx[_angular_gap(np.arctan2(dirs[idx, 1], dirs[idx, 0]), old) <= ANGLE_TOL]
         if len(stale):
             dist[stale], dirs[stale] = _plane.distance_scan(np.ascontiguousarray(br.outer[stale]), br.inner)
     bound = float(dist.max())
@@ -223,15 +225,15 @@ def gap(br: Bracket, tol: float) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def next_directions(br: Bracket, dist: np.ndarray, dirs: np.ndarray, bound: float, tol: float,
-                    n0: int) -> tuple[np.ndarray, np.ndarray]:
+                    n0: int, old: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The new unit directions to solve: the proposals of the far outer vertices (and the
     splits of those on curved arcs, :func:`_splits`), bisections at the edge of the recession
     cone's polar, directions in the polar when nothing is bounded yet, and a finer uniform set
     when the bound is still infinite; none already solved. With each, the gap predicted for its
-    intervals (``Bracket.expect``)."""
+    intervals (``Bracket.expect``). ``old``: the sorted solved angles, if known."""
     S = br.S
     far = (dist > tol) & np.isfinite(dist)
-    old = _solved_angles(S)
+    old = _solved_angles(S) if old is None else old
     props, pexp = _proposals(S, old, br.outer[far], dirs[far], dist[far])
     splits, sexp = _splits(S, br.expect, dirs[far], dist[far], tol)
     new = [props, _bisections(S), splits]
@@ -241,7 +243,7 @@ def next_directions(br: Bracket, dist: np.ndarray, dirs: np.ndarray, bound: floa
     if not np.isfinite(bound) and not len(new[0]):
         new.append(uniform(4 * n0 * br.rounds))
     exp += [np.full(len(x), np.inf) for x in new[3:]]
-    C, keep = _fresh(np.vstack(new), S.C)
+    C, keep = _fresh(np.vstack(new), old)
     return C, np.concatenate(exp)[keep]
 
 
@@ -292,14 +294,15 @@ def refinement(data: ExactData, tol: float, window: float, max_window: float, n0
         if cut_br is None:
             return Refinement(br.S, None, None, 0.0, br.rounds, br.half, br.relaxed, empty=True)
         br = grow_inner(data, grow_window(data, cut_br, max_window), res[2], seed)
-        dist, dirs, bound = gap(br, tol)
+        old = _solved_angles(br.S)  # the round's solved directions, sorted once
+        dist, dirs, bound = gap(br, tol, old)
         if bound < 0.999 * br.best:
             br = dataclasses.replace(br, best=bound, best_round=br.rounds)
         done = Refinement(br.S, br.outer, br.inner, bound, br.rounds, br.half, br.relaxed)
         if (bound <= tol or br.rounds >= MAX_ROUNDS or br.rounds - br.best_round >= STALL_ROUNDS
                 or len(br.S.C) >= MAX_SOLVES):
             return done
-        C, expect = next_directions(br, dist, dirs, bound, tol, n0)
+        C, expect = next_directions(br, dist, dirs, bound, tol, n0, old)
         if not len(C):
             return done
         Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
@@ -307,11 +310,8 @@ def refinement(data: ExactData, tol: float, window: float, max_window: float, n0
 
 
 def _solved_angles(S: Supports) -> np.ndarray:
-    return _solved_angles_of(S.C)
-
-
-def _solved_angles_of(C: np.ndarray) -> np.ndarray:
-    return np.sort(np.arctan2(C[:, 1], C[:, 0]))
+    """The angles of the solved directions, sorted."""
+    return np.sort(np.arctan2(S.C[:, 1], S.C[:, 0]))
 
 
 def _warm_starts(C_old, Y_old, ok_old, C_new):
@@ -383,12 +383,13 @@ def _angular_gap(ang: np.ndarray, old_sorted: np.ndarray) -> np.ndarray:
     return np.minimum(np.minimum(d_lo, d_hi), 2 * np.pi - np.maximum(d_lo, d_hi))
 
 
-def _fresh(C: np.ndarray, C_old: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit directions of C not already solved (nor repeated), to ANGLE_TOL, and the indices of
-    the rows of C they come from (:func:`stance3d.exact.placement.fresh`)."""
+def _fresh(C: np.ndarray, old: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions of C not already solved (``old``: the sorted solved angles) nor repeated,
+    to ANGLE_TOL, and the indices of the rows of C they come from
+    (:func:`stance3d.exact.placement.fresh`)."""
     if not len(C):
         return C, np.zeros(0, dtype=int)
-    ang, keep = _placement.fresh(np.ascontiguousarray(C, dtype=float), _solved_angles_of(C_old), ANGLE_TOL)
+    ang, keep = _placement.fresh(np.ascontiguousarray(C, dtype=float), old, ANGLE_TOL)
     return np.column_stack([np.cos(ang), np.sin(ang)]), keep
 
 

@@ -473,24 +473,32 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
     half-plane form (and the window's when clipped), not normals recomputed from its vertices,
     which micro-edges between near-parallel half-planes would make inaccurate; vertices from the
     clipping (ccw, scaled units ``V``)."""
-    Vw = data.to_world(V)
-    if len(V) < 3:
+    Vw = np.ascontiguousarray(data.to_world(V), dtype=float)
+    if len(V) < 3 or not np.all(np.isfinite(Vw)):
         return ConvexPolygon.from_points(Vw)
     # the clipping's micro-edges between near-parallel half-planes can leave a vertex turning
     # back by rounding (~1e-8 rad): its hull drops it, only ever enlarging this outer bound,
-    # and keeps the remaining vertices on their certified lines
-    Vw = _hull_polygon(Vw).vertices
-    if len(Vw) < 3:
+    # and keeps the remaining vertices on their certified lines. The compiled hull of
+    # _hull_polygon, whose ring the polygon's own check below verifies (from_points if it
+    # refuses it)
+    H = _plane.ring(Vw, 8 * np.finfo(float).eps * float(np.abs(Vw).max()))
+    if len(H) < 3:
         return ConvexPolygon.from_points(Vw)
     ok = np.isfinite(S.outer)
     window = uniform(4)
     N = np.vstack([S.C[ok], window])  # the window (redundant unless the outer bound reaches it)
     h = np.concatenate([_world_values(data, S)[ok],
                         window @ data.origin + data.length * (window @ data.centre + half)])
-    frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, Vw, np.zeros((0, 2)), Vw)]
+    frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, H, np.zeros((0, 2)), H)]
     for x in frozen:
         x.setflags(write=False)
-    return ConvexPolygon(frozen[0], frozen[1], frozen[2], frozen[3], False, frozen[4])
+    try:
+        return ConvexPolygon(frozen[0], frozen[1], frozen[2], frozen[3], False, frozen[4])
+    except StanceError:
+        H = _hull_polygon(Vw).vertices  # the hull from_points would give (rounding-level rings)
+        if len(H) < 3:
+            return ConvexPolygon.from_points(Vw)
+        return ConvexPolygon(frozen[0], frozen[1], _readonly(H), frozen[3], False, _readonly(H))
 
 
 def _hull_polygon(P: np.ndarray) -> ConvexPolygon:
