@@ -271,3 +271,34 @@ def test_outer_bound_with_a_vertex_turning_back_by_rounding_is_its_hull():
             if not E.is_empty:
                 assert E.inner.hausdorff(E.outer) <= E.hausdorff_bound + 1e-12
                 assert np.all(E.outer.contains(E.inner.vertices, tol=1e-9))
+
+
+def test_the_arc_clip_is_the_full_clip():
+    """``plane.clip_arc`` (which follows the cut vertex around a convex polygon) gives the
+    vertices of ``plane.clip`` (which tests every vertex against every half-plane) to the bit,
+    for half-planes in angular order (as the refinement sends them) or not, cutting nothing,
+    through vertices, by rounding-level offsets, or everything; polygons with repeated vertices
+    (made by earlier cuts) included."""
+    from stance3d.exact import plane
+
+    rng = np.random.default_rng(11)
+    kinds = set()
+    for _ in range(600):
+        a = np.sort(rng.uniform(-np.pi, np.pi, rng.integers(3, 60)))
+        r = rng.uniform(0.5, 3, len(a))[:, None]
+        V = plane.hull(np.ascontiguousarray(np.c_[np.cos(a), np.sin(a)] * r))
+        if len(V) < 3:
+            continue
+        b = rng.uniform(-np.pi, np.pi, rng.integers(1, 150))
+        if rng.random() < 0.7:
+            b = np.sort(b)
+        C = np.ascontiguousarray(np.c_[np.cos(b), np.sin(b)])
+        depth = rng.uniform(-0.2, 0.5, len(b)) * rng.choice([1.0, 1e-3, 1e-15, 0.0], len(b))
+        h = np.max(C @ V.T, axis=1) - depth
+        if rng.random() < 0.05:
+            h[:] = -5.0
+        full, arc = plane.clip(V, C, h), plane.clip_arc(V, C, h)
+        assert full.shape == arc.shape and np.array_equal(full, arc)
+        same = len(full) == len(V) and np.array_equal(full, V)
+        kinds.add("empty" if not len(full) else "same" if same else "cut")
+    assert kinds == {"empty", "cut", "same"}

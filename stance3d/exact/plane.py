@@ -258,3 +258,86 @@ def ring(P, same):
     if a > 0 and abs(H[a, 0] - H[0, 0]) <= same and abs(H[a, 1] - H[0, 1]) <= same:
         keep[a] = False
     return H[keep].copy()
+
+
+@njit(cache=True, error_model="numpy")
+def clip_arc(V, C, h):
+    """:func:`clip` of a convex polygon ``V`` (ccw, 3 or more vertices) by half-planes taken in
+    angular order (the refinement's new directions), in O(n + m) walks plus one copy per cut:
+    a linear function is unimodal around a convex polygon, so the vertex of largest ``C_j . x``
+    is found by climbing from the previous one (it turns with the normal), the vertices a
+    half-plane cuts are the arc about it where ``C_j . x > h_j``, and the output -- the kept
+    vertices in order from index 0 and the two crossing points -- is the one :func:`clip`
+    computes from the same edges. Any order of half-planes is correct (the climb is longer);
+    fewer than 3 vertices go to :func:`clip`."""
+    n = V.shape[0]
+    if n < 3:
+        return clip(V, C, h)
+    cap = n + 2 * C.shape[0] + 1
+    A = np.empty((cap, 2))
+    Bf = np.empty((cap, 2))
+    A[:n] = V
+    e = 0
+    for j in range(C.shape[0]):
+        if n == 0:
+            break
+        if not np.isfinite(h[j]):
+            continue
+        c0, c1, hj = C[j, 0], C[j, 1], h[j]
+        if e >= n:
+            e = 0
+        fe = c0 * A[e, 0] + c1 * A[e, 1] - hj
+        for step in (1, n - 1):  # climb forward, then backward (across ties: repeated vertices)
+            for _ in range(n):
+                f = (e + step) % n
+                ff = c0 * A[f, 0] + c1 * A[f, 1] - hj
+                if ff >= fe:
+                    e, fe = f, ff
+                else:
+                    break
+        if not fe > 0.0:
+            continue
+        s, t, cnt = e, e, 1
+        while cnt < n:
+            q = (s - 1) % n
+            if not c0 * A[q, 0] + c1 * A[q, 1] - hj > 0.0:
+                break
+            s, cnt = q, cnt + 1
+        while cnt < n:
+            q = (t + 1) % n
+            if not c0 * A[q, 0] + c1 * A[q, 1] - hj > 0.0:
+                break
+            t, cnt = q, cnt + 1
+        if cnt >= n:
+            n = 0
+            break
+        sp, tn = (s - 1) % n, (t + 1) % n
+        fsp = c0 * A[sp, 0] + c1 * A[sp, 1] - hj
+        fs = c0 * A[s, 0] + c1 * A[s, 1] - hj
+        ft = c0 * A[t, 0] + c1 * A[t, 1] - hj
+        ftn = c0 * A[tn, 0] + c1 * A[tn, 1] - hj
+        m = 0
+        e_new = 0
+        inside = s <= t  # the arc s..t does not wrap past index 0
+        for q in range(n):
+            cut_q = (s <= q <= t) if inside else (q >= s or q <= t)
+            if not cut_q:
+                Bf[m, 0] = A[q, 0]
+                Bf[m, 1] = A[q, 1]
+                m += 1
+                if q == sp and fsp < 0.0:  # the edge into the arc crosses the line
+                    u = fsp / (fsp - fs)
+                    Bf[m, 0] = A[q, 0] + u * (A[s, 0] - A[q, 0])
+                    Bf[m, 1] = A[q, 1] + u * (A[s, 1] - A[q, 1])
+                    m += 1
+            elif q == t:
+                e_new = m
+                if ftn < 0.0:  # the edge out of the arc crosses the line
+                    u = ft / (ft - ftn)
+                    Bf[m, 0] = A[t, 0] + u * (A[tn, 0] - A[t, 0])
+                    Bf[m, 1] = A[t, 1] + u * (A[tn, 1] - A[t, 1])
+                    m += 1
+        A, Bf = Bf, A
+        n = m
+        e = e_new
+    return A[:n].copy()
