@@ -136,7 +136,12 @@ def contact_modes(data: ExactData, W: np.ndarray) -> np.ndarray:
     top = hi.max(axis=1, keepdims=True)
     broken = hi <= MODE_EPS * top
     sliding = ~broken & ((lo <= MODE_EPS * hi) | (data.mu[None, :] == 0.0))
-    return np.where(broken, "broken", np.where(sliding, "sliding", "sticking"))
+    # the names picked by index from one object array: np.where over strings builds fixed-width
+    # string arrays first, several times the cost for a few hundred directions
+    return _MODE_NAMES[np.where(broken, 0, np.where(sliding, 1, 2))]
+
+
+_MODE_NAMES = np.array(["broken", "sliding", "sticking"], dtype=object)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -523,7 +528,8 @@ def _shape(V: np.ndarray, tol: float) -> str:
     true section lies in the outer set, so one of diameter <= 2 tol is a point, and one whose
     area fits a strip of width 2 tol along its diameter is a segment (one or two contacts,
     Prop. 6.1)."""
-    diameter = float(np.max(np.linalg.norm(V - V[np.argmax(np.linalg.norm(V - V[0], axis=1))], axis=1)))
+    far = V[np.argmax(np.hypot(V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]))]
+    diameter = float(np.max(np.hypot(V[:, 0] - far[0], V[:, 1] - far[1])))
     if diameter <= 2.0 * tol:
         return "point"
     x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
