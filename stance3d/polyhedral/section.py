@@ -17,6 +17,7 @@ world ``(x, y)``, and answers its methods), computed by one of
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -31,11 +32,12 @@ from stance2d.validate import points as as_points
 from stance2d.validate import scalar
 
 from ..contact import Stance, cone_parameters
-from ..limits import ForceLimits, as_limits, lifted
+from ..limits import ForceLimits, as_limits, lift_rows, lifted, lifted_arrays
 from ..problem import (
     Projection,
     Wrench3,
     _rows_batch,
+    _rows_stack,
     _rows_wrenches,
     as_stance,
     as_wrench3,
@@ -278,28 +280,81 @@ def _boundary(V):
     return C, N, off, _outside(V, C, N, off)
 
 
-def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
-    if res.status == "empty":
-        return ConvexPolygon.empty()
-    if res.status == "plane":
-        return ConvexPolygon.plane()
+@njit(cache=True)
+def _boundaries(V, starts, offsets):
+    """:func:`_boundary` of ``S`` counter-clockwise vertex lists at once (list ``s`` is
+    ``V[starts[s]:starts[s + 1]]``), each moved by its ``offsets[s]`` last: the corners, edge
+    normals and offsets of all of them stacked (list ``s``'s are rows ``at[s]:at[s + 1]``), how far
+    each misses a certified vertex and each one's size (1 + its largest centred coordinate). One
+    compiled call for a batch of sections instead of several numpy calls each."""
+    S = offsets.shape[0]
+    Vo = np.empty((V.shape[0], 2))
+    No = np.empty((V.shape[0], 2))
+    oo = np.empty(V.shape[0])
+    at = np.zeros(S + 1, dtype=np.int64)
+    lost = np.empty(S)
+    size = np.empty(S)
+    pos = 0
+    for s in range(S):
+        C, N, off, miss = _boundary(V[starts[s]:starts[s + 1]])
+        n = C.shape[0]
+        big = 0.0
+        for q in range(n):
+            big = max(big, abs(C[q, 0]), abs(C[q, 1]))
+            Vo[pos + q, 0] = C[q, 0] + offsets[s, 0]
+            Vo[pos + q, 1] = C[q, 1] + offsets[s, 1]
+        for q in range(N.shape[0]):
+            No[pos + q, 0] = N[q, 0]
+            No[pos + q, 1] = N[q, 1]
+            oo[pos + q] = off[q] + (N[q, 0] * offsets[s, 0] + N[q, 1] * offsets[s, 1])
+        size[s] = 1.0 + big
+        lost[s] = miss
+        pos += n
+        at[s + 1] = pos
+    return Vo, No, oo, at, lost, size
+
+
+def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> list[ConvexPolygon]:
+    """:func:`_polygon_from_shadow` of a batch (``offsets`` ``(S, 2)``): the bounded ones' corners
+    and half-planes by one :func:`_boundaries` call, then each polygon checked as it is built
+    (:class:`ConvexPolygon`'s own check). A single section is the batch of one (the same bits)."""
+    out: list[ConvexPolygon | None] = [None] * len(results)
+    bounded = [i for i, r in enumerate(results) if r.status == "bounded"]
+    for i, r in enumerate(results):
+        if r.status == "empty":
+            out[i] = ConvexPolygon.empty()
+        elif r.status == "plane":
+            out[i] = ConvexPolygon.plane()
+        elif r.status != "bounded":
+            out[i] = ConvexPolygon.from_halfplanes(r.normals, r.supports).translated(offsets[i])
+    if not bounded:
+        return out  # type: ignore[return-value]
     # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
     # and moved to the world last, so that tolerances relative to the section's size do not grow
     # with its distance from the origin
-    if res.status == "bounded":
-        V, N, off, lost = _boundary(res.vertices)  # already counter-clockwise
-        size = 1.0 + float(np.abs(V).max())
-        if lost > 1e-9 * size:  # simplifying the certified vertices must not lose any of them
-            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost:.1e} m",
+    counts = np.array([len(results[i].vertices) for i in bounded])
+    starts = np.zeros(len(bounded) + 1, dtype=np.int64)
+    np.cumsum(counts, out=starts[1:])
+    V = np.concatenate([results[i].vertices for i in bounded])  # each already counter-clockwise
+    Vo, No, oo, at, lost, size = _boundaries(V, starts, np.ascontiguousarray(offsets[bounded]))
+    for arr in (Vo, No, oo):
+        arr.setflags(write=False)  # fresh arrays: their rows become the polygons' own, not copied
+    for q, i in enumerate(bounded):
+        if lost[q] > 1e-9 * size[q]:  # simplifying the certified vertices must not lose any of them
+            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost[q]:.1e} m",
                               5, "shadow")
-        V = V + offset
-        if len(V) < 3:
-            return ConvexPolygon.from_vertices(V)
-        off = off + N @ offset
-        for arr in (V, N, off):
-            arr.setflags(write=False)  # fresh arrays: frozen in place, not copied
-        return ConvexPolygon(N, off, V, _NO_RAYS, False, V)  # checked (a few microseconds)
-    return ConvexPolygon.from_halfplanes(res.normals, res.supports).translated(offset)
+        a, b = at[q], at[q + 1]
+        if b - a < 3:
+            out[i] = ConvexPolygon.from_vertices(Vo[a:b])
+        else:
+            out[i] = ConvexPolygon(No[a:b], oo[a:b], Vo[a:b], _NO_RAYS, False, Vo[a:b])  # checked
+    return out  # type: ignore[return-value]
+
+
+def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
+    """The section's polygon from one shadow result (the batch of one of
+    :func:`_polygons_from_shadows`)."""
+    return _polygons_from_shadows([res], np.asarray(offset, dtype=float).reshape(1, 2))[0]
 
 
 def _check(method, edges, cone):
@@ -424,51 +479,137 @@ def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     mu = np.array([s.mu for s in stances])
     scale, phase = cone_parameters(edges, cone)
     frame = section_frame(w.force)
-    tau = w.torque / float(np.linalg.norm(w.force))
+    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
     A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)
     return A, b, L, offset, frame
+
+
+def _explicit_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
+    """:func:`_batch_problems` for stances whose contacts carry explicit generators, all with the
+    same generator count per contact (so the same ``owner``): the unit generators of each stance
+    (:func:`stance3d.problem.unit_generators`, as the single path) stacked, and the rows built by
+    the compiled code of :func:`stance3d.problem.projection` in one call."""
+    parts = [unit_generators(s, edges, cone) for s in stances]
+    owner = parts[0][1]
+    g = np.array([p[0] for p in parts])  # (S, m, 3)
+    points = np.array([s.positions for s in stances])[:, owner]  # (S, m, 3)
+    frame = section_frame(w.force)
+    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
+    A, b, L, offset = _rows_stack(points, g, frame, tau)
+    return A, b, L, offset, frame
+
+
+def _group_key(s: Stance, edges: int, limits: ForceLimits | None) -> tuple:
+    """Stances batched together: the same number of contacts and of generators per contact
+    (polyhedral cones, or explicit ones), and the same number of limit rows."""
+    if all(g is None for g in s.explicit):
+        counts: tuple = ("polyhedral", len(s))
+    else:
+        counts = tuple(edges if g is None else len(g) for g in s.explicit)
+    return counts, (-1 if limits is None else len(limits.h))
 
 
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
                         wrench: Wrench3 | None = None,
                         force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
                         ) -> list[CrossSection]:
-    """:func:`polyhedral_section` (shadow method) for many stances in one call: stances of equal
-    size are built and solved as one compiled batch. ``force_limits``: one
-    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per stance;
-    stances with limits are solved one by one."""
+    """:func:`polyhedral_section` (shadow method) for many stances in one call: stances with the
+    same number of contacts, of generators per contact (polyhedral or explicit cones) and of
+    limit rows are built, lifted and solved as one compiled batch. ``force_limits``: one
+    :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per
+    stance. A stance of extraordinary size (:func:`length_unit`), one whose certificate fails
+    (the single path's fallback) and one left empty by its limits (whose reason the single path
+    finds) are solved alone, so every result equals :func:`polyhedral_section`'s."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
             raise StanceError(f"cross_sections: stance {i} must be a stance3d.Stance, got {type(s).__name__}")
     w = as_wrench3(wrench)
     _check("shadow", edges, cone)
-    if force_limits is not None:
-        per = (list(force_limits) if not isinstance(force_limits, ForceLimits)
-               else [force_limits] * len(stances))
+    if force_limits is None or isinstance(force_limits, ForceLimits):
+        per = [force_limits] * len(stances)
+    else:
+        try:
+            per = list(force_limits)
+        except TypeError as exc:
+            raise StanceError("cross_sections: force_limits must be a ForceLimits, a sequence of them, "
+                              "or None") from exc
         if len(per) != len(stances):
             raise StanceError(f"cross_sections: force_limits has {len(per)} entries for "
                               f"{len(stances)} stances")
-        return [polyhedral_section(s, edges, cone, "shadow", w,
-                                   force_limits=as_limits(lim, s, "cross_sections"))
-                for s, lim in zip(stances, per, strict=True)]
+    per = [as_limits(lim, s, "cross_sections") for s, lim in zip(stances, per, strict=True)]
     out: list[CrossSection | None] = [None] * len(stances)
-    groups: dict[int, list[int]] = {}
+    groups: dict[tuple, list[int]] = {}
     for i, s in enumerate(stances):
-        if any(g is not None for g in s.explicit) or not is_ordinary(*length_unit(s.positions)):
-            out[i] = polyhedral_section(s, edges, cone, "shadow", w)
+        groups.setdefault(_group_key(s, edges, per[i]), []).append(i)
+    fnorm = float(np.linalg.norm(w.force))
+    for (counts, r), every in groups.items():
+        ordinary = _ordinary(np.array([stances[i].positions for i in every]))
+        for i in np.asarray(every)[~ordinary]:  # centred and scaled by the single path
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
+        idx = [i for i, ok in zip(every, ordinary, strict=True) if ok]
+        if not idx:
+            continue
+        members = [stances[i] for i in idx]
+        if counts[0] == "polyhedral":
+            A, b, L, offset, frame = _batch_problems(members, w, edges, cone)
         else:
-            groups.setdefault(len(s), []).append(i)
-    for idx in groups.values():
-        A, b, L, offset, frame = _batch_problems([stances[i] for i in idx], w, edges, cone)
-        results = shadow(A, b, L)
-        for i, res, off in zip(idx, results, offset, strict=True):
-            if res.status == "failed":
-                out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w)
-                continue
-            out[i] = _wrap(_polygon_from_shadow(res, off), frame, "shadow", edges, cone, res.certificate,
-                           {"pivots": res.pivots})
+            A, b, L, offset, frame = _explicit_problems(members, w, edges, cone)
+        frame.setflags(write=False)
+        if r < 0:
+            _solve_group(out, stances, idx, A, b, L, offset, frame, edges, cone, w, None)
+            continue
+        g = np.array([unit_generators(s, edges, cone)[0] for s in members])
+        owner = unit_generators(members[0], edges, cone)[1]
+        G = np.array([per[i].G for i in idx])
+        h = np.array([per[i].h for i in idx])
+        Gl, hl, size, zero, keep = lift_rows(g, owner, G, h, fnorm)
+        blocked = np.any(zero & (hl < 0), axis=1)
+        patterns: dict[bytes, list[int]] = {}
+        for q in range(len(idx)):
+            if blocked[q]:  # empty by a limit alone: the single path names it
+                out[idx[q]] = polyhedral_section(stances[idx[q]], edges, cone, "shadow", w,
+                                                 force_limits=per[idx[q]])
+            else:
+                patterns.setdefault(keep[q].tobytes(), []).append(q)
+        for qs in patterns.values():
+            mask = keep[qs[0]]
+            QA, Qb, QL = lifted_arrays(A[qs], b[qs], L[qs], Gl[qs], hl[qs], size[qs], mask)
+            _solve_group(out, stances, [idx[q] for q in qs], QA, Qb, QL, offset[qs], frame, edges, cone,
+                         w, per, {"force_limits": int(mask.sum())})
     return out  # type: ignore[return-value]
+
+
+def _ordinary(positions: np.ndarray) -> np.ndarray:
+    """:func:`stance2d.units.is_ordinary` of :func:`length_unit` for stances of one size at once,
+    ``positions`` ``(S, k, 3)``: the same arithmetic, one numpy pass instead of a call each."""
+    centre = positions[:, 0]
+    extent = np.abs(positions - centre[:, None]).max(axis=(1, 2))
+    unit_one = (extent == 0.0) | ((1.0 / 16.0 <= extent) & (extent <= 16.0))
+    return unit_one & (np.abs(centre).max(axis=1) <= 16.0)
+
+
+def _solve_group(out: list, stances: Sequence[Stance], idx: Sequence[int], A, b, L, offset, frame,
+                 edges: int, cone: str, w: Wrench3, per: list | None, base: dict | None = None) -> None:
+    """Shadow of one batch (``A``, ``b``, ``L`` of the stances ``idx``) into ``out``; a stance whose
+    certificate fails, or (with limits) whose section is empty, is recomputed by the single path
+    (its fallback, its empty reason)."""
+    results = shadow(A, b, L)
+    alone = [res.status == "failed" or (base is not None and res.status == "empty") for res in results]
+    solved = [q for q, x in enumerate(alone) if not x]
+    polys = dict(zip(solved, _polygons_from_shadows([results[q] for q in solved], offset[solved]),
+                     strict=True))
+    for q, (i, res) in enumerate(zip(idx, results, strict=True)):
+        if alone[q]:
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w,
+                                        force_limits=None if per is None else per[i])
+            continue
+        poly = polys[q]
+        if base is not None and poly.is_empty:
+            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
+            continue
+        stats = {"pivots": res.pivots} if base is None else dict(base, pivots=res.pivots)
+        out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, stats)
 
 
 def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,
@@ -485,14 +626,17 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
     points = np.ascontiguousarray(stance.positions[owner])
     A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
     out = []
-    for v, res in enumerate(shadow(A, b, L)):
+    results = shadow(A, b, L)
+    solved = [v for v, res in enumerate(results) if res.status != "failed"]
+    polys = dict(zip(solved, _polygons_from_shadows([results[v] for v in solved], offset[solved]),
+                     strict=True))
+    for v, res in enumerate(results):
         if res.status == "failed":
             out.append(polyhedral_section(stance, edges, cone, "shadow", Wrench3(F[v], T[v])))
             continue
         frame = frames[v]
         frame.setflags(write=False)
-        out.append(_wrap(_polygon_from_shadow(res, offset[v]), frame, "shadow", edges, cone,
-                         res.certificate, {"pivots": res.pivots}))
+        out.append(_wrap(polys[v], frame, "shadow", edges, cone, res.certificate, {"pivots": res.pivots}))
     return out
 
 
