@@ -302,3 +302,25 @@ def test_the_arc_clip_is_the_full_clip():
         same = len(full) == len(V) and np.array_equal(full, V)
         kinds.add("empty" if not len(full) else "same" if same else "cut")
     assert kinds == {"empty", "cut", "same"}
+
+
+def test_the_descent_distance_is_the_exact_distance_past_micro_edges():
+    """``plane.distance`` (a descent from the previous vertex's edge, restarted by a scan where
+    its nearest point is not certified by the normal cone) equals ``plane.distance_scan`` (every
+    edge) on random nested polygons whose inner one has clusters of vertices ~1e-8 apart (as
+    clusters of support points make), with the outer one just outside: there the distances to
+    successive edges are not unimodal and a plain descent stopped at a local minimum (in 4 of
+    these 400 cases before the restart)."""
+    from stance3d.exact import plane
+
+    rng = np.random.default_rng(5)
+    for _ in range(400):
+        a = np.sort(rng.uniform(-np.pi, np.pi, rng.integers(3, 60)))
+        r = rng.uniform(0.5, 1.5)
+        H = np.c_[np.cos(a), np.sin(a)] * r
+        H = plane.hull(np.ascontiguousarray(np.vstack([H + rng.normal(0, 1e-8, H.shape) for _ in range(3)])))
+        b = np.sort(rng.uniform(-np.pi, np.pi, rng.integers(3, 200)))
+        V = plane.hull(np.ascontiguousarray(np.c_[np.cos(b), np.sin(b)] * r * (1 + rng.uniform(1e-6, 1e-2))))
+        d, _ = plane.distance(V, H)
+        e, _ = plane.distance_scan(V, H)
+        np.testing.assert_allclose(d, e, rtol=1e-9, atol=1e-15)

@@ -126,6 +126,27 @@ def _to_edge(v0, v1, H, e):
 
 
 @njit(cache=True, error_model="numpy")
+def _nearest(v0, v1, cx, cy, H, e):
+    """Whether ``(cx, cy)``, the nearest point of edge ``e`` of the convex polygon ``H`` (ccw) to
+    ``v``, is the nearest point of the polygon: ``v - c`` in the polygon's normal cone at ``c``
+    (the outward normal of the edge inside it, the cone of the two edges at a vertex), which
+    for a convex polygon certifies the global minimum."""
+    nh = H.shape[0]
+    p, q = H[e], H[(e + 1) % nh]
+    dx, dy = v0 - cx, v1 - cy
+    tx, ty = q[0] - p[0], q[1] - p[1]
+    at_p = cx == p[0] and cy == p[1]
+    at_q = cx == q[0] and cy == q[1]
+    if not (at_p or at_q):
+        return dx * ty - dy * tx > 0.0  # along the outward normal (ty, -tx) of the edge
+    if at_p:
+        r = H[(e - 1) % nh]
+        return dx * tx + dy * ty <= 0.0 and dx * (p[0] - r[0]) + dy * (p[1] - r[1]) >= 0.0
+    w = H[(e + 2) % nh]
+    return dx * tx + dy * ty >= 0.0 and dx * (w[0] - q[0]) + dy * (w[1] - q[1]) <= 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -159,6 +180,14 @@ def distance(V, H):
                     best, bx, by, e = dd, cx, cy, f
                 else:
                     break
+        if nh >= 3 and not _nearest(v0, v1, bx, by, H, e):
+            # the descent stopped at a local minimum (the distances to successive edges are
+            # not unimodal past micro-edges): every edge is scanned for this vertex, and the
+            # next one descends from the right edge again
+            for f in range(nh):
+                dd, cx, cy = _to_edge(v0, v1, H, f)
+                if dd < best:
+                    best, bx, by, e = dd, cx, cy, f
         # no inside test: V (the outer polygon's vertices) cannot be interior to H beyond
         # rounding, and the distance to H's boundary is an upper bound anyway
         if best > 0.0:
