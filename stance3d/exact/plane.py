@@ -135,8 +135,9 @@ def _nearest(v0, v1, cx, cy, H, e):
     p, q = H[e], H[(e + 1) % nh]
     dx, dy = v0 - cx, v1 - cy
     tx, ty = q[0] - p[0], q[1] - p[1]
-    at_p = cx == p[0] and cy == p[1]
-    at_q = cx == q[0] and cy == q[1]
+    l2 = tx * tx + ty * ty
+    u = ((v0 - p[0]) * tx + (v1 - p[1]) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
+    at_p, at_q = u <= 0.0, u >= 1.0
     if not (at_p or at_q):
         return dx * ty - dy * tx > 0.0  # along the outward normal (ty, -tx) of the edge
     if at_p:
