@@ -201,8 +201,10 @@ def _extremes(V):
     if lo == hi or best <= 0.0:
         return V[:1].copy()
     out = np.empty((2, 2))
-    out[0] = V[lo]
-    out[1] = V[hi]
+    # entry by entry: a row assignment from an array compiles numba's shape-mismatch error
+    # message (string formatting, ~4 s of a fresh first call)
+    out[0, 0], out[0, 1] = V[lo, 0], V[lo, 1]
+    out[1, 0], out[1, 1] = V[hi, 0], V[hi, 1]
     return out
 
 
@@ -224,9 +226,13 @@ def _corners(V):
             keep[q] = False
         else:
             last = q
+    idx = np.empty(n, dtype=np.int64)
     while True:
-        idx = np.flatnonzero(keep)
-        k = len(idx)
+        k = 0
+        for q in range(n):  # np.flatnonzero(keep) by hand: its generic kernel compiles for ~0.5 s
+            if keep[q]:
+                idx[k] = q
+                k += 1
         if k < 3:
             return _extremes(V)
         worst, wq = np.inf, -1
@@ -242,7 +248,7 @@ def _corners(V):
             if turn < worst:
                 worst, wq = turn, q
         if worst > 1e-9:
-            return V[idx]
+            return V[idx[:k]]
         keep[idx[wq]] = False
 
 
