@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import sys
-import types
 from dataclasses import dataclass
 from functools import cache, cached_property
 
@@ -688,8 +687,81 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     # a bounded convex ring is checked against the half-planes in O(n + m log m) (the largest
     # exact-cone bounds have hundreds of each); the O(n m) scan below decides when that finds a
     # fault (and reports it) or the ring is not convex
-    if pairs and m > 0 and ring and r == 0 and n >= 3 and _convex_ring(V) and _ring_pairs(N, c, V, tol):
-        pairs = False
+    # (inline rather than helper functions: each compiled function adds to the first call's
+    # compile time). The ring conditions first (as below, without reporting): a linear function
+    # is unimodal around a convex ring, so the vertex maximising each normal, in angular order,
+    # is followed around by climbing (a rotating caliper) and checked with its neighbours; the
+    # vertices within tol of each line are the arc about it, walked to mark them; a vertex left
+    # unmarked is scanned against every line
+    if pairs and m > 0 and ring and r == 0 and n >= 3:
+        ok = True
+        total = 0.0
+        prev = 0.0
+        for i in range(n + 1):
+            ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
+            if ex == 0.0 and ey == 0.0:
+                ok = False
+                break
+            ang = np.arctan2(ey, ex)
+            if i > 0:
+                turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
+                if turn < -CHECK_TOL:
+                    ok = False
+                    break
+                total += turn
+            prev = ang
+        ok = ok and 3.0 < total < 9.0
+        on = np.zeros(n, dtype=np.bool_)
+        # the normals must come in (cyclic) angular order, as the constructions here and the
+        # exact-cone bounds give them: the kernel sorts nothing (a compiled sort would double
+        # its compile time); otherwise the scan below runs
+        start, drops = 0, 0
+        for j in range(m):
+            j2 = (j + 1) % m
+            if np.arctan2(N[j2, 1], N[j2, 0]) < np.arctan2(N[j, 1], N[j, 0]):
+                drops += 1
+                start = j2
+        ok = ok and drops <= 1
+        if ok:
+            order = (start + np.arange(m)) % m
+            e, best = 0, -np.inf
+            for w in range(n):
+                q = N[order[0], 0] * V[w, 0] + N[order[0], 1] * V[w, 1]
+                if q > best:
+                    best, e = q, w
+            for jj in range(m):
+                j = order[jj]
+                n0, n1, cj = N[j, 0], N[j, 1], c[j]
+                cur = n0 * V[e, 0] + n1 * V[e, 1]
+                for _ in range(n):
+                    f = (e + 1) % n
+                    q = n0 * V[f, 0] + n1 * V[f, 1]
+                    if q >= cur:
+                        e, cur = f, q
+                    else:
+                        break
+                u = (e - 1) % n
+                if max(cur, n0 * V[u, 0] + n1 * V[u, 1]) - cj > tol:
+                    ok = False
+                    break
+                if cur - cj >= -tol:
+                    for step in (1, n - 1):
+                        w = e
+                        for _ in range(n):
+                            if abs(n0 * V[w, 0] + n1 * V[w, 1] - cj) > tol:
+                                break
+                            on[w] = True
+                            w = (w + step) % n
+        if ok:
+            for i in range(n):
+                if not on[i]:
+                    near = np.inf
+                    for j in range(m):
+                        near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
+                    if near > tol:
+                        ok = False
+                        break
+        pairs = not ok  # a fault (or a ring that is not convex) goes to the scan, which reports it
     if pairs and m > 0:
         for i in range(n):
             out, near = -np.inf, np.inf
@@ -721,76 +793,6 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     return 0, 0, 0.0
 
 
-def _convex_ring(V):  # compiled by _kernel
-    """Whether ``V`` ``(n >= 3, 2)`` turns counter-clockwise once around with no turn below
-    ``-CHECK_TOL`` rad and no repeated vertex (the ring conditions of :func:`_numbers`)."""
-    n = V.shape[0]
-    total = 0.0
-    prev = 0.0
-    for i in range(n + 1):
-        ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
-        if ex == 0.0 and ey == 0.0:
-            return False
-        ang = np.arctan2(ey, ex)
-        if i > 0:
-            turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
-            if turn < -CHECK_TOL:
-                return False
-            total += turn
-        prev = ang
-    return 3.0 < total < 9.0
-
-
-def _ring_pairs(N, c, V, tol):  # compiled by _kernel
-    """The vertex checks of :func:`_numbers` (every vertex inside the half-planes and within
-    ``tol`` of one of their lines) for a convex ccw ring ``V``, in O(n + m log m): the vertex
-    maximising each normal turns monotonically with the normal's angle, so it is followed around
-    (climbing while the next vertex is not lower, as a rotating caliper) and checked with its
-    neighbours; the vertices within ``tol`` of each line are an arc about that maximum, walked
-    to mark them; a vertex left unmarked is scanned against every line. ``False`` when some
-    check fails (the O(n m) scan then reports which)."""
-    n, m = V.shape[0], N.shape[0]
-    order = np.argsort(np.arctan2(N[:, 1], N[:, 0]))
-    on = np.zeros(n, dtype=np.bool_)
-    j0 = order[0]
-    e = 0
-    best = -np.inf
-    for a in range(n):
-        s = N[j0, 0] * V[a, 0] + N[j0, 1] * V[a, 1]
-        if s > best:
-            best, e = s, a
-    for jj in range(m):
-        j = order[jj]
-        n0, n1, cj = N[j, 0], N[j, 1], c[j]
-        cur = n0 * V[e, 0] + n1 * V[e, 1]
-        for _ in range(n):
-            f = (e + 1) % n
-            s = n0 * V[f, 0] + n1 * V[f, 1]
-            if s >= cur:
-                e, cur = f, s
-            else:
-                break
-        b = (e - 1) % n
-        if max(cur, n0 * V[b, 0] + n1 * V[b, 1]) - cj > tol:
-            return False
-        if cur - cj >= -tol:
-            for step in (1, -1):
-                a = e
-                for _ in range(n):
-                    if abs(n0 * V[a, 0] + n1 * V[a, 1] - cj) > tol:
-                        break
-                    on[a] = True
-                    a = (a + step) % n
-    for i in range(n):
-        if not on[i]:
-            near = np.inf
-            for j in range(m):
-                near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
-            if near > tol:
-                return False
-    return True
-
-
 _FAULTS = {
     1: "{what} must be finite (entry {i}: {v:.3g})",
     10: "anchors must be finite (anchor {i})",
@@ -812,11 +814,7 @@ def _kernel():
     builds polygons directly (stance3d, which imports numba anyway)."""
     from numba import njit
 
-    # _numbers with its helpers compiled too (a copy of the function seeing them, so that the
-    # interpreted _numbers keeps calling the interpreted ones)
-    scope = {**globals(), "_convex_ring": njit(cache=True)(_convex_ring),
-             "_ring_pairs": njit(cache=True)(_ring_pairs)}
-    return njit(cache=True)(types.FunctionType(_numbers.__code__, scope, "_numbers"))
+    return njit(cache=True)(_numbers)
 
 
 def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:

@@ -341,11 +341,14 @@ def test_the_ring_check_against_half_planes_is_the_full_scan():
         slack = rng.choice([0.0, 1e-12, 2e-10, 1e-3], len(b)) - (rng.random(len(b)) < 0.01) * 1e-3
         N = np.vstack([Q.normals, extra])
         c = np.concatenate([Q.offsets, np.max(extra @ V.T, axis=1) + slack])
+        if rng.random() < 0.8:  # in angular order, as the fast path needs (else the scan runs)
+            order = np.argsort(np.arctan2(N[:, 1], N[:, 0]))
+            N, c = N[order], c[order]
         if rng.random() < 0.1:
             V[rng.integers(len(V))] *= rng.choice([0.999, 1.001, 1 - 1e-11])
         fast = polygon._kernel()(N, c, V, none, V, True, True)
         assert fast == polygon._numbers(N, c, V, none, V, True, True)  # interpreted, same path
-        if polygon._convex_ring(V):
+        if polygon._numbers(N, c, V, none, V, True, False)[0] == 0:  # a convex ring
             assert fast == polygon._numbers(N, c, V, none, V, False, True)
             codes.append(fast[0])
     assert codes.count(0) > 100 and {5, 6} <= set(codes)

@@ -496,6 +496,8 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
     N = np.vstack([S.C[ok], window])  # the window (redundant unless the outer bound reaches it)
     h = np.concatenate([_world_values(data, S)[ok],
                         window @ data.origin + data.length * (window @ data.centre + half)])
+    order = np.argsort(np.arctan2(N[:, 1], N[:, 0]), kind="stable")  # angular order: the polygon
+    N, h = N[order], h[order]  # check then runs in O(n + m log m) (stance2d.polygon._numbers)
     frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, H, np.zeros((0, 2)), H)]
     for x in frozen:
         x.setflags(write=False)
