@@ -351,10 +351,9 @@ def clip_arc(V, C, h):
     half-plane cuts are the arc about it where ``C_j . x > h_j``, and the output -- the kept
     vertices in order from index 0 and the two crossing points -- is the one :func:`clip`
     computes from the same edges. Any order of half-planes is correct (the climb is longer);
-    fewer than 3 vertices go to :func:`clip`."""
+    ``V`` must have 3 or more vertices (callers send fewer to :func:`clip`: calling it from here
+    would compile it a second time inside this kernel)."""
     n = V.shape[0]
-    if n < 3:
-        return clip(V, C, h)
     cap = n + 2 * C.shape[0] + 1
     A = np.empty((cap, 2))
     Bf = np.empty((cap, 2))

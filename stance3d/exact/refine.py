@@ -130,7 +130,7 @@ def cut(data: ExactData, br: Bracket, C: np.ndarray, h: np.ndarray) -> Bracket |
     """``br`` with its outer polygon cut by the new half-planes ``C x <= h``; ``None`` when the
     certified half-planes leave nothing even after relaxing (:func:`relax_empty`). The new
     directions come in angular order, which :func:`stance3d.exact.plane.clip_arc` follows."""
-    outer = _plane.clip_arc(br.outer, C, h)
+    outer = (_plane.clip_arc if len(br.outer) >= 3 else _plane.clip)(br.outer, C, h)
     if len(outer):
         return dataclasses.replace(br, outer=outer)
     return relax_empty(data, br)
