@@ -684,6 +684,84 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
             if q > CHECK_TOL:
                 return 4, k, q
     tol = CHECK_TOL * size
+    # a bounded convex ring is checked against the half-planes in O(n + m log m) (the largest
+    # exact-cone bounds have hundreds of each); the O(n m) scan below decides when that finds a
+    # fault (and reports it) or the ring is not convex
+    # (inline rather than helper functions: each compiled function adds to the first call's
+    # compile time). The ring conditions first (as below, without reporting): a linear function
+    # is unimodal around a convex ring, so the vertex maximising each normal, in angular order,
+    # is followed around by climbing (a rotating caliper) and checked with its neighbours; the
+    # vertices within tol of each line are the arc about it, walked to mark them; a vertex left
+    # unmarked is scanned against every line
+    if pairs and m > 0 and ring and r == 0 and n >= 3:
+        ok = True
+        total = 0.0
+        prev = 0.0
+        for i in range(n + 1):
+            ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
+            if ex == 0.0 and ey == 0.0:
+                ok = False
+                break
+            ang = np.arctan2(ey, ex)
+            if i > 0:
+                turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
+                if turn < -CHECK_TOL:
+                    ok = False
+                    break
+                total += turn
+            prev = ang
+        ok = ok and 3.0 < total < 9.0
+        on = np.zeros(n, dtype=np.bool_)
+        # the normals must come in (cyclic) angular order, as the constructions here and the
+        # exact-cone bounds give them: the kernel sorts nothing (a compiled sort would double
+        # its compile time); otherwise the scan below runs
+        start, drops = 0, 0
+        for j in range(m):
+            j2 = (j + 1) % m
+            if np.arctan2(N[j2, 1], N[j2, 0]) < np.arctan2(N[j, 1], N[j, 0]):
+                drops += 1
+                start = j2
+        ok = ok and drops <= 1
+        if ok:
+            order = (start + np.arange(m)) % m
+            e, best = 0, -np.inf
+            for w in range(n):
+                q = N[order[0], 0] * V[w, 0] + N[order[0], 1] * V[w, 1]
+                if q > best:
+                    best, e = q, w
+            for jj in range(m):
+                j = order[jj]
+                n0, n1, cj = N[j, 0], N[j, 1], c[j]
+                cur = n0 * V[e, 0] + n1 * V[e, 1]
+                for _ in range(n):
+                    f = (e + 1) % n
+                    q = n0 * V[f, 0] + n1 * V[f, 1]
+                    if q >= cur:
+                        e, cur = f, q
+                    else:
+                        break
+                u = (e - 1) % n
+                if max(cur, n0 * V[u, 0] + n1 * V[u, 1]) - cj > tol:
+                    ok = False
+                    break
+                if cur - cj >= -tol:
+                    for step in (1, n - 1):
+                        w = e
+                        for _ in range(n):
+                            if abs(n0 * V[w, 0] + n1 * V[w, 1] - cj) > tol:
+                                break
+                            on[w] = True
+                            w = (w + step) % n
+        if ok:
+            for i in range(n):
+                if not on[i]:
+                    near = np.inf
+                    for j in range(m):
+                        near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
+                    if near > tol:
+                        ok = False
+                        break
+        pairs = not ok  # a fault (or a ring that is not convex) goes to the scan, which reports it
     if pairs and m > 0:
         for i in range(n):
             out, near = -np.inf, np.inf

@@ -178,6 +178,28 @@ def _to_edge(v0, v1, H, e):
 
 
 @njit(cache=True, error_model="numpy")
+def _nearest(v0, v1, cx, cy, H, e):
+    """Whether ``(cx, cy)``, the nearest point of edge ``e`` of the convex polygon ``H`` (ccw) to
+    ``v``, is the nearest point of the polygon: ``v - c`` in the polygon's normal cone at ``c``
+    (the outward normal of the edge inside it, the cone of the two edges at a vertex), which
+    for a convex polygon certifies the global minimum."""
+    nh = H.shape[0]
+    p, q = H[e], H[(e + 1) % nh]
+    dx, dy = v0 - cx, v1 - cy
+    tx, ty = q[0] - p[0], q[1] - p[1]
+    l2 = tx * tx + ty * ty
+    u = ((v0 - p[0]) * tx + (v1 - p[1]) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
+    at_p, at_q = u <= 0.0, u >= 1.0
+    if not (at_p or at_q):
+        return dx * ty - dy * tx > 0.0  # along the outward normal (ty, -tx) of the edge
+    if at_p:
+        r = H[(e - 1) % nh]
+        return dx * tx + dy * ty <= 0.0 and dx * (p[0] - r[0]) + dy * (p[1] - r[1]) >= 0.0
+    w = H[(e + 2) % nh]
+    return dx * tx + dy * ty >= 0.0 and dx * (w[0] - q[0]) + dy * (w[1] - q[1]) <= 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -211,6 +233,14 @@ def distance(V, H):
                     best, bx, by, e = dd, cx, cy, f
                 else:
                     break
+        if nh >= 3 and not _nearest(v0, v1, bx, by, H, e):
+            # the descent stopped at a local minimum (the distances to successive edges are
+            # not unimodal past micro-edges): every edge is scanned for this vertex, and the
+            # next one descends from the right edge again
+            for f in range(nh):
+                dd, cx, cy = _to_edge(v0, v1, H, f)
+                if dd < best:
+                    best, bx, by, e = dd, cx, cy, f
         # no inside test: V (the outer polygon's vertices) cannot be interior to H beyond
         # rounding, and the distance to H's boundary is an upper bound anyway
         if best > 0.0:
@@ -310,3 +340,85 @@ def ring(P, same):
     if a > 0 and abs(H[a, 0] - H[0, 0]) <= same and abs(H[a, 1] - H[0, 1]) <= same:
         keep[a] = False
     return H[keep].copy()
+
+
+@njit(cache=True, error_model="numpy")
+def clip_arc(V, C, h):
+    """:func:`clip` of a convex polygon ``V`` (ccw, 3 or more vertices) by half-planes taken in
+    angular order (the refinement's new directions), in O(n + m) walks plus one copy per cut:
+    a linear function is unimodal around a convex polygon, so the vertex of largest ``C_j . x``
+    is found by climbing from the previous one (it turns with the normal), the vertices a
+    half-plane cuts are the arc about it where ``C_j . x > h_j``, and the output -- the kept
+    vertices in order from index 0 and the two crossing points -- is the one :func:`clip`
+    computes from the same edges. Any order of half-planes is correct (the climb is longer);
+    ``V`` must have 3 or more vertices (callers send fewer to :func:`clip`: calling it from here
+    would compile it a second time inside this kernel)."""
+    n = V.shape[0]
+    cap = n + 2 * C.shape[0] + 1
+    A = np.empty((cap, 2))
+    Bf = np.empty((cap, 2))
+    A[:n] = V
+    e = 0
+    for j in range(C.shape[0]):
+        if n == 0:
+            break
+        if not np.isfinite(h[j]):
+            continue
+        c0, c1, hj = C[j, 0], C[j, 1], h[j]
+        if e >= n:
+            e = 0
+        fe = c0 * A[e, 0] + c1 * A[e, 1] - hj
+        for step in (1, n - 1):  # climb forward, then backward (across ties: repeated vertices)
+            for _ in range(n):
+                f = (e + step) % n
+                ff = c0 * A[f, 0] + c1 * A[f, 1] - hj
+                if ff >= fe:
+                    e, fe = f, ff
+                else:
+                    break
+        if not fe > 0.0:
+            continue
+        s, t, cnt = e, e, 1
+        while cnt < n:
+            q = (s - 1) % n
+            if not c0 * A[q, 0] + c1 * A[q, 1] - hj > 0.0:
+                break
+            s, cnt = q, cnt + 1
+        while cnt < n:
+            q = (t + 1) % n
+            if not c0 * A[q, 0] + c1 * A[q, 1] - hj > 0.0:
+                break
+            t, cnt = q, cnt + 1
+        if cnt >= n:
+            n = 0
+            break
+        sp, tn = (s - 1) % n, (t + 1) % n
+        fsp = c0 * A[sp, 0] + c1 * A[sp, 1] - hj
+        fs = c0 * A[s, 0] + c1 * A[s, 1] - hj
+        ft = c0 * A[t, 0] + c1 * A[t, 1] - hj
+        ftn = c0 * A[tn, 0] + c1 * A[tn, 1] - hj
+        m = 0
+        e_new = 0
+        inside = s <= t  # the arc s..t does not wrap past index 0
+        for q in range(n):
+            cut_q = (s <= q <= t) if inside else (q >= s or q <= t)
+            if not cut_q:
+                Bf[m, 0] = A[q, 0]
+                Bf[m, 1] = A[q, 1]
+                m += 1
+                if q == sp and fsp < 0.0:  # the edge into the arc crosses the line
+                    u = fsp / (fsp - fs)
+                    Bf[m, 0] = A[q, 0] + u * (A[s, 0] - A[q, 0])
+                    Bf[m, 1] = A[q, 1] + u * (A[s, 1] - A[q, 1])
+                    m += 1
+            elif q == t:
+                e_new = m
+                if ftn < 0.0:  # the edge out of the arc crosses the line
+                    u = ft / (ft - ftn)
+                    Bf[m, 0] = A[t, 0] + u * (A[tn, 0] - A[t, 0])
+                    Bf[m, 1] = A[t, 1] + u * (A[tn, 1] - A[t, 1])
+                    m += 1
+        A, Bf = Bf, A
+        n = m
+        e = e_new
+    return A[:n].copy()
