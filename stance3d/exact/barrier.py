@@ -649,7 +649,6 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
     return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * k / t_final
 
 
-@njit(cache=True, error_model="numpy")
 def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     """Certified support data of the section for directions ``C`` ``(D, 2)`` (unit).
 
@@ -658,34 +657,16 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     UNDECIDED, EMPTY}; ``outer`` (D,) certified upper bounds of ``c . x`` over the section (inf
     without a certificate); ``P`` (D, 2) certified points of the section (NaN without one);
     ``Wf`` (D, k, 3) their forces in local coordinates; ``Y`` (D, 4) the dual points; ``rays``
-    (D, 2) recession directions found where UNBOUNDED; ``steps`` (D,) Newton steps."""
-    D = C.shape[0]
-    k = B.shape[0]
-    status = np.full(D, OK, dtype=np.int64)
-    outer = np.full(D, np.inf)
-    P = np.full((D, 2), np.nan)
-    Wf = np.zeros((D, k, 3))
-    Y = np.zeros((D, 4))
-    rays = np.full((D, 2), np.nan)
-    steps = np.zeros(D, dtype=np.int64)
-    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5),
-          _work(k + 1, np.int64(5)), _work(k, np.int64(4)), np.empty((k, 3)), np.empty((k, 3)),
-          np.empty((k, 3)), np.empty((k + 1, 3)))
-    y = np.empty(4)
-    for d in range(D):
-        for q in range(4):
-            y[q] = Y0[d, q]
-        done = _solve_one(B, E, b, off, C[d], y, warm[d], t_final, t_warm, ws, d, status, outer, P, Wf, Y,
-                          rays, steps)
-        if warm[d] and not done:
-            outer[d] = np.inf
-            P[d, 0] = np.nan
-            P[d, 1] = np.nan
-            # cold: ``not warm[d]`` is False here, typed bool like the first call's (a literal
-            # False would compile _solve_one a second time, ~5 s of a fresh first call)
-            _solve_one(B, E, b, off, C[d], y, not warm[d], t_final, t_warm, ws, d, status, outer, P, Wf, Y,
-                       rays, steps)
-    return status, outer, P, Wf, Y, rays, steps
+    (D, 2) recession directions found where UNBOUNDED; ``steps`` (D,) Newton steps.
+
+    One stance's call of :func:`support_multi` (the same steps and checks): one compiled top
+    level for single sections and batches, so a process that uses both compiles the Newton core
+    into one kernel, not two."""
+    C = np.ascontiguousarray(C, dtype=float)
+    one = [np.ascontiguousarray(x, dtype=float)[None] for x in (B, E, b, off)]
+    return support_multi(*one, np.zeros(len(C), dtype=np.int64), C, np.ascontiguousarray(Y0, dtype=float),
+                         np.ascontiguousarray(warm, dtype=np.bool_), np.array([t_final], dtype=float),
+                         np.array([t_warm], dtype=float))
 
 
 @njit(cache=True, error_model="numpy")
