@@ -89,6 +89,20 @@ def reference(tmp_path_factory):
 # ------------------------------------------------------------------------ specs
 
 
+def _refused(tmp_path, capsys, base: str, edit: tuple[str, str], key: str) -> None:
+    """The edited spec is refused in one line naming ``key``, from Python and (exit 2) from the
+    command line."""
+    text = base.replace(*edit)
+    assert text != base
+    with pytest.raises(study.SpecError) as err:
+        study.loads(text)
+    assert key in str(err.value) and "\n" not in str(err.value)
+    spec = _write_spec(tmp_path, text)
+    assert cli_main(["study", "run", str(spec), "--out", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0] and lines[0].startswith("stancelab: error:")
+
+
 @pytest.mark.parametrize("edit, key", [
     (('robots = ["hyq"]', 'robots = ["hyq", "robonaut"]'), "stances[1].robots"),
     (("slope = [0, 40]", "slope = [40, 0]"), "stances[0].slope"),
@@ -101,15 +115,7 @@ def reference(tmp_path_factory):
     (("[checks]", '[checks]\nconservative = ["polyhedral:5"]'), "checks.conservative[0]"),
 ])
 def test_bad_spec_names_the_key(tmp_path, capsys, edit, key):
-    text = SPEC.replace(*edit)
-    assert text != SPEC
-    with pytest.raises(study.SpecError) as err:
-        study.loads(text)
-    assert key in str(err.value) and "\n" not in str(err.value)
-    spec = _write_spec(tmp_path, text)
-    assert cli_main(["study", "run", str(spec), "--out", str(tmp_path / "out")]) == 2
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and key in lines[0] and lines[0].startswith("stancelab: error:")
+    _refused(tmp_path, capsys, SPEC, edit, key)
 
 
 def test_spec_cases_are_numbered_sample_major():
@@ -304,15 +310,7 @@ models = ["normal:0.5", "scale:0.5"]
     (('robots = ["hyq"]\ncount = 1', 'robots = ["hyq"]\ncount = 0'), "stances[1].count"),
 ])
 def test_bad_variant_spec_names_the_key(tmp_path, capsys, edit, key):
-    text = VARIANTS.replace(*edit)
-    assert text != VARIANTS
-    with pytest.raises(study.SpecError) as err:
-        study.loads(text)
-    assert key in str(err.value) and "\n" not in str(err.value)
-    spec = _write_spec(tmp_path, text)
-    assert cli_main(["study", "run", str(spec), "--out", str(tmp_path / "out")]) == 2
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and key in lines[0]
+    _refused(tmp_path, capsys, VARIANTS, edit, key)
 
 
 def test_robot_only_models_need_a_robot_group():
