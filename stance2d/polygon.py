@@ -37,6 +37,9 @@ CHECK_TOL = 1e-9
 # (about 10 ms); larger polygons (exact-cone bounds with thousands of half-planes, built at a
 # cost of seconds) get the O(n + m) checks only.
 CHECK_PAIRS = 4_000_000
+# Rings up to this many vertex-line pairs get the O(n m) scan alone (microseconds); larger ones
+# are first checked in O(n + m) by _ring_fits (a separate kernel, compiled when first needed)
+FIT_PAIRS = 2048
 
 
 def _upper_envelope(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -657,7 +660,8 @@ def _array(value: object, field: str, shape: tuple) -> np.ndarray:
 def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     """The numeric invariants, one pass each: returns ``(code, index, value)``, code 0 when all
     hold (the codes are :data:`_FAULTS`' keys). ``ring``: check ``V`` as a closed
-    counter-clockwise ring; ``pairs``: run the O(n m) vertex checks."""
+    counter-clockwise ring; ``pairs``: run the O(n m) vertex checks (which a large ring skips
+    when :func:`_ring_fits` has done them in O(n + m))."""
     n, m, r = V.shape[0], N.shape[0], R.shape[0]
     for i in range(A.shape[0]):
         if not (np.isfinite(A[i, 0]) and np.isfinite(A[i, 1])):
@@ -684,84 +688,6 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
             if q > CHECK_TOL:
                 return 4, k, q
     tol = CHECK_TOL * size
-    # a bounded convex ring is checked against the half-planes in O(n + m log m) (the largest
-    # exact-cone bounds have hundreds of each); the O(n m) scan below decides when that finds a
-    # fault (and reports it) or the ring is not convex
-    # (inline rather than helper functions: each compiled function adds to the first call's
-    # compile time). The ring conditions first (as below, without reporting): a linear function
-    # is unimodal around a convex ring, so the vertex maximising each normal, in angular order,
-    # is followed around by climbing (a rotating caliper) and checked with its neighbours; the
-    # vertices within tol of each line are the arc about it, walked to mark them; a vertex left
-    # unmarked is scanned against every line
-    if pairs and m > 0 and ring and r == 0 and n >= 3:
-        ok = True
-        total = 0.0
-        prev = 0.0
-        for i in range(n + 1):
-            ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
-            if ex == 0.0 and ey == 0.0:
-                ok = False
-                break
-            ang = np.arctan2(ey, ex)
-            if i > 0:
-                turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
-                if turn < -CHECK_TOL:
-                    ok = False
-                    break
-                total += turn
-            prev = ang
-        ok = ok and 3.0 < total < 9.0
-        on = np.zeros(n, dtype=np.bool_)
-        # the normals must come in (cyclic) angular order, as the constructions here and the
-        # exact-cone bounds give them: the kernel sorts nothing (a compiled sort would double
-        # its compile time); otherwise the scan below runs
-        start, drops = 0, 0
-        for j in range(m):
-            j2 = (j + 1) % m
-            if np.arctan2(N[j2, 1], N[j2, 0]) < np.arctan2(N[j, 1], N[j, 0]):
-                drops += 1
-                start = j2
-        ok = ok and drops <= 1
-        if ok:
-            order = (start + np.arange(m)) % m
-            e, best = 0, -np.inf
-            for w in range(n):
-                q = N[order[0], 0] * V[w, 0] + N[order[0], 1] * V[w, 1]
-                if q > best:
-                    best, e = q, w
-            for jj in range(m):
-                j = order[jj]
-                n0, n1, cj = N[j, 0], N[j, 1], c[j]
-                cur = n0 * V[e, 0] + n1 * V[e, 1]
-                for _ in range(n):
-                    f = (e + 1) % n
-                    q = n0 * V[f, 0] + n1 * V[f, 1]
-                    if q >= cur:
-                        e, cur = f, q
-                    else:
-                        break
-                u = (e - 1) % n
-                if max(cur, n0 * V[u, 0] + n1 * V[u, 1]) - cj > tol:
-                    ok = False
-                    break
-                if cur - cj >= -tol:
-                    for step in (1, n - 1):
-                        w = e
-                        for _ in range(n):
-                            if abs(n0 * V[w, 0] + n1 * V[w, 1] - cj) > tol:
-                                break
-                            on[w] = True
-                            w = (w + step) % n
-        if ok:
-            for i in range(n):
-                if not on[i]:
-                    near = np.inf
-                    for j in range(m):
-                        near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
-                    if near > tol:
-                        ok = False
-                        break
-        pairs = not ok  # a fault (or a ring that is not convex) goes to the scan, which reports it
     if pairs and m > 0:
         for i in range(n):
             out, near = -np.inf, np.inf
@@ -793,6 +719,97 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     return 0, 0, 0.0
 
 
+def _ring_fits(N, c, V):  # compiled by _fits_kernel
+    """Whether every vertex of the ring ``V`` lies inside the half-planes ``N x <= c`` and on one
+    of their lines (to ``CHECK_TOL`` of the set's size), found in O(n + m) for a convex
+    counter-clockwise ring whose normals come in (cyclic) angular order: the O(n m) vertex checks
+    of :func:`_numbers`, which then need not run. False (the scan then decides, and reports a
+    fault) when it finds one, or when the ring or the normals' order is not as assumed. Its own
+    compiled function, called only for large rings (exact-cone bounds with hundreds of
+    vertices and lines): a polyhedral section's first call does not compile it."""
+    n, m = V.shape[0], N.shape[0]
+    size = 1.0
+    for i in range(n):
+        size = max(size, abs(V[i, 0]), abs(V[i, 1]))
+    for j in range(m):
+        size = max(size, abs(c[j]))
+    tol = CHECK_TOL * size
+    # (inline rather than helper functions: each compiled function adds to the first call's
+    # compile time). The ring conditions first (as _numbers', without reporting): a linear
+    # function is unimodal around a convex ring, so the vertex maximising each normal, in angular
+    # order, is followed around by climbing (a rotating caliper) and checked with its neighbours;
+    # the vertices within tol of each line are the arc about it, walked to mark them; a vertex
+    # left unmarked is scanned against every line
+    ok = True
+    total = 0.0
+    prev = 0.0
+    for i in range(n + 1):
+        ex, ey = V[(i + 1) % n, 0] - V[i % n, 0], V[(i + 1) % n, 1] - V[i % n, 1]
+        if ex == 0.0 and ey == 0.0:
+            ok = False
+            break
+        ang = np.arctan2(ey, ex)
+        if i > 0:
+            turn = (ang - prev + np.pi) % (2 * np.pi) - np.pi
+            if turn < -CHECK_TOL:
+                ok = False
+                break
+            total += turn
+        prev = ang
+    ok = ok and 3.0 < total < 9.0
+    on = np.zeros(n, dtype=np.bool_)
+    # the normals must come in (cyclic) angular order, as the constructions here and the
+    # exact-cone bounds give them: the kernel sorts nothing (a compiled sort would double
+    # its compile time); otherwise _numbers' scan runs
+    start, drops = 0, 0
+    for j in range(m):
+        j2 = (j + 1) % m
+        if np.arctan2(N[j2, 1], N[j2, 0]) < np.arctan2(N[j, 1], N[j, 0]):
+            drops += 1
+            start = j2
+    ok = ok and drops <= 1
+    if ok:
+        order = (start + np.arange(m)) % m
+        e, best = 0, -np.inf
+        for w in range(n):
+            q = N[order[0], 0] * V[w, 0] + N[order[0], 1] * V[w, 1]
+            if q > best:
+                best, e = q, w
+        for jj in range(m):
+            j = order[jj]
+            n0, n1, cj = N[j, 0], N[j, 1], c[j]
+            cur = n0 * V[e, 0] + n1 * V[e, 1]
+            for _ in range(n):
+                f = (e + 1) % n
+                q = n0 * V[f, 0] + n1 * V[f, 1]
+                if q >= cur:
+                    e, cur = f, q
+                else:
+                    break
+            u = (e - 1) % n
+            if max(cur, n0 * V[u, 0] + n1 * V[u, 1]) - cj > tol:
+                ok = False
+                break
+            if cur - cj >= -tol:
+                for step in (1, n - 1):
+                    w = e
+                    for _ in range(n):
+                        if abs(n0 * V[w, 0] + n1 * V[w, 1] - cj) > tol:
+                            break
+                        on[w] = True
+                        w = (w + step) % n
+    if ok:
+        for i in range(n):
+            if not on[i]:
+                near = np.inf
+                for j in range(m):
+                    near = min(near, abs(N[j, 0] * V[i, 0] + N[j, 1] * V[i, 1] - c[j]))
+                if near > tol:
+                    ok = False
+                    break
+    return ok
+
+
 _FAULTS = {
     1: "{what} must be finite (entry {i}: {v:.3g})",
     10: "anchors must be finite (anchor {i})",
@@ -817,11 +834,35 @@ def _kernel():
     return njit(cache=True)(_numbers)
 
 
+@cache
+def _fits_kernel():
+    """:func:`_ring_fits` compiled, on first use (by the first ring of more than ``FIT_PAIRS``
+    vertex-line pairs)."""
+    from numba import njit
+
+    return njit(cache=True)(_ring_fits)
+
+
+def _kernel_array(a: np.ndarray) -> np.ndarray:
+    """``a`` (a float array) C-contiguous and read-only: the one array type the kernels are
+    compiled for (a strided view, or a writable array, would compile them again)."""
+    if not a.flags.c_contiguous:
+        a = np.ascontiguousarray(a)
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
+
+
 def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:
     # a small polygon in a process without numba (2D robust regions) is checked by the same
     # code interpreted, in tens of microseconds, rather than paying numba's import
     small = len(V) * max(len(N), 1) + len(A) <= 64 and "numba" not in sys.modules
-    code, i, v = (_numbers if small else _kernel())(N, c, V, R, A, ring, len(V) * len(N) <= CHECK_PAIRS)
+    N, c, V, R, A = (_kernel_array(x) for x in (N, c, V, R, A))
+    pairs = len(V) * len(N) <= CHECK_PAIRS
+    if pairs and ring and len(R) == 0 and len(V) >= 3 and len(V) * len(N) > FIT_PAIRS:
+        pairs = not (_ring_fits if small else _fits_kernel())(N, c, V)
+    code, i, v = (_numbers if small else _kernel())(N, c, V, R, A, ring, pairs)
     if code:
         what = "vertices" if code == 1 and i < len(V) and not np.isfinite(V).all() else "normals and offsets"
         raise StanceError(f"ConvexPolygon: {_FAULTS[code].format(i=i, v=v, what=what, field=field)}")

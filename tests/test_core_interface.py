@@ -323,8 +323,8 @@ def test_the_interpreted_and_compiled_checks_agree():
 
 
 def test_the_ring_check_against_half_planes_is_the_full_scan():
-    """A bounded convex ring is checked against its half-planes by following the maximising
-    vertex around (O(n + m log m)); on random rings with redundant, touching and violated
+    """A large bounded convex ring is checked against its half-planes by following the maximising
+    vertex around (O(n + m log m), ``_ring_fits``); on random rings with redundant, touching and violated
     half-planes and perturbed vertices it finds exactly the faults of the O(n m) scan (which
     ``ring=False`` runs alone, the ring being convex)."""
     from stance2d import polygon
@@ -332,6 +332,7 @@ def test_the_ring_check_against_half_planes_is_the_full_scan():
     rng = np.random.default_rng(7)
     none = np.zeros((0, 2))
     codes = []
+    accepted = 0
     for _ in range(400):
         a = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 40)))
         Q = ConvexPolygon.from_points(np.c_[np.cos(a), np.sin(a)] * rng.uniform(0.5, 5))
@@ -346,9 +347,13 @@ def test_the_ring_check_against_half_planes_is_the_full_scan():
             N, c = N[order], c[order]
         if rng.random() < 0.1:
             V[rng.integers(len(V))] *= rng.choice([0.999, 1.001, 1 - 1e-11])
-        fast = polygon._kernel()(N, c, V, none, V, True, True)
-        assert fast == polygon._numbers(N, c, V, none, V, True, True)  # interpreted, same path
+        fits = polygon._fits_kernel()(N, c, V)
+        assert fits == polygon._ring_fits(N, c, V)  # interpreted, same path
+        fast = polygon._kernel()(N, c, V, none, V, True, not fits)  # the scan skipped when it fits
+        assert fast == polygon._numbers(N, c, V, none, V, True, True)  # the full scan
         if polygon._numbers(N, c, V, none, V, True, False)[0] == 0:  # a convex ring
             assert fast == polygon._numbers(N, c, V, none, V, False, True)
             codes.append(fast[0])
+            accepted += fits
     assert codes.count(0) > 100 and {5, 6} <= set(codes)
+    assert accepted > 100  # the O(n + m) path decided most of the valid rings

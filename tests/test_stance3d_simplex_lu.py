@@ -31,9 +31,9 @@ def test_lu_solves_match_lapack(n):
             continue  # a rare ill-conditioned draw: the bound below would be vacuous
         v = rng.normal(size=n)
         a, piv = np.zeros((n, n)), np.zeros(n, dtype=np.int64)
-        assert simplex._lu(B, a, piv)
-        x = simplex._lu_solve(a, piv, v, np.zeros(n))
-        y = simplex._lu_solve_t(a, piv, v, np.zeros(n))
+        assert simplex._lu(B, a, piv, n)
+        x = simplex._lu_solve(a, piv, v, np.zeros(n), n)
+        y = simplex._lu_solve_t(a, piv, v, np.zeros(n), n)
         # backward-stable solves: relative error below cond(B) * eps, with margin
         tol = 1e-12 * np.linalg.cond(B)
         assert np.linalg.norm(x - np.linalg.solve(B, v)) <= tol * np.linalg.norm(x)
@@ -45,4 +45,20 @@ def test_lu_solves_match_lapack(n):
 def test_lu_refuses_singular_basis():
     B = np.eye(5)
     B[:, 3] = B[:, 1]  # the same unit column twice
-    assert not simplex._lu(B, np.zeros((5, 5)), np.zeros(5, dtype=np.int64))
+    assert not simplex._lu(B, np.zeros((5, 5)), np.zeros(5, dtype=np.int64), 5)
+
+
+def test_lu_factors_the_leading_block():
+    """The certificate factors the leading ``n x n`` block of its ``rows x rows`` work arrays (the
+    block left once a basis's unit columns have solved for themselves): the rest is not read."""
+    rng = np.random.default_rng(3)
+    n, rows = 3, 7
+    M = rng.normal(size=(rows, rows))
+    a, piv = np.full((rows, rows), np.nan), np.zeros(rows, dtype=np.int64)
+    assert simplex._lu(M, a, piv, n)
+    v = np.append(rng.normal(size=n), np.full(rows - n, np.nan))
+    x = simplex._lu_solve(a, piv, v, np.full(rows, np.nan), n)
+    y = simplex._lu_solve_t(a, piv, v, np.full(rows, np.nan), n)
+    assert np.allclose(M[:n, :n] @ x[:n], v[:n], rtol=0, atol=1e-12)
+    assert np.allclose(M[:n, :n].T @ y[:n], v[:n], rtol=0, atol=1e-12)
+    assert np.isnan(x[n:]).all() and np.isnan(y[n:]).all()  # beyond the block: untouched

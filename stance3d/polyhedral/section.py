@@ -168,153 +168,123 @@ _NO_RAYS.setflags(write=False)
 
 
 @njit(cache=True)
-def _edge_lines(V):
-    """Outward unit normals and offsets of the edges of a counter-clockwise polygon ``V``."""
-    n = V.shape[0]
-    N = np.empty((n, 2))
-    off = np.empty(n)
-    for i in range(n):
-        j = (i + 1) % n
-        ex, ey = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
-        h = np.hypot(ex, ey)
-        N[i, 0], N[i, 1] = ey / h, -ex / h
-        off[i] = N[i, 0] * V[i, 0] + N[i, 1] * V[i, 1]
-    return N, off
-
-
-@njit(cache=True)
-def _extremes(V):
-    """The two points of ``V`` farthest apart along its longest direction (one if they coincide)."""
-    far, best = 0, -1.0
-    for q in range(V.shape[0]):
-        d = np.hypot(V[q, 0] - V[0, 0], V[q, 1] - V[0, 1])
-        if d > best:
-            far, best = q, d
-    dx, dy = V[far, 0] - V[0, 0], V[far, 1] - V[0, 1]
-    lo, hi, tlo, thi = 0, 0, np.inf, -np.inf
-    for q in range(V.shape[0]):
-        t = (V[q, 0] - V[0, 0]) * dx + (V[q, 1] - V[0, 1]) * dy
-        if t < tlo:
-            lo, tlo = q, t
-        if t > thi:
-            hi, thi = q, t
-    if lo == hi or best <= 0.0:
-        return V[:1].copy()
-    out = np.empty((2, 2))
-    # entry by entry: a row assignment from an array compiles numba's shape-mismatch error
-    # message (string formatting, ~4 s of a fresh first call)
-    out[0, 0], out[0, 1] = V[lo, 0], V[lo, 1]
-    out[1, 0], out[1, 1] = V[hi, 0], V[hi, 1]
-    return out
-
-
-@njit(cache=True)
-def _corners(V):
-    """The corners of a counter-clockwise vertex list: vertices closer than 1e-9 of the set's
-    size are merged, and vertices where the boundary turns by less than 1e-9 rad are dropped one
-    at a time (flattest first), since a sliver's edge lines would bound it only to rounding along
-    its length; such a corner is within 1e-9 of an edge length of the line through its
-    neighbours. Fewer than three corners left: the segment between the extreme points."""
-    n = V.shape[0]
+def _corners(V, lo, hi, keep, idx):
+    """The corners of the counter-clockwise vertex list ``V[lo:hi]``, as indices into ``V`` in
+    ``idx[:k]`` (``k`` returned): vertices closer than 1e-9 of the set's size are merged, and
+    vertices where the boundary turns by less than 1e-9 rad are dropped one at a time (flattest
+    first), since a sliver's edge lines would bound it only to rounding along its length; such a
+    corner is within 1e-9 of an edge length of the line through its neighbours. Fewer than three
+    corners left: the two points farthest apart along the list's longest direction (``k = 2``),
+    or its first vertex when they coincide (``k = 1``). ``keep`` is work space."""
     size = 0.0
-    for q in range(n):
-        size = max(size, np.hypot(V[q, 0] - V[0, 0], V[q, 1] - V[0, 1]))
-    keep = np.ones(n, dtype=np.bool_)
-    last = 0
-    for q in range(1, n):
+    for q in range(lo, hi):
+        size = max(size, np.hypot(V[q, 0] - V[lo, 0], V[q, 1] - V[lo, 1]))
+    keep[lo] = True
+    last = lo
+    for q in range(lo + 1, hi):
         if np.hypot(V[q, 0] - V[last, 0], V[q, 1] - V[last, 1]) <= 1e-9 * size:
             keep[q] = False
         else:
+            keep[q] = True
             last = q
-    idx = np.empty(n, dtype=np.int64)
     while True:
         k = 0
-        for q in range(n):  # np.flatnonzero(keep) by hand: its generic kernel compiles for ~0.5 s
+        for q in range(lo, hi):  # np.flatnonzero(keep) by hand: its generic kernel compiles for ~0.5 s
             if keep[q]:
                 idx[k] = q
                 k += 1
         if k < 3:
-            return _extremes(V)
+            break
         worst, wq = np.inf, -1
         for q in range(k):
             a, b, c = idx[(q - 1) % k], idx[q], idx[(q + 1) % k]
             ix, iy = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1]
             ox, oy = V[c, 0] - V[b, 0], V[c, 1] - V[b, 1]
-            li, lo = np.hypot(ix, iy), np.hypot(ox, oy)
-            if li <= 1e-9 * size or lo <= 1e-9 * size:
+            li, lo_ = np.hypot(ix, iy), np.hypot(ox, oy)
+            if li <= 1e-9 * size or lo_ <= 1e-9 * size:
                 turn = -1.0  # a closing vertex on top of the first one
             else:
-                turn = (ix * oy - iy * ox) / (li * lo)
+                turn = (ix * oy - iy * ox) / (li * lo_)
             if turn < worst:
                 worst, wq = turn, q
         if worst > 1e-9:
-            return V[idx[:k]]
+            return k
         keep[idx[wq]] = False
-
-
-@njit(cache=True)
-def _outside(V, C, N, off):
-    """How far the farthest certified vertex ``V`` lies outside the polygon of corners ``C``
-    (edge lines ``N``, ``off``; a point or segment when ``C`` has one or two rows)."""
-    worst = 0.0
-    for q in range(V.shape[0]):
-        if C.shape[0] >= 3:
-            d = -np.inf
-            for e in range(N.shape[0]):
-                d = max(d, N[e, 0] * V[q, 0] + N[e, 1] * V[q, 1] - off[e])
-        elif C.shape[0] == 2:
-            ex, ey = C[1, 0] - C[0, 0], C[1, 1] - C[0, 1]
-            t = ((V[q, 0] - C[0, 0]) * ex + (V[q, 1] - C[0, 1]) * ey) / (ex * ex + ey * ey)
-            t = min(1.0, max(0.0, t))
-            d = np.hypot(V[q, 0] - C[0, 0] - t * ex, V[q, 1] - C[0, 1] - t * ey)
-        else:
-            d = np.hypot(V[q, 0] - C[0, 0], V[q, 1] - C[0, 1])
-        worst = max(worst, d)
-    return worst
-
-
-@njit(cache=True)
-def _boundary(V):
-    """Corners of a counter-clockwise vertex list, their edge lines when there are three or
-    more, and how far the farthest input vertex lies outside the result (one compiled call: a
-    section costs microseconds)."""
-    C = _corners(V)
-    if C.shape[0] < 3:
-        N, off = np.empty((0, 2)), np.empty(0)
-    else:
-        N, off = _edge_lines(C)
-    return C, N, off, _outside(V, C, N, off)
+    # the extremes of the whole list along its longest direction from the first vertex
+    far, best = lo, -1.0
+    for q in range(lo, hi):
+        d = np.hypot(V[q, 0] - V[lo, 0], V[q, 1] - V[lo, 1])
+        if d > best:
+            far, best = q, d
+    dx, dy = V[far, 0] - V[lo, 0], V[far, 1] - V[lo, 1]
+    first, second, tlo, thi = lo, lo, np.inf, -np.inf
+    for q in range(lo, hi):
+        t = (V[q, 0] - V[lo, 0]) * dx + (V[q, 1] - V[lo, 1]) * dy
+        if t < tlo:
+            first, tlo = q, t
+        if t > thi:
+            second, thi = q, t
+    idx[0] = lo if first == second or best <= 0.0 else first
+    idx[1] = second
+    return 1 if first == second or best <= 0.0 else 2
 
 
 @njit(cache=True)
 def _boundaries(V, starts, offsets):
-    """:func:`_boundary` of ``S`` counter-clockwise vertex lists at once (list ``s`` is
-    ``V[starts[s]:starts[s + 1]]``), each moved by its ``offsets[s]`` last: the corners, edge
-    normals and offsets of all of them stacked (list ``s``'s are rows ``at[s]:at[s + 1]``), how far
-    each misses a certified vertex and each one's size (1 + its largest centred coordinate). One
-    compiled call for a batch of sections instead of several numpy calls each."""
+    """The polygons of ``S`` counter-clockwise vertex lists at once (list ``s`` is
+    ``V[starts[s]:starts[s + 1]]``), each moved by its ``offsets[s]`` last: the corners
+    (:func:`_corners`), their outward unit edge normals and offsets when there are three or more,
+    stacked (list ``s``'s are rows ``at[s]:at[s + 1]``), how far each list's farthest vertex lies
+    outside its polygon (a point or segment for one or two corners), and each one's size (1 + its
+    largest centred coordinate). One compiled call for a batch of sections instead of several
+    numpy calls each, and two compiled functions rather than one per step (each costs a first
+    call seconds of compiling)."""
     S = offsets.shape[0]
-    Vo = np.empty((V.shape[0], 2))
-    No = np.empty((V.shape[0], 2))
-    oo = np.empty(V.shape[0])
+    Vo = np.zeros((V.shape[0], 2))
+    No = np.zeros((V.shape[0], 2))
+    oo = np.zeros(V.shape[0])
     at = np.zeros(S + 1, dtype=np.int64)
-    lost = np.empty(S)
-    size = np.empty(S)
+    lost = np.zeros(S)
+    size = np.zeros(S)
+    idx = np.zeros(V.shape[0], dtype=np.int64)
+    keep = np.zeros(V.shape[0], dtype=np.bool_)
     pos = 0
     for s in range(S):
-        C, N, off, miss = _boundary(V[starts[s]:starts[s + 1]])
-        n = C.shape[0]
+        lo, hi = starts[s], starts[s + 1]
+        n = _corners(V, lo, hi, keep, idx)
         big = 0.0
         for q in range(n):
-            big = max(big, abs(C[q, 0]), abs(C[q, 1]))
-            Vo[pos + q, 0] = C[q, 0] + offsets[s, 0]
-            Vo[pos + q, 1] = C[q, 1] + offsets[s, 1]
-        for q in range(N.shape[0]):
-            No[pos + q, 0] = N[q, 0]
-            No[pos + q, 1] = N[q, 1]
-            oo[pos + q] = off[q] + (N[q, 0] * offsets[s, 0] + N[q, 1] * offsets[s, 1])
+            cx, cy = V[idx[q], 0], V[idx[q], 1]
+            big = max(big, abs(cx), abs(cy))
+            Vo[pos + q, 0] = cx + offsets[s, 0]
+            Vo[pos + q, 1] = cy + offsets[s, 1]
+            if n >= 3:  # the edge from this corner to the next one
+                nx, ny = V[idx[(q + 1) % n], 0], V[idx[(q + 1) % n], 1]
+                ex, ey = nx - cx, ny - cy
+                h = np.hypot(ex, ey)
+                No[pos + q, 0], No[pos + q, 1] = ey / h, -ex / h
+                oo[pos + q] = No[pos + q, 0] * cx + No[pos + q, 1] * cy
+        # how far the farthest input vertex lies outside the corners' polygon (centred)
+        worst = 0.0
+        c0, c1 = idx[0], idx[1 if n > 1 else 0]
+        for q in range(lo, hi):
+            if n >= 3:
+                d = -np.inf
+                for e in range(n):
+                    d = max(d, No[pos + e, 0] * V[q, 0] + No[pos + e, 1] * V[q, 1] - oo[pos + e])
+            elif n == 2:
+                ex, ey = V[c1, 0] - V[c0, 0], V[c1, 1] - V[c0, 1]
+                t = ((V[q, 0] - V[c0, 0]) * ex + (V[q, 1] - V[c0, 1]) * ey) / (ex * ex + ey * ey)
+                t = min(1.0, max(0.0, t))
+                d = np.hypot(V[q, 0] - V[c0, 0] - t * ex, V[q, 1] - V[c0, 1] - t * ey)
+            else:
+                d = np.hypot(V[q, 0] - V[c0, 0], V[q, 1] - V[c0, 1])
+            worst = max(worst, d)
+        if n >= 3:  # the offsets moved with the polygon
+            for q in range(n):
+                oo[pos + q] += No[pos + q, 0] * offsets[s, 0] + No[pos + q, 1] * offsets[s, 1]
         size[s] = 1.0 + big
-        lost[s] = miss
+        lost[s] = worst
         pos += n
         at[s + 1] = pos
     return Vo, No, oo, at, lost, size

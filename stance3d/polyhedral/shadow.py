@@ -60,22 +60,9 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
     ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``. Returns one :class:`Shadow` per
     problem (before the caller's offset).
     """
-    A = np.ascontiguousarray(A, dtype=float)
-    b = np.ascontiguousarray(b, dtype=float)
-    L = np.ascontiguousarray(L, dtype=float)
-    S, rows, m = A.shape
-    cap = 8 * m + 16
-    fb = np.zeros((S, cap, rows), dtype=np.int64)
-    bb = np.zeros((S, cap, rows), dtype=np.int64)
-    fa = np.zeros((S, cap))
-    ba = np.zeros((S, cap))
-    fv = np.zeros((S, cap, 2))
-    bv = np.zeros((S, cap, 2))
-    fk = np.zeros((S, cap), dtype=np.bool_)
-    bk = np.zeros((S, cap), dtype=np.bool_)
-    info = np.zeros((S, 4), dtype=np.int64)
-    ends = np.zeros((S, 7))
-    _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+    A, b, L = _kernel_input(A), _kernel_input(b), _kernel_input(L)
+    _, fa, _, ba, fv, bv, fk, bk, info, ends = _run(A, b, L)
+    S = A.shape[0]
     scale = np.maximum(1.0, np.maximum(np.abs(A).max(axis=(1, 2)), np.abs(L).max(axis=(1, 2))))
     status = info[:, 0]
     worst = np.where(np.isfinite(ends[:, 6]), ends[:, 6], np.inf)
@@ -104,6 +91,35 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
             out.append(_finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
                                ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s]))
     return out
+
+
+def _kernel_input(a: np.ndarray) -> np.ndarray:
+    """``a`` as the one array type the kernel is compiled for: C-contiguous float64, read-only
+    (a writable and a read-only array are two numba types, and each would compile the whole
+    kernel once: the single path's problems are read-only, a batch's are fresh)."""
+    a = np.ascontiguousarray(a, dtype=float)
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
+
+
+def _run(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The compiled kernel on a batch (:func:`_kernel_input` arrays): its histories and results."""
+    S, rows, m = A.shape
+    cap = 8 * m + 16
+    fb = np.zeros((S, cap, rows), dtype=np.int64)
+    bb = np.zeros((S, cap, rows), dtype=np.int64)
+    fa = np.zeros((S, cap))
+    ba = np.zeros((S, cap))
+    fv = np.zeros((S, cap, 2))
+    bv = np.zeros((S, cap, 2))
+    fk = np.zeros((S, cap), dtype=np.bool_)
+    bk = np.zeros((S, cap), dtype=np.bool_)
+    info = np.zeros((S, 4), dtype=np.int64)
+    ends = np.zeros((S, 7))
+    _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+    return fb, fa, bb, ba, fv, bv, fk, bk, info, ends
 
 
 def _failed(why: str, pivots: int, cert: float) -> Shadow:
@@ -194,15 +210,9 @@ def _rotated(A, b, L, theta):
 
 
 def _solve_raw(A, b, L) -> int:
-    rows, m = A.shape
-    cap = 8 * m + 16
-    info = np.zeros(4, dtype=np.int64)
-    _simplex.solve_one(np.ascontiguousarray(A), np.ascontiguousarray(b), np.ascontiguousarray(L),
-                       np.zeros((cap, rows), dtype=np.int64), np.zeros(cap),
-                       np.zeros((cap, rows), dtype=np.int64), np.zeros(cap), np.zeros((cap, 2)),
-                       np.zeros((cap, 2)), np.zeros(cap, dtype=np.bool_), np.zeros(cap, dtype=np.bool_),
-                       info, np.zeros(7))
-    return int(info[0])
+    """The kernel's status code for one problem (the batch of one)."""
+    info = _run(_kernel_input(A[None]), _kernel_input(b[None]), _kernel_input(L[None]))[8]
+    return int(info[0, 0])
 
 
 def _opposite_of_cone(ang: np.ndarray) -> float | None:

@@ -146,12 +146,13 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
 
 
 @njit(cache=True)
-def _lu(M, a, piv):
-    """Factor the small dense matrix ``M`` in place of the work array ``a`` by Gaussian
-    elimination with partial pivoting, ``P M = L U`` (unit ``L`` below the diagonal, ``U`` on and
-    above it, row ``c`` swapped with row ``piv[c]`` at step ``c``), so one factorisation serves the
-    primal solve and the transposed (dual) solves of a basis. False for a singular matrix."""
-    n = M.shape[0]
+def _lu(M, a, piv, n):
+    """Factor the leading ``n x n`` block of the small dense matrix ``M`` in place of the work
+    array ``a`` by Gaussian elimination with partial pivoting, ``P M = L U`` (unit ``L`` below the
+    diagonal, ``U`` on and above it, row ``c`` swapped with row ``piv[c]`` at step ``c``), so one
+    factorisation serves the primal solve and the transposed (dual) solves of a basis. False for
+    a singular matrix. (A block of whole work arrays, not a slice: a slice is another array type,
+    which numba would compile every caller's helpers for again.)"""
     for i in range(n):
         for q in range(n):
             a[i, q] = M[i, q]
@@ -176,11 +177,10 @@ def _lu(M, a, piv):
 
 
 @njit(cache=True)
-def _lu_solve(a, piv, v, x):
-    """``M x = v`` from :func:`_lu`'s factors: the row swaps, then forward and backward
-    substitution (each entry sees the same operations, in the same order, as when ``v`` is
-    eliminated alongside ``M``: a multiplier travels with its row); ``x`` returned."""
-    n = a.shape[0]
+def _lu_solve(a, piv, v, x, n):
+    """``M x = v`` (the first ``n`` entries) from :func:`_lu`'s factors: the row swaps, then
+    forward and backward substitution (each entry sees the same operations, in the same order, as
+    when ``v`` is eliminated alongside ``M``: a multiplier travels with its row); ``x`` returned."""
     for i in range(n):
         x[i] = v[i]
     for c in range(n):
@@ -201,10 +201,10 @@ def _lu_solve(a, piv, v, x):
 
 
 @njit(cache=True)
-def _lu_solve_t(a, piv, v, y):
-    """``M^T y = v`` from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so a forward solve with
-    ``U^T``, a backward one with ``L^T``, then the row swaps undone in reverse; ``y`` returned."""
-    n = a.shape[0]
+def _lu_solve_t(a, piv, v, y, n):
+    """``M^T y = v`` (the first ``n`` entries) from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so
+    a forward solve with ``U^T``, a backward one with ``L^T``, then the row swaps undone in
+    reverse; ``y`` returned."""
     for i in range(n):
         acc = v[i]
         for q in range(i):
@@ -250,9 +250,11 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     ``y . b``; two transposed solves and two passes over the columns give every sample."""
     rows, m = A.shape
     worst = 0.0
+    # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
+    # np.full signature is one more numba implementation to compile on a first call)
     B = np.zeros((rows, rows))
     rhs = np.zeros(rows)
-    sA = np.empty((rows, m))
+    sA = np.zeros((rows, m))
     lu = np.zeros((rows, rows))
     piv = np.zeros(rows, dtype=np.int64)
     cb0 = np.zeros(rows)
@@ -270,7 +272,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
     # basis's unit columns solve for themselves, so only the square block of its other columns
     # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
-    unit_at = np.full(m + rows, -1, dtype=np.int64)
+    unit_at = np.zeros(m + rows, dtype=np.int64)
     for j in range(m):
         unit_at[j] = _unit_row(sA, j)
     for i in range(rows):
@@ -311,19 +313,16 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                 singular = True  # two unit columns on one row
             else:
                 covered[u] = True
-        nr = 0
+        nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
         for i in range(rows):
             if not covered[i]:
                 ridx[nr] = i
                 nr += 1
-        M = Mw[:nr, :nr]
-        lu_ = lu[:nr, :nr]
-        piv_ = piv[:nr]
         if not singular and nr == nc:
             for a in range(nr):
                 for c in range(nc):
-                    M[a, c] = B[ridx[a], cidx[c]]
-            singular = nr > 0 and not _lu(M, lu_, piv_)
+                    Mw[a, c] = B[ridx[a], cidx[c]]
+            singular = nr > 0 and not _lu(Mw, lu, piv, nr)
         else:
             singular = True
         if singular:
@@ -335,7 +334,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
         for a in range(nr):
             vr[a] = rhs[ridx[a]]
         if nr > 0:
-            _lu_solve(lu_, piv_, vr[:nr], xr[:nr])
+            _lu_solve(lu, piv, vr, xr, nr)
         for c in range(nc):
             x[cidx[c]] = xr[c]
         for q in range(rows):
@@ -371,7 +370,9 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
             if u >= 0:
                 y0[u] = cb0[q]
                 y1[u] = cb1[q]
-        for cb, y in ((cb0, y0), (cb1, y1)):
+        for w in range(2):
+            cb = cb0 if w == 0 else cb1
+            y = y0 if w == 0 else y1
             for c in range(nc):
                 acc = cb[cidx[c]]
                 for i in range(rows):
@@ -379,7 +380,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                         acc -= B[i, cidx[c]] * y[i]
                 vr[c] = acc
             if nr > 0:
-                _lu_solve_t(lu_, piv_, vr[:nr], xr[:nr])
+                _lu_solve_t(lu, piv, vr, xr, nr)
             for a in range(nr):
                 y[ridx[a]] = xr[a]
         nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
@@ -442,12 +443,15 @@ def _compact(verts, keep, count, tol):
 
 @njit(cache=True)
 def _tableau(A, b, L, T, X, D, basis, inb):
-    """Phase 1's starting tableau in the work arrays: rows signed so that ``b >= 0``, one
-    artificial column per row (the starting basis, but for rows with a cost-free unit column),
-    cost rows ``D`` = (phase-1 reduced costs,
-    the two rows of ``L``). Returns the problem's scale (its largest entry, at least 1)."""
+    """Phase 1's starting tableau in the work arrays (reused from problem to problem: every entry
+    read later is written here): rows signed so that ``b >= 0``, one artificial column per row
+    (the starting basis, but for rows with a cost-free unit column), cost rows ``D`` = (phase-1
+    reduced costs, the two rows of ``L``). Returns the problem's scale (its largest entry, at
+    least 1)."""
     rows, m = A.shape
     scale = 1.0
+    for j in range(inb.shape[0]):
+        inb[j] = False
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
         for j in range(m):
@@ -531,76 +535,78 @@ def _drive_out(T, X, D, basis, inb, m):
 
 
 @njit(cache=True)
-def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
-    """Shadow of one problem. Fills the forward (``fb``, ``fa``, vertices ``fv``, certified
-    ``fk``) and, when unbounded, backward (``bb``, ``ba``, ``bv``, ``bk``) histories; ``info`` =
-    (status, forward count, backward count, pivots), ``ends`` = (forward end angle, ray x, ray y,
-    backward end angle, ray x, ray y, worst certificate violation)."""
-    rows, m = A.shape
+def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
+    """Shadows of a batch of problems, ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``
+    (a single problem is the batch of one). Fills, per problem ``s``, the forward (``fb[s]``,
+    ``fa[s]``, vertices ``fv[s]``, certified ``fk[s]``) and, when unbounded, backward (``bb[s]``,
+    ``ba[s]``, ``bv[s]``, ``bk[s]``) histories, ``(cap, 4)``, ``(cap,)`` and ``(cap, 2)`` each;
+    ``info[s]`` = (status, forward count, backward count, pivots), ``ends[s]`` = (forward end
+    angle, ray x, ray y, backward end angle, ray x, ray y, worst certificate violation).
+
+    One compiled function over the batch, its steps one call each (numba compiles, and LLVM
+    optimises again, every callee into each caller, so a flat call tree is the cheapest first
+    call). The backward sweep of an unbounded section starts from the optimal basis at theta = 0
+    found again (the same arithmetic, so the same tableau), not from a copy of the tableau."""
+    S, rows, m = A.shape
     n = m + rows
     T = np.zeros((rows, n))
     X = np.zeros(rows)
     D = np.zeros((3, n))
-    basis = np.empty(rows, dtype=np.int64)
+    basis = np.zeros(rows, dtype=np.int64)
     inb = np.zeros(n, dtype=np.bool_)
-    scale = _tableau(A, b, L, T, X, D, basis, inb)
-    # phase 1: minimise the artificials
-    # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise (and
-    # _ratio, _pivot) serves both phases: numba compiles a function again for every literal
-    # argument value, seconds each on a fresh first call
-    status, pivots = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True))
-    if status == 2:
-        info[0] = 4
-        return
-    infeas = 0.0
-    for i in range(rows):
-        if basis[i] >= m:
-            infeas += X[i]
-    if infeas > FEAS_TOL:
-        info[0] = 1
-        info[3] = pivots
-        return
-    _drive_out(T, X, D, basis, inb, m)
-    # phase 2 at theta = 0: maximise the first row of L
-    status, piv = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
-    pivots += piv
-    if status == 2:
-        info[0] = 4
-        return
-    if status == 1:
-        info[0] = 2
-        info[3] = pivots
-        return
-    T0, X0, D0, basis0, inb0 = T.copy(), X.copy(), D.copy(), basis.copy(), inb.copy()
-    count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, 1.0, fb, fa)
-    pivots += piv
-    info[1] = count
-    if not ok:
-        info[0] = 4
-        return
-    if np.isnan(end):
-        info[0] = 0
-        info[3] = pivots
-        ends[6] = _certify(A, b, L, fb, fa, count, TWO_PI, 1.0, fv, fk)
-        info[2] = _compact(fv, fk, count, 1e-10 * scale)  # closer vertices give noise normals
-        return
-    ends[0], ends[1], ends[2] = end, rx, ry
-    ends[6] = _certify(A, b, L, fb, fa, count, end, 1.0, fv, fk)
-    count, end, rx, ry, piv, ok = _sweep(T0, X0, D0, basis0, inb0, m, scale, -1.0, bb, ba)
-    pivots += piv
-    info[2] = count
-    if not ok or np.isnan(end):
-        info[0] = 4  # a sweep that left the bounded arc one way must leave it the other way
-        return
-    ends[3], ends[4], ends[5] = end, rx, ry
-    ends[6] = max(ends[6], _certify(A, b, L, bb, ba, count, end, -1.0, bv, bk))
-    info[0] = 3
-    info[3] = pivots
-
-
-@njit(cache=True)
-def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
-    """:func:`solve_one` over a batch: ``A`` ``(S, 4, m)``, histories ``(S, cap, 4)``,
-    ``(S, cap)`` and ``(S, cap, 2)``."""
-    for s in range(A.shape[0]):
-        solve_one(A[s], b[s], L[s], fb[s], fa[s], bb[s], ba[s], fv[s], bv[s], fk[s], bk[s], info[s], ends[s])
+    for s in range(S):
+        pivots = 0
+        for sweep in range(2):  # forward (counter-clockwise); backward (clockwise) when unbounded
+            scale = _tableau(A[s], b[s], L[s], T, X, D, basis, inb)
+            # phase 1: minimise the artificials
+            # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise
+            # (and _ratio, _pivot) serves both phases: numba compiles a function again for every
+            # literal argument value, seconds each on a fresh first call
+            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True))
+            if status == 2:
+                info[s, 0] = 4
+                break
+            infeas = 0.0
+            for i in range(rows):
+                if basis[i] >= m:
+                    infeas += X[i]
+            if infeas > FEAS_TOL:
+                info[s, 0] = 1
+                info[s, 3] = piv
+                break
+            _drive_out(T, X, D, basis, inb, m)
+            # phase 2 at theta = 0: maximise the first row of L
+            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
+            if status == 2:
+                info[s, 0] = 4
+                break
+            if status == 1:
+                info[s, 0] = 2
+                info[s, 3] = piv + piv2
+                break
+            if sweep == 0:
+                pivots = piv + piv2  # the backward sweep's phases repeat these pivots
+                hb, ha, hv, hk, sgn = fb[s], fa[s], fv[s], fk[s], 1.0
+            else:
+                hb, ha, hv, hk, sgn = bb[s], ba[s], bv[s], bk[s], -1.0
+            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha)
+            pivots += piv
+            info[s, 1 + sweep] = count
+            bounded = np.isnan(end)
+            if not ok or (bounded and sweep == 1):
+                # a sweep that left the bounded arc one way must leave it the other way
+                info[s, 0] = 4
+                break
+            if not bounded:
+                ends[s, 3 * sweep], ends[s, 3 * sweep + 1], ends[s, 3 * sweep + 2] = end, rx, ry
+            worst = _certify(A[s], b[s], L[s], hb, ha, count, TWO_PI if bounded else end, sgn, hv, hk)
+            ends[s, 6] = worst if sweep == 0 else max(ends[s, 6], worst)
+            if bounded:
+                info[s, 0] = 0
+                info[s, 3] = pivots
+                # closer vertices than 1e-10 of the scale would give noise normals
+                info[s, 2] = _compact(fv[s], fk[s], count, 1e-10 * scale)
+                break
+            if sweep == 1:
+                info[s, 0] = 3
+                info[s, 3] = pivots
