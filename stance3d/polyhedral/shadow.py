@@ -105,7 +105,8 @@ def _kernel_input(a: np.ndarray) -> np.ndarray:
 
 
 def _run(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The compiled kernel on a batch (:func:`_kernel_input` arrays): its histories and results."""
+    """The compiled kernels on a batch (:func:`_kernel_input` arrays): the sweeps, then their
+    certificates; the histories and results."""
     S, rows, m = A.shape
     cap = 8 * m + 16
     fb = np.zeros((S, cap, rows), dtype=np.int64)
@@ -116,9 +117,10 @@ def _run(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, ...]:
     bv = np.zeros((S, cap, 2))
     fk = np.zeros((S, cap), dtype=np.bool_)
     bk = np.zeros((S, cap), dtype=np.bool_)
-    info = np.zeros((S, 4), dtype=np.int64)
+    info = np.zeros((S, 5), dtype=np.int64)
     ends = np.zeros((S, 7))
     _simplex.solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+    _simplex.certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
     return fb, fa, bb, ba, fv, bv, fk, bk, info, ends
 
 

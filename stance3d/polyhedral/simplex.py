@@ -235,190 +235,6 @@ def _unit_row(M, j):
     return row
 
 
-@njit(cache=True)
-def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
-    """Recompute by a fresh solve the vertex of each basis that is optimal over an arc of
-    positive width (``keep``; vertex into ``verts``) and certify those bases: feasible, and dual feasible
-    at both ends of their arc. Bases met at a single angle (degenerate pivots, or walks along an
-    edge whose normal is that angle) are not needed: the certified ones already give every
-    vertex and every edge's supporting line. Returns the worst violation.
-
-    One LU factorisation per basis serves all its solves (of the block left once the basis's unit
-    columns have solved for themselves): the dual of the objective
-    ``c(theta) = cos(theta) L_0 + sgn sin(theta) L_1`` is ``y(theta) = cos(theta) y_0 + sgn
-    sin(theta) y_1`` with ``B^T y_k = (L_k)_B``, and so are its reduced costs and its bound
-    ``y . b``; two transposed solves and two passes over the columns give every sample."""
-    rows, m = A.shape
-    worst = 0.0
-    # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
-    # np.full signature is one more numba implementation to compile on a first call)
-    B = np.zeros((rows, rows))
-    rhs = np.zeros(rows)
-    sA = np.zeros((rows, m))
-    lu = np.zeros((rows, rows))
-    piv = np.zeros(rows, dtype=np.int64)
-    cb0 = np.zeros(rows)
-    cb1 = np.zeros(rows)
-    x = np.zeros(rows)
-    y0 = np.zeros(rows)
-    y1 = np.zeros(rows)
-    r0 = np.zeros(m)
-    r1 = np.zeros(m)
-    for i in range(rows):
-        s = -1.0 if b[i] < 0 else 1.0
-        rhs[i] = abs(b[i])
-        for j in range(m):
-            sA[i, j] = s * A[i, j]
-    # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
-    # basis's unit columns solve for themselves, so only the square block of its other columns
-    # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
-    unit_at = np.zeros(m + rows, dtype=np.int64)
-    for j in range(m):
-        unit_at[j] = _unit_row(sA, j)
-    for i in range(rows):
-        unit_at[m + i] = i
-    covered = np.zeros(rows, dtype=np.bool_)
-    ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
-    cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
-    Mw = np.zeros((rows, rows))
-    vr = np.zeros(rows)
-    xr = np.zeros(rows)
-    anywide = False
-    for k in range(count):
-        end = angles[k + 1] if k + 1 < count else last
-        keep[k] = end - angles[k] > RANGE_TOL
-        anywide = anywide or keep[k]
-    if not anywide:
-        keep[0] = True  # a sweep that turned unbounded where it started: its one optimal basis
-    for k in range(count):
-        if not keep[k]:
-            continue  # its vertex is never used
-        for q in range(rows):
-            j = bases[k, q]
-            for i in range(rows):
-                if j < m:
-                    B[i, q] = sA[i, j]
-                else:
-                    B[i, q] = 1.0 if j - m == i else 0.0
-        for i in range(rows):
-            covered[i] = False
-        nc = 0
-        singular = False
-        for q in range(rows):
-            u = unit_at[bases[k, q]]
-            if u < 0:
-                cidx[nc] = q
-                nc += 1
-            elif covered[u]:
-                singular = True  # two unit columns on one row
-            else:
-                covered[u] = True
-        nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
-        for i in range(rows):
-            if not covered[i]:
-                ridx[nr] = i
-                nr += 1
-        if not singular and nr == nc:
-            for a in range(nr):
-                for c in range(nc):
-                    Mw[a, c] = B[ridx[a], cidx[c]]
-            singular = nr > 0 and not _lu(Mw, lu, piv, nr)
-        else:
-            singular = True
-        if singular:
-            verts[k, 0] = np.inf
-            verts[k, 1] = np.inf
-            worst = np.inf
-            continue
-        # primal: the block for the other columns, then each unit column from its own row
-        for a in range(nr):
-            vr[a] = rhs[ridx[a]]
-        if nr > 0:
-            _lu_solve(lu, piv, vr, xr, nr)
-        for c in range(nc):
-            x[cidx[c]] = xr[c]
-        for q in range(rows):
-            u = unit_at[bases[k, q]]
-            if u >= 0:
-                acc = rhs[u]
-                for c in range(nc):
-                    acc -= B[u, cidx[c]] * xr[c]
-                x[q] = acc
-        v0 = 0.0
-        v1 = 0.0
-        for q in range(rows):
-            j = bases[k, q]
-            if j < m:
-                v0 += L[0, j] * x[q]
-                v1 += L[1, j] * x[q]
-        verts[k, 0] = v0
-        verts[k, 1] = v1
-        for q in range(rows):
-            worst = max(worst, -x[q])
-        for i in range(rows):
-            acc = -rhs[i]
-            for q in range(rows):
-                acc += B[i, q] * x[q]
-            worst = max(worst, abs(acc))
-        for q in range(rows):
-            j = bases[k, q]
-            cb0[q] = L[0, j] if j < m else 0.0
-            cb1[q] = L[1, j] if j < m else 0.0
-        # dual: a unit column at row u fixes y_u; the block's transpose gives the rest
-        for q in range(rows):
-            u = unit_at[bases[k, q]]
-            if u >= 0:
-                y0[u] = cb0[q]
-                y1[u] = cb1[q]
-        for w in range(2):
-            cb = cb0 if w == 0 else cb1
-            y = y0 if w == 0 else y1
-            for c in range(nc):
-                acc = cb[cidx[c]]
-                for i in range(rows):
-                    if covered[i]:
-                        acc -= B[i, cidx[c]] * y[i]
-                vr[c] = acc
-            if nr > 0:
-                _lu_solve_t(lu, piv, vr, xr, nr)
-            for a in range(nr):
-                y[ridx[a]] = xr[a]
-        nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
-        for i in range(rows):
-            if y0[i] != 0.0 or y1[i] != 0.0:
-                ridx[nz] = i
-                nz += 1
-        for j in range(m):
-            a0 = L[0, j]
-            a1 = L[1, j]
-            for e in range(nz):
-                i = ridx[e]
-                a0 -= y0[i] * sA[i, j]
-                a1 -= y1[i] * sA[i, j]
-            r0[j] = a0
-            r1[j] = a1
-        yb0 = 0.0
-        yb1 = 0.0
-        for i in range(rows):
-            yb0 += y0[i] * rhs[i]
-            yb1 += y1[i] * rhs[i]
-        # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
-        # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
-        # every quarter turn at most (an arc wider than half a turn is valid only for a point,
-        # where every reduced cost vanishes)
-        th0 = angles[k]
-        th1 = angles[k + 1] if k + 1 < count else last
-        pieces = max(1, int(np.ceil((th1 - th0) / (0.5 * np.pi))))
-        for e in range(pieces + 1):
-            th = th0 + (th1 - th0) * e / pieces
-            c0 = np.cos(th)
-            c1 = sgn * np.sin(th)
-            for j in range(m):
-                worst = max(worst, c0 * r0[j] + c1 * r1[j])
-            # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
-            # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
-            worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
-    return worst
 
 
 @njit(cache=True)
@@ -537,11 +353,13 @@ def _drive_out(T, X, D, basis, inb, m):
 @njit(cache=True)
 def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     """Shadows of a batch of problems, ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``
-    (a single problem is the batch of one). Fills, per problem ``s``, the forward (``fb[s]``,
-    ``fa[s]``, vertices ``fv[s]``, certified ``fk[s]``) and, when unbounded, backward (``bb[s]``,
-    ``ba[s]``, ``bv[s]``, ``bk[s]``) histories, ``(cap, 4)``, ``(cap,)`` and ``(cap, 2)`` each;
-    ``info[s]`` = (status, forward count, backward count, pivots), ``ends[s]`` = (forward end
-    angle, ray x, ray y, backward end angle, ray x, ray y, worst certificate violation).
+    (a single problem is the batch of one): the sweeps, whose bases :func:`certify_batch` then
+    certifies. Fills, per problem ``s``, the forward (``fb[s]``, ``fa[s]``) and, when unbounded,
+    backward (``bb[s]``, ``ba[s]``) histories of bases and angles, ``(cap, 4)`` and ``(cap,)``;
+    ``info[s]`` = (status, forward count, backward count, pivots, 1 when the forward sweep ended
+    on a ray), ``ends[s, :6]`` = (forward end angle, ray x, ray y, backward end angle, ray x, ray
+    y). ``fv``, ``bv``, ``fk``, ``bk`` are :func:`certify_batch`'s (unused here: one argument
+    list for both).
 
     One compiled function over the batch, its steps one call each (numba compiles, and LLVM
     optimises again, every callee into each caller, so a flat call tree is the cheapest first
@@ -586,9 +404,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 break
             if sweep == 0:
                 pivots = piv + piv2  # the backward sweep's phases repeat these pivots
-                hb, ha, hv, hk, sgn = fb[s], fa[s], fv[s], fk[s], 1.0
+                hb, ha, sgn = fb[s], fa[s], 1.0
             else:
-                hb, ha, hv, hk, sgn = bb[s], ba[s], bv[s], bk[s], -1.0
+                hb, ha, sgn = bb[s], ba[s], -1.0
             count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha)
             pivots += piv
             info[s, 1 + sweep] = count
@@ -597,16 +415,227 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # a sweep that left the bounded arc one way must leave it the other way
                 info[s, 0] = 4
                 break
-            if not bounded:
-                ends[s, 3 * sweep], ends[s, 3 * sweep + 1], ends[s, 3 * sweep + 2] = end, rx, ry
-            worst = _certify(A[s], b[s], L[s], hb, ha, count, TWO_PI if bounded else end, sgn, hv, hk)
-            ends[s, 6] = worst if sweep == 0 else max(ends[s, 6], worst)
             if bounded:
                 info[s, 0] = 0
                 info[s, 3] = pivots
-                # closer vertices than 1e-10 of the scale would give noise normals
-                info[s, 2] = _compact(fv[s], fk[s], count, 1e-10 * scale)
                 break
+            ends[s, 3 * sweep], ends[s, 3 * sweep + 1], ends[s, 3 * sweep + 2] = end, rx, ry
+            info[s, 4] = 1  # a forward sweep to certify, whatever the backward one does
             if sweep == 1:
                 info[s, 0] = 3
                 info[s, 3] = pivots
+
+
+@njit(cache=True)
+def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
+    """Certify the sweeps :func:`solve_batch` recorded (same arguments): recompute by a fresh
+    solve the vertex of each basis that is optimal over an arc of positive width (``fk[s]``,
+    ``bk[s]``; vertex into ``fv[s]``, ``bv[s]``) and certify those bases: feasible, and dual
+    feasible at both ends of their arc. Bases met at a single angle (degenerate pivots, or walks
+    along an edge whose normal is that angle) are not needed: the certified ones already give
+    every vertex and every edge's supporting line. The worst violation goes to ``ends[s, 6]``; a
+    bounded section's certified vertices are then compacted (their count into ``info[s, 2]``).
+    Certified: a bounded sweep (status 0), both sweeps of an unbounded one (3), and the forward
+    sweep of one whose backward sweep failed (4 with ``info[s, 4]`` set).
+
+    One LU factorisation per basis serves all its solves (of the block left once the basis's unit
+    columns have solved for themselves): the dual of the objective
+    ``c(theta) = cos(theta) L_0 + sgn sin(theta) L_1`` is ``y(theta) = cos(theta) y_0 + sgn
+    sin(theta) y_1`` with ``B^T y_k = (L_k)_B``, and so are its reduced costs and its bound
+    ``y . b``; two transposed solves and two passes over the columns give every sample.
+
+    Its own compiled function, called after :func:`solve_batch`, rather than one that kernel
+    calls: numba links (and LLVM optimises and emits again) a callee's code into every caller,
+    and this is half of the simplex's code."""
+    S, rows, m = A.shape
+    # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
+    # np.full signature is one more numba implementation to compile on a first call)
+    B = np.zeros((rows, rows))
+    rhs = np.zeros(rows)
+    sA = np.zeros((rows, m))
+    lu = np.zeros((rows, rows))
+    piv = np.zeros(rows, dtype=np.int64)
+    cb0 = np.zeros(rows)
+    cb1 = np.zeros(rows)
+    x = np.zeros(rows)
+    y0 = np.zeros(rows)
+    y1 = np.zeros(rows)
+    r0 = np.zeros(m)
+    r1 = np.zeros(m)
+    unit_at = np.zeros(m + rows, dtype=np.int64)
+    covered = np.zeros(rows, dtype=np.bool_)
+    ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
+    cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
+    Mw = np.zeros((rows, rows))
+    vr = np.zeros(rows)
+    xr = np.zeros(rows)
+    for s in range(S):
+        status = info[s, 0]
+        if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
+            continue
+        Ap, bp, Lp = A[s], b[s], L[s]
+        scale = 1.0  # as _tableau's
+        for i in range(rows):
+            for j in range(m):
+                scale = max(scale, abs(Ap[i, j]))
+        for j in range(m):
+            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
+        for i in range(rows):
+            sg = -1.0 if bp[i] < 0 else 1.0
+            rhs[i] = abs(bp[i])
+            for j in range(m):
+                sA[i, j] = sg * Ap[i, j]
+        # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
+        # basis's unit columns solve for themselves, so only the square block of its other columns
+        # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
+        for j in range(m):
+            unit_at[j] = _unit_row(sA, j)
+        for i in range(rows):
+            unit_at[m + i] = i
+        for sweep in range(2 if status == 3 else 1):
+            if sweep == 0:
+                bases, angles, verts, keep, count, sgn = fb[s], fa[s], fv[s], fk[s], info[s, 1], 1.0
+                last = TWO_PI if status == 0 else ends[s, 0]
+            else:
+                bases, angles, verts, keep, count, sgn = bb[s], ba[s], bv[s], bk[s], info[s, 2], -1.0
+                last = ends[s, 3]
+            worst = 0.0
+            anywide = False
+            for k in range(count):
+                end = angles[k + 1] if k + 1 < count else last
+                keep[k] = end - angles[k] > RANGE_TOL
+                anywide = anywide or keep[k]
+            if not anywide:
+                keep[0] = True  # a sweep that turned unbounded where it started: its one optimal basis
+            for k in range(count):
+                if not keep[k]:
+                    continue  # its vertex is never used
+                for q in range(rows):
+                    j = bases[k, q]
+                    for i in range(rows):
+                        if j < m:
+                            B[i, q] = sA[i, j]
+                        else:
+                            B[i, q] = 1.0 if j - m == i else 0.0
+                for i in range(rows):
+                    covered[i] = False
+                nc = 0
+                singular = False
+                for q in range(rows):
+                    u = unit_at[bases[k, q]]
+                    if u < 0:
+                        cidx[nc] = q
+                        nc += 1
+                    elif covered[u]:
+                        singular = True  # two unit columns on one row
+                    else:
+                        covered[u] = True
+                nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
+                for i in range(rows):
+                    if not covered[i]:
+                        ridx[nr] = i
+                        nr += 1
+                if not singular and nr == nc:
+                    for a in range(nr):
+                        for c in range(nc):
+                            Mw[a, c] = B[ridx[a], cidx[c]]
+                    singular = nr > 0 and not _lu(Mw, lu, piv, nr)
+                else:
+                    singular = True
+                if singular:
+                    verts[k, 0] = np.inf
+                    verts[k, 1] = np.inf
+                    worst = np.inf
+                    continue
+                # primal: the block for the other columns, then each unit column from its own row
+                for a in range(nr):
+                    vr[a] = rhs[ridx[a]]
+                if nr > 0:
+                    _lu_solve(lu, piv, vr, xr, nr)
+                for c in range(nc):
+                    x[cidx[c]] = xr[c]
+                for q in range(rows):
+                    u = unit_at[bases[k, q]]
+                    if u >= 0:
+                        acc = rhs[u]
+                        for c in range(nc):
+                            acc -= B[u, cidx[c]] * xr[c]
+                        x[q] = acc
+                v0 = 0.0
+                v1 = 0.0
+                for q in range(rows):
+                    j = bases[k, q]
+                    if j < m:
+                        v0 += Lp[0, j] * x[q]
+                        v1 += Lp[1, j] * x[q]
+                verts[k, 0] = v0
+                verts[k, 1] = v1
+                for q in range(rows):
+                    worst = max(worst, -x[q])
+                for i in range(rows):
+                    acc = -rhs[i]
+                    for q in range(rows):
+                        acc += B[i, q] * x[q]
+                    worst = max(worst, abs(acc))
+                for q in range(rows):
+                    j = bases[k, q]
+                    cb0[q] = Lp[0, j] if j < m else 0.0
+                    cb1[q] = Lp[1, j] if j < m else 0.0
+                # dual: a unit column at row u fixes y_u; the block's transpose gives the rest
+                for q in range(rows):
+                    u = unit_at[bases[k, q]]
+                    if u >= 0:
+                        y0[u] = cb0[q]
+                        y1[u] = cb1[q]
+                for w in range(2):
+                    cb = cb0 if w == 0 else cb1
+                    y = y0 if w == 0 else y1
+                    for c in range(nc):
+                        acc = cb[cidx[c]]
+                        for i in range(rows):
+                            if covered[i]:
+                                acc -= B[i, cidx[c]] * y[i]
+                        vr[c] = acc
+                    if nr > 0:
+                        _lu_solve_t(lu, piv, vr, xr, nr)
+                    for a in range(nr):
+                        y[ridx[a]] = xr[a]
+                nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
+                for i in range(rows):
+                    if y0[i] != 0.0 or y1[i] != 0.0:
+                        ridx[nz] = i
+                        nz += 1
+                for j in range(m):
+                    a0 = Lp[0, j]
+                    a1 = Lp[1, j]
+                    for e in range(nz):
+                        i = ridx[e]
+                        a0 -= y0[i] * sA[i, j]
+                        a1 -= y1[i] * sA[i, j]
+                    r0[j] = a0
+                    r1[j] = a1
+                yb0 = 0.0
+                yb1 = 0.0
+                for i in range(rows):
+                    yb0 += y0[i] * rhs[i]
+                    yb1 += y1[i] * rhs[i]
+                # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
+                # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
+                # every quarter turn at most (an arc wider than half a turn is valid only for a point,
+                # where every reduced cost vanishes)
+                th0 = angles[k]
+                th1 = angles[k + 1] if k + 1 < count else last
+                pieces = max(1, int(np.ceil((th1 - th0) / (0.5 * np.pi))))
+                for e in range(pieces + 1):
+                    th = th0 + (th1 - th0) * e / pieces
+                    c0 = np.cos(th)
+                    c1 = sgn * np.sin(th)
+                    for j in range(m):
+                        worst = max(worst, c0 * r0[j] + c1 * r1[j])
+                    # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
+                    # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
+                    worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
+            ends[s, 6] = worst if sweep == 0 else max(ends[s, 6], worst)
+        if status == 0:
+            # closer vertices than 1e-10 of the scale would give noise normals
+            info[s, 2] = _compact(fv[s], fk[s], info[s, 1], 1e-10 * scale)
