@@ -247,7 +247,7 @@ def _boundaries(V, starts, offsets):
     lost = np.zeros(S)
     size = np.zeros(S)
     idx = np.zeros(V.shape[0], dtype=np.int64)
-    keep = np.zeros(V.shape[0], dtype=np.bool_)
+    keep = np.zeros(V.shape[0], dtype=np.int64)  # 0/1 flags: no bool np.zeros to compile
     pos = 0
     for s in range(S):
         lo, hi = starts[s], starts[s + 1]

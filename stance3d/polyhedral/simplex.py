@@ -238,26 +238,6 @@ def _unit_row(M, j):
 
 
 @njit(cache=True)
-def _compact(verts, keep, count, tol):
-    """Move the certified vertices of a bounded sweep to the front of ``verts``, dropping
-    repeats and the return to the first one; returns how many remain (counter-clockwise)."""
-    nv = 0
-    for k in range(count):
-        if not keep[k]:
-            continue
-        if nv > 0:
-            x, y = verts[k, 0], verts[k, 1]
-            if abs(x - verts[nv - 1, 0]) <= tol and abs(y - verts[nv - 1, 1]) <= tol:
-                continue
-            if abs(x - verts[0, 0]) <= tol and abs(y - verts[0, 1]) <= tol:
-                continue
-        verts[nv, 0] = verts[k, 0]
-        verts[nv, 1] = verts[k, 1]
-        nv += 1
-    return nv
-
-
-@njit(cache=True)
 def _tableau(A, b, L, T, X, D, basis, inb):
     """Phase 1's starting tableau in the work arrays (reused from problem to problem: every entry
     read later is written here): rows signed so that ``b >= 0``, one artificial column per row
@@ -322,7 +302,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
                     break
         if jbest < 0:
             return 0, pivots
-        r = _ratio(T, X, jbest, basis, np.bool_(True))  # not a literal: see solve_one
+        r = _ratio(T, X, jbest, basis, np.bool_(True))  # not a literal: see solve_batch
         if r < 0:
             if stuck_is_zero:
                 D[row, jbest] = 0.0
@@ -331,23 +311,6 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
         _pivot(T, X, D, basis, inb, r, jbest)
         pivots += 1
     return 2, pivots
-
-
-@njit(cache=True)
-def _drive_out(T, X, D, basis, inb, m):
-    """After phase 1: artificials left at level zero leave where a structural column can replace
-    them; a row with no structural entry is a redundant equation and keeps its artificial."""
-    for r in range(T.shape[0]):
-        if basis[r] < m:
-            continue
-        jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
-        big = 1e-9
-        for j in range(m):
-            if not inb[j] and abs(T[r, j]) > big:
-                big = abs(T[r, j])
-                jbest = j
-        if jbest >= 0:
-            _pivot(T, X, D, basis, inb, r, jbest)
 
 
 @njit(cache=True)
@@ -371,7 +334,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     X = np.zeros(rows)
     D = np.zeros((3, n))
     basis = np.zeros(rows, dtype=np.int64)
-    inb = np.zeros(n, dtype=np.bool_)
+    # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
+    # compile (the sweeps' bases are int64 arrays anyway)
+    inb = np.zeros(n, dtype=np.int64)
     for s in range(S):
         pivots = 0
         for sweep in range(2):  # forward (counter-clockwise); backward (clockwise) when unbounded
@@ -392,7 +357,20 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 info[s, 0] = 1
                 info[s, 3] = piv
                 break
-            _drive_out(T, X, D, basis, inb, m)
+            # artificials left at level zero leave where a structural column can replace them; a
+            # row with no structural entry is a redundant equation and keeps its artificial
+            # (inline: each compiled helper costs a first call a pipeline run)
+            for r in range(rows):
+                if basis[r] < m:
+                    continue
+                jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
+                big = 1e-9
+                for j in range(m):
+                    if not inb[j] and abs(T[r, j]) > big:
+                        big = abs(T[r, j])
+                        jbest = j
+                if jbest >= 0:
+                    _pivot(T, X, D, basis, inb, r, jbest)
             # phase 2 at theta = 0: maximise the first row of L
             status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
             if status == 2:
@@ -463,7 +441,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     r0 = np.zeros(m)
     r1 = np.zeros(m)
     unit_at = np.zeros(m + rows, dtype=np.int64)
-    covered = np.zeros(rows, dtype=np.bool_)
+    covered = np.zeros(rows, dtype=np.int64)  # 0/1 flags (see solve_batch's inb)
     ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
     cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
     Mw = np.zeros((rows, rows))
@@ -637,5 +615,20 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
             ends[s, 6] = worst if sweep == 0 else max(ends[s, 6], worst)
         if status == 0:
-            # closer vertices than 1e-10 of the scale would give noise normals
-            info[s, 2] = _compact(fv[s], fk[s], info[s, 1], 1e-10 * scale)
+            # the certified vertices of a bounded sweep to the front of fv[s], dropping repeats
+            # and the return to the first one (closer than 1e-10 of the scale: noise normals)
+            verts, keep, tol = fv[s], fk[s], 1e-10 * scale
+            nv = 0
+            for k in range(info[s, 1]):
+                if not keep[k]:
+                    continue
+                if nv > 0:
+                    vx, vy = verts[k, 0], verts[k, 1]
+                    if abs(vx - verts[nv - 1, 0]) <= tol and abs(vy - verts[nv - 1, 1]) <= tol:
+                        continue
+                    if abs(vx - verts[0, 0]) <= tol and abs(vy - verts[0, 1]) <= tol:
+                        continue
+                verts[nv, 0] = verts[k, 0]
+                verts[nv, 1] = verts[k, 1]
+                nv += 1
+            info[s, 2] = nv
