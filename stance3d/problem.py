@@ -259,7 +259,9 @@ def unit_generators(stance: Stance, edges: int, cone: str) -> tuple[np.ndarray, 
         return hit
     if all(g is None for g in stance.explicit):
         scale, phase = cone_parameters(edges, cone)
-        g = _polyhedral(stance.normals, stance.mu, edges, scale, phase)
+        # writable copies: the batch kernels call _polyhedral and _rows with fresh arrays, and a
+        # read-only argument would be another numba type (the kernel compiled twice)
+        g = _polyhedral(np.array(stance.normals), np.array(stance.mu, dtype=float), edges, scale, phase)
         owner = np.repeat(np.arange(len(stance)), edges)
     else:
         g, owner = generator_set(stance, edges, cone)
@@ -296,7 +298,7 @@ def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
     frame = section_frame(w.force)
     tau = w.torque / math.hypot(*w.force)
     points = np.ascontiguousarray(stance.positions[owner])
-    A, b, L, offset = _rows(points, np.ascontiguousarray(g), frame, tau)
+    A, b, L, offset = _rows(points, np.array(g), frame, tau)  # writable (see unit_generators)
     for arr in (A, b, L, offset, frame, g, owner):
         arr.setflags(write=False)
     return Projection(A, b, L, offset, frame, g, owner)

@@ -596,11 +596,12 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
     fails is recomputed alone (with the single path's fallback)."""
     stance = as_stance(stance)
     _check("shadow", edges, cone)
-    F = np.ascontiguousarray(forces, dtype=float).reshape(-1, 3)
-    T = np.ascontiguousarray(torques, dtype=float).reshape(-1, 3)
+    # writable copies, the one array type the row kernels are compiled for
+    F = np.array(forces, dtype=float).reshape(-1, 3)
+    T = np.array(torques, dtype=float).reshape(-1, 3)
     g, owner = unit_generators(stance, edges, cone)
     points = np.ascontiguousarray(stance.positions[owner])
-    A, b, L, offset, frames = _rows_wrenches(points, np.ascontiguousarray(g), F, T)
+    A, b, L, offset, frames = _rows_wrenches(points, np.array(g), F, T)
     out = []
     results = shadow(A, b, L)
     solved = [v for v, res in enumerate(results) if res.status != "failed"]
