@@ -406,6 +406,42 @@ def test_force_margin_is_the_minimum_over_directions():
     assert heavy.value == pytest.approx(548.0 * fm.value, rel=1e-9)  # units of the wrench given
 
 
+def two_soles() -> s3.Stance:
+    """A humanoid's eight sole corners on flat ground (the case where cdd can report a numerical
+    inconsistency)."""
+    corners = np.array([[0.1, 0.05], [0.1, -0.05], [-0.1, 0.05], [-0.1, -0.05]])
+    left, right = corners + np.array([0.02, 0.1]), corners - np.array([0.03, 0.1])
+    pos = np.c_[np.vstack([left, right]), np.zeros(8)]
+    return s3.Stance.from_arrays(pos, np.tile([0.0, 0.0, 1.0], (8, 1)), 0.6)
+
+
+def test_force_margin_falls_back_to_exact_double_description(monkeypatch):
+    """When floating-point cdd fails every attempt, the facets come from the exact integer double
+    description: the same margins (the slivers it adds are redundant for the margin), and the
+    same disturbance scale by facets; when that fails too, one SolverError lists every attempt."""
+    from stance3d.polyhedral import dd, vertex
+
+    stance, com = two_soles(), np.array([0.0, 0.01, 0.9])
+    W = s3.WrenchSet.box(p=((-0.05, 0.05), (-0.05, 0.05)), q=((-0.02, 0.02),) * 3)
+    fm, ds = s3.force_margin(stance, com), s3.disturbance_scale(stance, com, W, method="facets")
+    assert fm.status == "held" and 0 < fm.value < 1 and ds.status == "held"
+    calls = []
+
+    def broken(W, exact, variant):
+        calls.append(variant)
+        raise stance2d.SolverError("Numerical inconsistency", "error", "cdd")
+
+    monkeypatch.setattr(vertex, "_facets", broken)
+    fallback = s3.force_margin(stance, com)
+    assert calls == [0, 1, 2]  # every cdd attempt ran and failed before the exact one
+    assert fallback.value == pytest.approx(fm.value, abs=1e-12)
+    assert np.allclose(fallback.direction, fm.direction, atol=1e-9)
+    assert s3.disturbance_scale(stance, com, W, method="facets").value == pytest.approx(ds.value, abs=1e-12)
+    monkeypatch.setattr(dd, "facets", lambda W: None)
+    with pytest.raises(stance2d.SolverError, match=r"cone_facets.*inconsistency.*not full-dimensional"):
+        s3.force_margin(stance, com)
+
+
 # hpp-centroidal-dynamics test_data/ (positions.dat, normals.dat, com.dat: Eigen binary matrices,
 # read as inputs) for its testWithLoadedData case: mass 55.8836, mu 0.5, 4 generators per contact
 HPP_POSITIONS = [

@@ -131,7 +131,13 @@ def _scale_lp(stance: Stance, com: np.ndarray, W: WrenchSet, edges: int,
 def cone_facets(stance: Stance, com: object, edges: int = 8, cone: str = "inscribed"):
     """Facets of the contact wrench cone about ``com``: ``(H, E, scale)`` with ``H`` ``(r, 6)``
     unit rows (``H k >= 0`` on the cone), ``E`` ``(e, 6)`` its equalities (``E k = 0``), for
-    wrenches ``k = (force, torque / scale)`` (``scale`` in metres), by double description (cdd)."""
+    wrenches ``k = (force, torque / scale)`` (``scale`` in metres), by double description: cdd in
+    floating point (as given, then rotated and reordered), and when both attempts fail or fail
+    their check (a humanoid's eight nearly coplanar sole corners can make cdd report a
+    "numerical inconsistency") the exact integer double description of
+    :mod:`stance3d.polyhedral.dd`, which is exact for the floats given (slower: ~0.3 s and a
+    thousand sliver facets on TALOS's soles, against cdd's 3 ms)."""
+    from ..polyhedral import dd
     from ..polyhedral.vertex import _facets
 
     stance = as_stance(stance)
@@ -140,22 +146,30 @@ def cone_facets(stance: Stance, com: object, edges: int = 8, cone: str = "inscri
     G = _wrench_rows(stance, c, edges, cone, ell).T
     G = G / np.linalg.norm(G, axis=1, keepdims=True)
     G = np.unique(np.round(G, 15), axis=0)
-    last = None
-    for variant in (0, 1, 2):
+    problems = []
+    for variant in (0, 1, 2, "dd"):
         try:
-            H, E = _facets(G, False, variant)
+            if variant == "dd":
+                H = dd.facets(G)
+                if H is None:  # not full-dimensional: it has equalities, which dd does not list
+                    problems.append("exact double description: the cone is not full-dimensional")
+                    continue
+                E = np.zeros((0, G.shape[1]))
+            else:
+                H, E = _facets(G, False, variant)
         except SolverError as exc:
-            last = exc
+            problems.append(str(exc))
             continue
         # a facet list cdd got wrong would cut off a generator: check every one
         if len(H) and float((G @ H.T).min()) < -1e-9:
-            last = SolverError("cone_facets: a generator violates a facet", "check", "cdd")
+            problems.append(f"{variant}: a generator violates a facet")
             continue
         if len(E) and float(np.abs(G @ E.T).max()) > 1e-9:
-            last = SolverError("cone_facets: a generator violates an equality", "check", "cdd")
+            problems.append(f"{variant}: a generator violates an equality")
             continue
         return H, E, ell
-    raise last  # type: ignore[misc]
+    raise SolverError("cone_facets: no double description passed its check (" + "; ".join(problems) + ")",
+                      "check", "cdd")
 
 
 def _scale_facets(stance, com, W: WrenchSet, edges, cone) -> tuple[float, str, dict]:
