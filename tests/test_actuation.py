@@ -369,14 +369,20 @@ def test_random_stances_with_normal_limits_agree_across_methods_and_with_an_lp(s
     for method in ("vertex-enumeration", "projection"):
         other = stance3d.cross_section(stance, method=method, force_limits=lim)
         assert other.hausdorff(shadow) <= LP_TOL * max(1.0, float(np.abs(shadow.vertices).max()))
+    V = shadow.vertices
     if shadow.dimension < 2:
-        # a point or a segment has no inside: the edge test below would call points off it feasible
+        # a point or a segment has no inside: its vertices are held, and points just off it
+        # (across the segment and beyond its ends, or around the point) are not
         event("limited region a point or a segment")
+        for v in V:
+            assert _held_with_normal_limits(stance, v, fmax), v
+        e = V[-1] - V[0]
+        u = e / np.linalg.norm(e) if np.linalg.norm(e) > 1e-12 else np.array([1.0, 0.0])
+        n = np.array([-u[1], u[0]])
+        for off in (V[0] - 1e-5 * u, V[-1] + 1e-5 * u, V.mean(axis=0) + 1e-5 * n, V.mean(axis=0) - 1e-5 * n):
+            assert not _held_with_normal_limits(stance, off, fmax), off
         return
     # a direct LP at points just inside and outside each edge (world forces, unit weight)
-    g, owner = stance.generators(8, "inscribed")
-    g = g / np.linalg.norm(g, axis=1, keepdims=True)
-    V = shadow.vertices
     for i in range(len(V)):
         a, b = V[i], V[(i + 1) % len(V)]
         e = b - a
@@ -384,11 +390,20 @@ def test_random_stances_with_normal_limits_agree_across_methods_and_with_an_lp(s
             continue
         n = np.array([e[1], -e[0]]) / np.linalg.norm(e)
         for sign in (-1.0, 1.0):
-            c = np.append(0.5 * (a + b) + sign * 1e-5 * n, 0.0)
-            M = np.cross(stance.positions[owner] - c, g).T
-            Nrow = np.zeros((len(stance), len(g)))
-            Nrow[owner, np.arange(len(g))] = np.einsum("jx,jx->j", stance.normals[owner], g)
-            res = linprog(np.zeros(len(g)), A_ub=Nrow, b_ub=np.full(len(stance), fmax),
-                          A_eq=np.vstack([g.T, M]), b_eq=np.array([0, 0, 1.0, 0, 0, 0]), bounds=(0, None),
-                          method="highs", options={"primal_feasibility_tolerance": 1e-10})
-            assert (res.status == 0) == (sign < 0), (i, sign)
+            held = _held_with_normal_limits(stance, 0.5 * (a + b) + sign * 1e-5 * n, fmax)
+            assert held == (sign < 0), (i, sign)
+
+
+def _held_with_normal_limits(stance, xy, fmax) -> bool:
+    """One LP at the CoM ``(x, y, 0)``: 8-edge inscribed generator weights, world forces per
+    unit weight, balancing gravity with every contact's normal force at most ``fmax``."""
+    g, owner = stance.generators(8, "inscribed")
+    g = g / np.linalg.norm(g, axis=1, keepdims=True)
+    c = np.append(xy, 0.0)
+    M = np.cross(stance.positions[owner] - c, g).T
+    Nrow = np.zeros((len(stance), len(g)))
+    Nrow[owner, np.arange(len(g))] = np.einsum("jx,jx->j", stance.normals[owner], g)
+    res = linprog(np.zeros(len(g)), A_ub=Nrow, b_ub=np.full(len(stance), fmax),
+                  A_eq=np.vstack([g.T, M]), b_eq=np.array([0, 0, 1.0, 0, 0, 0]), bounds=(0, None),
+                  method="highs", options={"primal_feasibility_tolerance": 1e-10})
+    return res.status == 0
