@@ -12,9 +12,9 @@ that is a recession ray of ``P``.
 
 The pivoting runs in a compiled kernel (:mod:`stance3d.polyhedral.simplex`), a batch of problems in one
 call. Each vertex is then recomputed from its basis by a fresh solve and each basis is
-certified optimal at both ends of its angular range (primal and dual feasibility, vectorised
-over all bases of the batch), so a returned polygon is exact to rounding or the call raises
-:class:`~stance2d.errors.SolverError`.
+certified optimal at both ends of its angular range (primal and dual feasibility, by a second
+compiled kernel over all bases of the batch), so a returned polygon is exact to rounding or the
+call raises :class:`~stance2d.errors.SolverError`.
 """
 
 from __future__ import annotations
