@@ -152,7 +152,10 @@ def lift_rows(g: np.ndarray, owner: np.ndarray, G: np.ndarray, h: np.ndarray,
     and a non-zero row)."""
     S, r = G.shape[:2]
     blocks = G.reshape(S, r, -1, 3)[:, :, owner, :]  # (S, r, m, 3)
-    Gl = np.einsum("srmx,smx->srm", blocks, g)
+    gs = g[:, None]
+    # written out in the order einsum sums three terms (x, z, then y), so that the compiled
+    # lifting of stance3d.polyhedral.pipeline, which must give the same bits, can follow it
+    Gl = (blocks[..., 0] * gs[..., 0] + blocks[..., 2] * gs[..., 2]) + blocks[..., 1] * gs[..., 1]
     hl = h / fnorm
     size = np.abs(Gl).max(axis=2, initial=0.0)
     ref = np.abs(G).max(axis=2, initial=0.0)

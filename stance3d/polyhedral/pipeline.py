@@ -1,0 +1,263 @@
+"""Shadow sections from the stances' arrays to the certified polygons in one compiled call.
+
+:func:`shadow_sections` is the fast path of :func:`stance3d.polyhedral.section.polyhedral_section`
+(``method="shadow"``) and of :func:`~stance3d.polyhedral.section.polyhedral_sections`: for each
+stance of a group (the same number of contacts, of generators per contact and of force-limit
+rows) one compiled loop (:func:`_sections`) builds the unit generators (polyhedral cones, or the
+explicit ones normalised), the rows of :mod:`stance3d.problem`, the lifted rows of
+:mod:`stance3d.limits`, runs the shadow-vertex simplex with its certificate
+(:func:`stance3d.polyhedral.simplex.solve_one`, the very kernel of
+:func:`stance3d.polyhedral.shadow.shadow`) and finds the polygon's corners and edge lines
+(:func:`stance3d.polyhedral.section._boundary`). Each step is the arithmetic of the path it
+replaces, in the same order, so the results are the same bits; what is saved is Python: no
+:class:`~stance3d.problem.Projection`, :class:`~stance3d.polyhedral.shadow.Shadow` or history
+arrays per stance, and one call instead of five or six.
+
+Only the common case is taken: a bounded section, certified, of a stance of ordinary size
+(:func:`stance2d.units.length_unit`) whose limits block nothing by themselves. Every other
+stance (extraordinary size, an empty, unbounded or failed section, a limit that empties the
+region alone, contacts with unequal generator counts) is returned as ``None`` for the caller's
+general path, which then does exactly what it did before. Each polygon is still built by
+:class:`stance2d.ConvexPolygon`'s checked constructor, and each basis still certified by the
+kernel, as on the general path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numba import njit
+
+from stance2d import ConvexPolygon
+
+from ..contact import Stance
+from ..limits import ZERO_ROW, ForceLimits
+from ..problem import Wrench3, _frame_of, _polyhedral, _rows
+from . import section as _section
+from .shadow import CERT_TOL
+from .simplex import solve_one
+
+_NONE3 = np.zeros((0, 0, 3))  # no explicit generators / no normals (a fixed type: one signature)
+_NONE2 = np.zeros((0, 0))
+_NO_RAYS = np.zeros((0, 2))
+_NO_RAYS.setflags(write=False)
+
+
+@njit(cache=True)
+def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
+    """The bounded shadow sections of ``S`` stances of ``k`` contacts: positions ``pos``
+    ``(S, k, 3)``; polyhedral cones of ``edges`` edges (``scale``, ``phase`` of
+    :func:`stance3d.contact.cone_parameters`) of ``nor`` ``(S, k, 3)`` and ``mu`` ``(S, k)``, or,
+    when ``gens`` ``(S, m, 3)`` has columns, those explicit generators (``m / k`` per contact, in
+    contact order); the external force ``force`` ``(3,)`` and ``tau`` its torque over its norm
+    ``fnorm``; limits ``G`` ``(S, r, 3k)``, ``h`` ``(S, r)`` (``r = 0``: none).
+
+    Returns ``frame`` ``(3, 3)``; ``ints`` ``(S, 3)`` = (0 for a certified bounded section, else 1:
+    the caller's general path; pivots; limit rows kept); the certificates ``(S,)``; the corners
+    ``V``, edge normals ``N`` and offsets ``off`` of all sections stacked (section ``s``'s are
+    rows ``at[s]:at[s + 1]``)."""
+    S, k = pos.shape[0], pos.shape[1]
+    explicit = gens.shape[1] > 0
+    m = gens.shape[1] if explicit else k * edges
+    per = m // k
+    r = G.shape[1]
+    frame = _frame_of(force)
+    ints = np.zeros((S, 3), dtype=np.int64)
+    cert = np.zeros(S)
+    at = np.zeros(S + 1, dtype=np.int64)
+    V = np.empty((S * 8 + 8, 2))
+    N = np.empty((S * 8 + 8, 2))
+    off = np.empty(S * 8 + 8)
+    g = np.empty((m, 3))
+    points = np.empty((m, 3))
+    Gl = np.empty((r, m))
+    kept = np.empty(r, dtype=np.int64)
+    sizes = np.empty(r)
+    at_ = 0
+    for s in range(S):
+        at[s + 1] = at_
+        ints[s, 0] = 1
+        # the size test of stance2d.units.length_unit and is_ordinary, on the same numbers
+        extent = 0.0
+        for i in range(k):
+            for q in range(3):
+                extent = max(extent, abs(pos[s, i, q] - pos[s, 0, q]))
+        far = max(abs(pos[s, 0, 0]), abs(pos[s, 0, 1]), abs(pos[s, 0, 2]))
+        if not ((extent == 0.0 or 1.0 / 16.0 <= extent <= 16.0) and far <= 16.0):
+            continue
+        # unit generators as stance3d.problem.unit_generators (np.linalg.norm's sum order)
+        if explicit:
+            for j in range(m):
+                x0, x1, x2 = gens[s, j, 0], gens[s, j, 1], gens[s, j, 2]
+                nrm = np.sqrt((x0 * x0 + x1 * x1) + x2 * x2)
+                g[j, 0], g[j, 1], g[j, 2] = x0 / nrm, x1 / nrm, x2 / nrm
+        else:
+            g[:, :] = _polyhedral(nor[s], mu[s], edges, scale, phase)
+        for j in range(m):
+            for q in range(3):
+                points[j, q] = pos[s, j // per, q]
+        A, b, L, o = _rows(points, g, frame, tau)
+        # the limit rows in weights (stance3d.limits.lift_rows, its sum order) and the kept ones
+        # (lifted_arrays: each divided by its largest entry, a slack column each)
+        nk = 0
+        blocked = False
+        for q in range(r):
+            ref = 0.0
+            for c in range(3 * k):
+                ref = max(ref, abs(G[s, q, c]))
+            size = 0.0
+            for j in range(m):
+                c = 3 * (j // per)
+                v = (G[s, q, c] * g[j, 0] + G[s, q, c + 2] * g[j, 2]) + G[s, q, c + 1] * g[j, 1]
+                Gl[q, j] = v
+                size = max(size, abs(v))
+            sizes[q] = size
+            zero = size <= ZERO_ROW * max(ref, 1e-300)
+            if zero and h[s, q] / fnorm < 0:
+                blocked = True  # the general path names the limit
+            elif not zero and np.isfinite(h[s, q] / fnorm):
+                kept[nk] = q
+                nk += 1
+        if blocked:
+            continue
+        rows, mm = 4 + nk, m + nk
+        QA = np.zeros((rows, mm))
+        Qb = np.empty(rows)
+        QL = np.zeros((2, mm))
+        for i in range(4):
+            Qb[i] = b[i]
+            for j in range(m):
+                QA[i, j] = A[i, j]
+        for j in range(m):
+            QL[0, j] = L[0, j]
+            QL[1, j] = L[1, j]
+        for e in range(nk):
+            q = kept[e]
+            for j in range(m):
+                QA[4 + e, j] = Gl[q, j] / sizes[q]
+            QA[4 + e, m + e] = 1.0
+            Qb[4 + e] = (h[s, q] / fnorm) / sizes[q]
+        cap = 8 * mm + 16
+        fb = np.zeros((cap, rows), dtype=np.int64)
+        bb = np.zeros((cap, rows), dtype=np.int64)
+        fa = np.zeros(cap)
+        ba = np.zeros(cap)
+        fv = np.zeros((cap, 2))
+        bv = np.zeros((cap, 2))
+        fk = np.zeros(cap, dtype=np.bool_)
+        bk = np.zeros(cap, dtype=np.bool_)
+        info = np.zeros(4, dtype=np.int64)
+        ends = np.zeros(7)
+        solve_one(QA, Qb, QL, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+        # shadow()'s acceptance: bounded, and every basis certified to CERT_TOL of the scale
+        big = 1.0
+        for i in range(rows):
+            for j in range(mm):
+                big = max(big, abs(QA[i, j]))
+        for i in range(2):
+            for j in range(mm):
+                big = max(big, abs(QL[i, j]))
+        worst = ends[6] if np.isfinite(ends[6]) else np.inf
+        if info[0] != 0 or not worst <= CERT_TOL * big:
+            continue
+        C, Nc, oc, miss = _section._boundary(fv[:info[2]])
+        n = C.shape[0]
+        top = 0.0
+        for q in range(n):
+            top = max(top, abs(C[q, 0]), abs(C[q, 1]))
+        if miss > 1e-9 * (1.0 + top):
+            continue  # the general path raises
+        if at_ + n > V.shape[0]:
+            grow = 2 * V.shape[0] + n
+            V2, N2, off2 = np.empty((grow, 2)), np.empty((grow, 2)), np.empty(grow)
+            V2[:at_] = V[:at_]
+            N2[:at_] = N[:at_]
+            off2[:at_] = off[:at_]
+            V, N, off = V2, N2, off2
+        # moved to the world last, as stance3d.polyhedral.section._boundaries does
+        for q in range(n):
+            V[at_ + q, 0] = C[q, 0] + o[0]
+            V[at_ + q, 1] = C[q, 1] + o[1]
+        for q in range(Nc.shape[0]):
+            N[at_ + q, 0] = Nc[q, 0]
+            N[at_ + q, 1] = Nc[q, 1]
+            off[at_ + q] = oc[q] + (Nc[q, 0] * o[0] + Nc[q, 1] * o[1])
+        at_ += n
+        at[s + 1] = at_
+        ints[s, 0] = 0
+        ints[s, 1] = info[3]
+        ints[s, 2] = nk
+        cert[s] = worst
+    return frame, ints, cert, V, N, off, at
+
+
+def _group(stances: Sequence[Stance], limits: Sequence[ForceLimits | None]) -> tuple:
+    """The kernel's inputs for stances of one group (see :func:`group_key`): fresh writable
+    C-contiguous float64 arrays, so that one compiled signature serves every call."""
+    s0 = stances[0]
+    pos = np.array([s.positions for s in stances])
+    if s0.explicit[0] is None:
+        nor = np.array([s.normals for s in stances])
+        mu = np.array([s.mu for s in stances])
+        gens = _NONE3
+    else:
+        nor, mu = _NONE3, _NONE2
+        gens = np.array([s.explicit for s in stances])
+        gens = gens.reshape(len(stances), -1, 3)
+    if limits[0] is None:
+        G, h = _NONE3, _NONE2
+    else:
+        G = np.array([lim.G for lim in limits])  # type: ignore[union-attr]
+        h = np.array([lim.h for lim in limits])  # type: ignore[union-attr]
+    return pos, nor, mu, gens, G, h
+
+
+def group_key(stance: Stance, limits: ForceLimits | None) -> tuple | None:
+    """Stances the kernel solves together: the same number of contacts, all polyhedral cones or
+    all explicit with the same generator count, and the same number of limit rows; ``None`` for
+    a stance it does not take (explicit generators on some contacts only, or of unequal counts)."""
+    ex = stance.explicit
+    if ex[0] is None:
+        if any(e is not None for e in ex):
+            return None
+        cones: object = "polyhedral"
+    else:
+        c = len(ex[0])
+        if any(e is None or len(e) != c for e in ex):
+            return None
+        cones = c
+    return len(ex), cones, -1 if limits is None else len(limits.h)
+
+
+def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str, scale: float,
+                    phase: float, limits: Sequence[ForceLimits | None]) -> list:
+    """The shadow sections of ``stances`` that :func:`_sections` takes (module docstring), each a
+    :class:`~stance3d.polyhedral.section.CrossSection` equal to the general path's, ``None`` for
+    the others. All stances share one group key (:func:`group_key`, not ``None``); ``limits``
+    has one entry per stance, checked against it; ``scale``, ``phase`` are ``cone``'s."""
+    pos, nor, mu, gens, G, h = _group(stances, limits)
+    force = np.array(w.force)
+    fnorm = float(np.linalg.norm(w.force))  # (as the general path: the same bits)
+    tau = w.torque / math.hypot(*w.force)  # (as stance3d.problem.projection: the same bits)
+    frame, ints, cert, V, N, off, at = _sections(pos, nor, mu, gens, edges, scale, phase, force, tau,
+                                                 G, h, fnorm)
+    for arr in (frame, V, N, off):
+        arr.setflags(write=False)  # fresh arrays: their rows become the results' own, not copied
+    limited = limits[0] is not None
+    out: list = []
+    wrap = _section._wrap
+    at = at.tolist()
+    for s, (code, pivots, kept) in enumerate(ints.tolist()):
+        if code:
+            out.append(None)
+            continue
+        a, b = at[s], at[s + 1]
+        if b - a < 3:
+            poly = ConvexPolygon.from_vertices(V[a:b])
+        else:
+            poly = ConvexPolygon(N[a:b], off[a:b], V[a:b], _NO_RAYS, False, V[a:b])  # checked
+        stats = {"force_limits": kept, "pivots": pivots} if limited else {"pivots": pivots}
+        out.append(wrap(poly, frame, "shadow", edges, cone, cert[s], stats))
+    return out
