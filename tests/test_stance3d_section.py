@@ -290,20 +290,20 @@ def test_batch_with_limits_and_explicit_generators_equals_one_by_one(monkeypatch
     size, generator counts and limit rows) gives each stance's single-call section to 1e-12,
     its stats, the empty reason a limit gives and the scaled path of a far stance included;
     the limited and the explicit problems really go to the kernel several at a time."""
-    import stance3d.polyhedral.section as section
+    import stance3d.polyhedral.pipeline as pipeline
 
-    real, sizes = section.shadow, []
+    real, sizes = pipeline._sections, []
 
-    def spy(A, b, L):
-        sizes.append(A.shape)
-        return real(A, b, L)
+    def spy(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
+        sizes.append((len(pos), G.shape[1], gens.shape[1]))  # stances, limit rows, explicit generators
+        return real(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm)
 
-    monkeypatch.setattr(section, "shadow", spy)
+    monkeypatch.setattr(pipeline, "_sections", spy)
     stances, limits = _batch_mix()
     for edges in (4, 8):
         sizes.clear()
         batch = s3.cross_sections(stances, edges=edges, force_limits=limits)
-        assert any(S > 1 and rows > 4 for S, rows, _ in sizes)  # limited problems batched
+        assert any(S > 1 and rows > 0 for S, rows, _ in sizes)  # limited problems batched
         sizes.clear()
         plain = s3.cross_sections(stances, edges=edges)
         assert any(S > 1 and m == 5 * 6 for S, _, m in sizes)  # two 5-contact stances, 6 explicit each
@@ -320,18 +320,26 @@ def test_batch_recomputes_a_failed_certificate_alone(monkeypatch):
     """A stance whose shadow certificate fails in the batch (forced here for every problem with
     its column count) is recomputed by the single path, whose fallback (iterative projection)
     it then reports, as a single call does; the others stay batched."""
+    import stance3d.polyhedral.pipeline as pipeline
     import stance3d.polyhedral.section as section
     from stance3d.polyhedral.shadow import _failed
 
-    real = section.shadow
+    real, real_batch = section.shadow, pipeline._sections
     calls = []
 
     def failing(A, b, L):
-        calls.append(A.shape[0])
         return [_failed("forced by the test", r.pivots, np.inf) if A.shape[2] == 40 else r
                 for r in real(A, b, L)]
 
+    def failing_batch(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
+        calls.append(len(pos))
+        out = real_batch(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm)
+        if pos.shape[1] * edges == 40 and gens.shape[1] == 0 and G.shape[1] == 0:
+            out[1][:, 0] = 1  # the certificate "failed": the general path takes these stances
+        return out
+
     monkeypatch.setattr(section, "shadow", failing)
+    monkeypatch.setattr(pipeline, "_sections", failing_batch)
     stances, limits = _batch_mix()
     limits[3] = None  # 5 contacts, polyhedral cones
     five = [i for i, stn in enumerate(stances) if len(stn) == 5 and limits[i] is None

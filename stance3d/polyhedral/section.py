@@ -17,7 +17,6 @@ world ``(x, y)``, and answers its methods), computed by one of
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -32,17 +31,14 @@ from stance2d.validate import points as as_points
 from stance2d.validate import scalar
 
 from ..contact import Stance, cone_parameters
-from ..limits import ForceLimits, as_limits, lift_rows, lifted, lifted_arrays
+from ..limits import ForceLimits, as_limits, lifted
 from ..problem import (
     Projection,
     Wrench3,
-    _rows_batch,
-    _rows_stack,
     _rows_wrenches,
     as_stance,
     as_wrench3,
     projection,
-    section_frame,
     unit_generators,
 )
 from .limited import blocking, vertex_enumeration_limited
@@ -391,6 +387,20 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     if tol is not None and method != "projection":
         raise StanceError(f"cross_section: tol does not apply to method={method!r} (it is exact; only "
                           "'projection' takes a tolerance)")
+    if method == "shadow":  # the common case in one compiled call (stance3d.polyhedral.pipeline)
+        limits = as_limits(force_limits, stance)
+        if pipeline.group_key(stance, limits) is not None:
+            scale, phase = cone_parameters(edges, cone)
+            fast = pipeline.shadow_sections([stance], w, edges, cone, scale, phase, [limits])[0]
+            if fast is not None:
+                return fast
+    return _general_section(stance, w, edges, cone, method, tol, force_limits)
+
+
+def _general_section(stance: Stance, w: Wrench3, edges: int, cone: str, method: str, tol: float | None,
+                     force_limits: ForceLimits | None) -> CrossSection:
+    """:func:`polyhedral_section` of checked arguments by the general path: every method, any
+    stance size, every outcome (what :mod:`stance3d.polyhedral.pipeline` leaves to it)."""
     centre, unit = length_unit(stance.positions)
     if not is_ordinary(centre, unit):
         # posed in units of the stance's size (see stance2d.units), then scaled and moved back
@@ -476,56 +486,19 @@ def _fallback(P: Projection, edges: int, cone: str, res: Shadow) -> CrossSection
     return _wrap(poly, P.frame, "projection", edges, cone, gap, stats)
 
 
-def _batch_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """``A, b, L, offset`` for stances of one size without explicit generators (and of ordinary
-    size, see :func:`length_unit`), built by the compiled code of
-    :func:`stance3d.problem.projection` in one call."""
-    pos = np.array([s.positions for s in stances])  # (S, k, 3)
-    nor = np.array([s.normals for s in stances])
-    mu = np.array([s.mu for s in stances])
-    scale, phase = cone_parameters(edges, cone)
-    frame = section_frame(w.force)
-    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
-    A, b, L, offset = _rows_batch(pos, nor, mu, edges, scale, phase, frame, tau)
-    return A, b, L, offset, frame
-
-
-def _explicit_problems(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str):
-    """:func:`_batch_problems` for stances whose contacts carry explicit generators, all with the
-    same generator count per contact (so the same ``owner``): the unit generators of each stance
-    (:func:`stance3d.problem.unit_generators`, as the single path) stacked, and the rows built by
-    the compiled code of :func:`stance3d.problem.projection` in one call."""
-    parts = [unit_generators(s, edges, cone) for s in stances]
-    owner = parts[0][1]
-    g = np.array([p[0] for p in parts])  # (S, m, 3)
-    points = np.array([s.positions for s in stances])[:, owner]  # (S, m, 3)
-    frame = section_frame(w.force)
-    tau = w.torque / math.hypot(*w.force)  # (as projection(): the same bits)
-    A, b, L, offset = _rows_stack(points, g, frame, tau)
-    return A, b, L, offset, frame
-
-
-def _group_key(s: Stance, edges: int, limits: ForceLimits | None) -> tuple:
-    """Stances batched together: the same number of contacts and of generators per contact
-    (polyhedral cones, or explicit ones), and the same number of limit rows."""
-    if all(g is None for g in s.explicit):
-        counts: tuple = ("polyhedral", len(s))
-    else:
-        counts = tuple(edges if g is None else len(g) for g in s.explicit)
-    return counts, (-1 if limits is None else len(limits.h))
-
-
 def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "inscribed",
                         wrench: Wrench3 | None = None,
                         force_limits: ForceLimits | Sequence[ForceLimits | None] | None = None
                         ) -> list[CrossSection]:
     """:func:`polyhedral_section` (shadow method) for many stances in one call: stances with the
     same number of contacts, of generators per contact (polyhedral or explicit cones) and of
-    limit rows are built, lifted and solved as one compiled batch. ``force_limits``: one
+    limit rows are built, lifted and solved as one compiled batch
+    (:func:`stance3d.polyhedral.pipeline.shadow_sections`). ``force_limits``: one
     :class:`stance3d.ForceLimits` for every stance, or a sequence with one (or ``None``) per
-    stance. A stance of extraordinary size (:func:`length_unit`), one whose certificate fails
-    (the single path's fallback) and one left empty by its limits (whose reason the single path
-    finds) are solved alone, so every result equals :func:`polyhedral_section`'s."""
+    stance. A stance the batch does not take (extraordinary size, see :func:`length_unit`; a
+    certificate that fails, the single path's fallback; a section empty or unbounded; contacts
+    with unequal generator counts) is solved alone by the general path, so every result equals
+    :func:`polyhedral_section`'s."""
     stances = list(stances)
     for i, s in enumerate(stances):
         if not isinstance(s, Stance):
@@ -547,75 +520,19 @@ def polyhedral_sections(stances: Sequence[Stance], edges: int = 8, cone: str = "
     out: list[CrossSection | None] = [None] * len(stances)
     groups: dict[tuple, list[int]] = {}
     for i, s in enumerate(stances):
-        groups.setdefault(_group_key(s, edges, per[i]), []).append(i)
-    fnorm = float(np.linalg.norm(w.force))
-    for (counts, r), every in groups.items():
-        ordinary = _ordinary(np.array([stances[i].positions for i in every]))
-        for i in np.asarray(every)[~ordinary]:  # centred and scaled by the single path
-            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
-        idx = [i for i, ok in zip(every, ordinary, strict=True) if ok]
-        if not idx:
-            continue
-        members = [stances[i] for i in idx]
-        if counts[0] == "polyhedral":
-            A, b, L, offset, frame = _batch_problems(members, w, edges, cone)
-        else:
-            A, b, L, offset, frame = _explicit_problems(members, w, edges, cone)
-        frame.setflags(write=False)
-        if r < 0:
-            _solve_group(out, stances, idx, A, b, L, offset, frame, edges, cone, w, None)
-            continue
-        g = np.array([unit_generators(s, edges, cone)[0] for s in members])
-        owner = unit_generators(members[0], edges, cone)[1]
-        G = np.array([per[i].G for i in idx])
-        h = np.array([per[i].h for i in idx])
-        Gl, hl, size, zero, keep = lift_rows(g, owner, G, h, fnorm)
-        blocked = np.any(zero & (hl < 0), axis=1)
-        patterns: dict[bytes, list[int]] = {}
-        for q in range(len(idx)):
-            if blocked[q]:  # empty by a limit alone: the single path names it
-                out[idx[q]] = polyhedral_section(stances[idx[q]], edges, cone, "shadow", w,
-                                                 force_limits=per[idx[q]])
-            else:
-                patterns.setdefault(keep[q].tobytes(), []).append(q)
-        for qs in patterns.values():
-            mask = keep[qs[0]]
-            QA, Qb, QL = lifted_arrays(A[qs], b[qs], L[qs], Gl[qs], hl[qs], size[qs], mask)
-            _solve_group(out, stances, [idx[q] for q in qs], QA, Qb, QL, offset[qs], frame, edges, cone,
-                         w, per, {"force_limits": int(mask.sum())})
+        key = pipeline.group_key(s, per[i])
+        if key is not None:
+            groups.setdefault(key, []).append(i)
+    scale, phase = cone_parameters(edges, cone)
+    for idx in groups.values():
+        solved = pipeline.shadow_sections([stances[i] for i in idx], w, edges, cone, scale, phase,
+                                          [per[i] for i in idx])
+        for i, res in zip(idx, solved, strict=True):
+            out[i] = res
+    for i, res in enumerate(out):
+        if res is None:
+            out[i] = _general_section(stances[i], w, edges, cone, "shadow", None, per[i])
     return out  # type: ignore[return-value]
-
-
-def _ordinary(positions: np.ndarray) -> np.ndarray:
-    """:func:`stance2d.units.is_ordinary` of :func:`length_unit` for stances of one size at once,
-    ``positions`` ``(S, k, 3)``: the same arithmetic, one numpy pass instead of a call each."""
-    centre = positions[:, 0]
-    extent = np.abs(positions - centre[:, None]).max(axis=(1, 2))
-    unit_one = (extent == 0.0) | ((1.0 / 16.0 <= extent) & (extent <= 16.0))
-    return unit_one & (np.abs(centre).max(axis=1) <= 16.0)
-
-
-def _solve_group(out: list, stances: Sequence[Stance], idx: Sequence[int], A, b, L, offset, frame,
-                 edges: int, cone: str, w: Wrench3, per: list | None, base: dict | None = None) -> None:
-    """Shadow of one batch (``A``, ``b``, ``L`` of the stances ``idx``) into ``out``; a stance whose
-    certificate fails, or (with limits) whose section is empty, is recomputed by the single path
-    (its fallback, its empty reason)."""
-    results = shadow(A, b, L)
-    alone = [res.status == "failed" or (base is not None and res.status == "empty") for res in results]
-    solved = [q for q, x in enumerate(alone) if not x]
-    polys = dict(zip(solved, _polygons_from_shadows([results[q] for q in solved], offset[solved]),
-                     strict=True))
-    for q, (i, res) in enumerate(zip(idx, results, strict=True)):
-        if alone[q]:
-            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w,
-                                        force_limits=None if per is None else per[i])
-            continue
-        poly = polys[q]
-        if base is not None and poly.is_empty:
-            out[i] = polyhedral_section(stances[i], edges, cone, "shadow", w, force_limits=per[i])
-            continue
-        stats = {"pivots": res.pivots} if base is None else dict(base, pivots=res.pivots)
-        out[i] = _wrap(poly, frame, "shadow", edges, cone, res.certificate, stats)
 
 
 def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edges: int = 8,
@@ -647,3 +564,6 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
 
 
 __all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections", "wrench_sections"]
+
+
+from . import pipeline  # noqa: E402  (it uses this module's CrossSection and _boundary)
