@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from stance2d.errors import StanceError
-from stance2d.frozen import Value, readonly
+from stance2d.frozen import Value
 from stance2d.validate import instance, vector
 
 from .contact import Stance, cone_parameters
@@ -45,6 +45,24 @@ def as_stance(stance: object) -> Stance:
                     "or stance3d.Stance.from_arrays(positions, normals, mu)")
 
 
+_NO_TORQUE = (0.0, 0.0, 0.0)  # the default (by identity: its array is built once)
+_ZERO_TORQUE = np.zeros(3)
+_ZERO_TORQUE.setflags(write=False)
+
+
+def _vector3(value: object, field: str) -> np.ndarray:
+    """:func:`stance2d.validate.vector` of length 3 for a wrench, as a read-only copy (the
+    check that fails repeated by ``vector`` for its message)."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (3,) or not np.isfinite(arr).all():
+        vector(value, 3, field, "wrench")  # raises, naming the field
+    arr.setflags(write=False)  # type: ignore[union-attr]
+    return arr  # type: ignore[return-value]
+
+
 @dataclass(frozen=True, eq=False)
 class Wrench3(Value):
     """An external wrench on the body: ``force`` ``(3,)`` N through the CoM, ``torque`` ``(3,)``
@@ -54,16 +72,18 @@ class Wrench3(Value):
     force: np.ndarray
     torque: np.ndarray
 
-    def __init__(self, force: object = (0.0, 0.0, -1.0), torque: object = (0.0, 0.0, 0.0)):
-        f = vector(force, 3, "force", "wrench")
-        if not np.any(f != 0):
+    def __init__(self, force: object = (0.0, 0.0, -1.0), torque: object = _NO_TORQUE):
+        f = _vector3(force, "force")
+        x, y, z = f.tolist()
+        if x == 0.0 and y == 0.0 and z == 0.0:
             raise StanceError("wrench: force must be non-zero (the region is a cylinder along it)")
-        with np.errstate(over="ignore"):
-            squared = float(f @ f)
-        if not np.isfinite(squared):  # every solver squares it: beyond ~1e154 N it overflows
+        # (Python floats: a product overflows to inf without numpy's warning machinery, and the
+        # check costs a fraction of a microsecond, paid by every wrench a trajectory builds)
+        if not math.isfinite(x * x + y * y + z * z):  # every solver squares it: beyond ~1e154 N
             raise StanceError(f"wrench: force is too large (its squared norm overflows), got {f.tolist()}")
-        object.__setattr__(self, "force", readonly(f))
-        object.__setattr__(self, "torque", readonly(vector(torque, 3, "torque", "wrench")))
+        object.__setattr__(self, "force", f)
+        object.__setattr__(self, "torque", _ZERO_TORQUE if torque is _NO_TORQUE
+                           else _vector3(torque, "torque"))
 
     @classmethod
     def gravity(cls) -> Wrench3:
