@@ -132,53 +132,89 @@ def _unit_rows3(rows):
     return out, norms
 
 
+@njit(cache=True)
+def _checked_contacts(pos, nor, mus, g, given):
+    """The numeric checks of :class:`Contact` for ``k`` contacts at once, compiled: finite
+    positions ``(k, 3)`` and normals ``(k, 3)``, ``0 <= mu <= MU_MAX`` ``(k,)``, non-zero normals
+    (normalised by :func:`_unit_rows3`), and the explicit generators ``g`` ``(c, m, 3)`` of the
+    contacts ``given`` ``(c,)``: finite, non-zero (normalised) and each within the cone of
+    ``mu = MU_MAX`` about its normal, with a margin (module of :func:`_generators`). Returns
+    ``(ok, unit normals, unit generators)``."""
+    k = pos.shape[0]
+    for i in range(k):
+        for q in range(3):
+            if not (np.isfinite(pos[i, q]) and np.isfinite(nor[i, q])):
+                return False, nor, g
+        if not (mus[i] >= 0.0 and mus[i] <= MU_MAX):  # (NaN and inf mu fail it too)
+            return False, nor, g
+    normals, norms = _unit_rows3(nor)
+    for i in range(k):
+        if not norms[i] > 1e-12:
+            return False, nor, g
+    c, m = g.shape[0], g.shape[1]
+    for e in range(c):
+        for j in range(m):
+            for q in range(3):
+                if not np.isfinite(g[e, j, q]):
+                    return False, nor, g
+    flat, gnorms = _unit_rows3(g.reshape(c * m, 3))
+    out = flat.reshape(c, m, 3)
+    for e in range(c):
+        n0, n1, n2 = normals[given[e], 0], normals[given[e], 1], normals[given[e], 2]
+        for j in range(m):
+            if not gnorms[e * m + j] > 0:
+                return False, nor, g
+            # (numpy's order of the same sum, as the per-contact check's dot product)
+            cosine = (out[e, j, 0] * n0 + out[e, j, 1] * n1) + out[e, j, 2] * n2
+            # a margin over the bound (which is positive, so no generator pulls either): a cosine
+            # within rounding of it is left to the per-contact check, whose dot product may round
+            # differently
+            if not cosine >= _MIN_COSINE * (1.0 + 1e-12):
+                return False, nor, g
+    return True, normals, out
+
+
+_NO_GENERATORS = np.zeros((0, 0, 3))  # (writable, as every array passed: one compiled signature)
+_NO_INDEX = np.zeros(0, dtype=np.int64)
+
+
 def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
-                    gens: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
+                    gens: list | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
     """:meth:`Stance.from_arrays`'s contacts checked and normalised all at once, by the same
     arithmetic as :class:`Contact` (so the same bits), or ``None`` when any contact fails a check
-    (the caller then builds them one by one, whose errors name the contact and field). Checking
-    ``k`` contacts in one pass costs a few numpy calls instead of ~10 per contact, which
-    dominated a small section."""
-    # (ndarray methods: numpy's function wrappers cost more than these small arrays' arithmetic;
-    # NaN and inf mu fail the range test itself)
-    if not (np.isfinite(pos).all() and np.isfinite(nor).all() and ((mus >= 0.0) & (mus <= MU_MAX)).all()):
+    (the caller then builds them one by one, whose errors name the contact and field). One
+    compiled pass (:func:`_checked_contacts`) instead of ~10 numpy calls per contact, which
+    dominated a small section. ``pos``, ``nor`` ``(k, 3)`` and ``mus`` ``(k,)`` are fresh float
+    arrays (the stance's own, made read-only here); ``gens`` ``None`` or one entry per contact."""
+    k = len(pos)
+    if not pos.flags.c_contiguous:  # (a copy keeps its source's layout: a transposed one is F)
+        pos = np.ascontiguousarray(pos)
+    if not nor.flags.c_contiguous:
+        nor = np.ascontiguousarray(nor)
+    g, given = _NO_GENERATORS, _NO_INDEX
+    if gens is not None:
+        idx = [i for i, x in enumerate(gens) if x is not None]
+        if idx:
+            try:
+                g = np.array(gens if len(idx) == k else [gens[i] for i in idx], dtype=float)
+            except (TypeError, ValueError):
+                return None  # (generators of different counts: one by one, still correct)
+            if g.ndim != 3 or g.shape[2] != 3 or g.shape[1] == 0:
+                return None
+            given = np.arange(k) if len(idx) == k else np.array(idx, dtype=np.int64)
+    ok, normals, unit = _checked_contacts(pos, nor, mus, g, given)
+    if not ok:
         return None
-    normals, norms = _unit_rows3(np.ascontiguousarray(nor))
-    if not (norms > 1e-12).all():
-        return None
-    explicit: list = [None] * len(pos)
-    given = [i for i, g in enumerate(gens) if g is not None]
-    if given:
-        try:
-            arrays = [np.array(gens[i], dtype=float) for i in given]
-        except (TypeError, ValueError):
-            return None
-        shape = arrays[0].shape
-        if (len(shape) != 2 or shape[1] != 3 or shape[0] == 0
-                or any(a.shape != shape for a in arrays)):
-            return None  # (generators of different counts: one by one, still correct)
-        g = np.stack(arrays)  # (c, m, 3)
-        if not np.isfinite(g).all():
-            return None
-        c, m = g.shape[:2]
-        flat, gnorms = _unit_rows3(np.ascontiguousarray(g.reshape(-1, 3)))
-        g = flat.reshape(c, m, 3)
-        if not (gnorms > 0).all():
-            return None
-        n = normals[given]
-        cosine = g[..., 0] * n[:, None, 0] + g[..., 1] * n[:, None, 1] + g[..., 2] * n[:, None, 2]
-        # a margin over the bound (which is positive, so no generator pulls either): a cosine
-        # within rounding of it is left to the per-contact check, whose dot product may round
-        # differently
-        if not (cosine >= _MIN_COSINE * (1.0 + 1e-12)).all():
-            return None
-        g.setflags(write=False)
-        for q, i in enumerate(given):
-            explicit[i] = g[q]
-    mu = np.array(mus, dtype=float)
-    for arr in (pos, normals, mu):
+    for arr in (pos, normals, mus, unit):
         arr.setflags(write=False)
-    return pos, normals, mu, tuple(explicit)
+    if not len(given):
+        return pos, normals, mus, (None,) * k
+    if len(given) == k:
+        return pos, normals, mus, tuple(unit)
+    explicit: list = [None] * k
+    for q, i in enumerate(given.tolist()):
+        explicit[i] = unit[q]
+    return pos, normals, mus, tuple(explicit)
 
 
 @dataclass(frozen=True, eq=False)
@@ -235,23 +271,23 @@ class Stance(Value):
             raise StanceError(f"normals must have the shape of positions {pos.shape}, got {nor.shape}")
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
-        mus = np.broadcast_to(mus, (len(pos),))
-        if generators is None:
-            gens = [None] * len(pos)
-        else:
+        if mus.ndim == 0:
+            mus = np.full(len(pos), float(mus))
+        gens = None
+        if generators is not None:
             try:
                 gens = list(generators)
             except TypeError as exc:
                 raise StanceError(f"generators must be a sequence of (m, 3) arrays or None, one per "
                                   f"contact, got {type(generators).__name__}") from exc
-        if len(gens) != len(pos):
-            raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
+            if len(gens) != len(pos):
+                raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
         fast = _checked_arrays(pos, nor, mus, gens)
         if fast is not None:
             return cls._of(*fast)
         # some contact fails a check: the per-contact constructors name it and the field
-        return cls(Contact(p, n, m, g, name=f"contact {i}")
-                   for i, (p, n, m, g) in enumerate(zip(pos, nor, mus, gens, strict=True)))
+        return cls(Contact(p, n, m, g, name=f"contact {i}") for i, (p, n, m, g)
+                   in enumerate(zip(pos, nor, mus, gens or [None] * len(pos), strict=True)))
 
     @classmethod
     def _of(cls, positions: np.ndarray, normals: np.ndarray, mu: np.ndarray, explicit: tuple) -> Stance:

@@ -17,6 +17,7 @@ route (:mod:`stance3d.polyhedral.limited`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,12 @@ from .contact import Stance
 from .problem import Projection, as_stance
 
 ZERO_ROW = 1e-12  # a row of G_lambda this small (relative to the row of G) bounds nothing
+
+
+@functools.lru_cache(maxsize=64)
+def _row_names(r: int) -> tuple[str, ...]:
+    """The default labels of ``r`` limit rows (an immutable tuple, shared)."""
+    return tuple(f"row {i}" for i in range(r))
 
 
 @dataclass(frozen=True, eq=False)  # arrays inside: identity, not elementwise ==
@@ -55,13 +62,15 @@ class ForceLimits:
         if ha.shape != (len(Ga),):
             raise StanceError(f"force_limits: h must have shape ({len(Ga)},) (one bound per row of G), "
                               f"got {ha.shape}")
-        if not np.all(np.isfinite(Ga)):
+        # (ndarray methods, and one test each: numpy's function wrappers cost more than the
+        # arithmetic of a quadruped's 24 rows, and a trajectory builds one limit per configuration)
+        if not np.isfinite(Ga).all():
             bad = int(np.flatnonzero(~np.all(np.isfinite(Ga), axis=1))[0])
             raise StanceError(f"force_limits: G must be finite (row {bad} is not)")
-        if np.any(np.isnan(ha)) or np.any(ha == -np.inf):
+        if not (ha > -np.inf).all():  # (NaN and -inf fail it)
             bad = int(np.flatnonzero(np.isnan(ha) | (ha == -np.inf))[0])
             raise StanceError(f"force_limits: h[{bad}] must be a number or +inf, got {ha[bad]}")
-        labels = tuple(f"row {i}" for i in range(len(Ga))) if names is None else tuple(str(n) for n in names)
+        labels = _row_names(len(Ga)) if names is None else tuple(str(n) for n in names)
         if len(labels) != len(Ga):
             raise StanceError(f"force_limits: names must have {len(Ga)} entries (one per row), "
                               f"got {len(labels)}")
