@@ -276,6 +276,7 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     for i in range(rows):
         unit_at[m + i] = i
     covered = np.zeros(rows, dtype=np.bool_)
+    ucol = np.zeros(rows, dtype=np.int64)  # the basis position of the unit column on a covered row
     ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
     cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
     Mw = np.zeros((rows, rows))
@@ -291,13 +292,6 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
     for k in range(count):
         if not keep[k]:
             continue  # its vertex is never used
-        for q in range(rows):
-            j = bases[k, q]
-            for i in range(rows):
-                if j < m:
-                    B[i, q] = sA[i, j]
-                else:
-                    B[i, q] = 1.0 if j - m == i else 0.0
         for i in range(rows):
             covered[i] = False
         nc = 0
@@ -311,6 +305,14 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                 singular = True  # two unit columns on one row
             else:
                 covered[u] = True
+                ucol[u] = q
+        # B's other columns (structural: an artificial is a unit column); its unit columns are
+        # never stored, only their rows: a quadruped's 28 x 28 basis is mostly slacks
+        for c in range(nc):
+            q = cidx[c]
+            j = bases[k, q]
+            for i in range(rows):
+                B[i, q] = sA[i, j]
         nr = 0
         for i in range(rows):
             if not covered[i]:
@@ -357,9 +359,18 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
         for q in range(rows):
             worst = max(worst, -x[q])
         for i in range(rows):
+            # B x - rhs in the order of the basis positions, as a dense product would sum it (a
+            # unit column adds its x on its own row and an exact zero elsewhere)
             acc = -rhs[i]
-            for q in range(rows):
+            uq = ucol[i] if covered[i] else rows
+            for c in range(nc):
+                q = cidx[c]
+                if uq < q:
+                    acc += x[uq]
+                    uq = rows
                 acc += B[i, q] * x[q]
+            if uq < rows:
+                acc += x[uq]
             worst = max(worst, abs(acc))
         for q in range(rows):
             j = bases[k, q]
@@ -388,6 +399,11 @@ def _certify(A, b, L, bases, angles, count, last, sgn, verts, keep):
                 ridx[nz] = i
                 nz += 1
         for j in range(m):
+            u = unit_at[j]
+            if u >= 0:  # a unit column (a limit's slack): its one entry, the others exact zeros
+                r0[j] = L[0, j] - y0[u]
+                r1[j] = L[1, j] - y1[u]
+                continue
             a0 = L[0, j]
             a1 = L[1, j]
             for e in range(nz):
