@@ -71,6 +71,7 @@ from stance2d import ConvexPolygon  # noqa: E402
 MODES = ("ONLY_FRICTION", "FRICTION_AND_ACTUATION")
 ROBOTS = ("hyq", "anymal")
 FEET = np.array([[0.3, 0.2, -0.5], [0.3, -0.2, -0.5], [-0.3, 0.2, -0.5], [-0.3, -0.2, -0.5]])
+NORMALS = np.tile([0.0, 0.0, 1.0], (4, 1))  # flat ground: the same input to both tools
 
 
 def jetleg_params(mode: str):
@@ -81,7 +82,7 @@ def jetleg_params(mode: str):
     p.setCoMPosWF(np.zeros(3))
     p.setActiveContacts([1, 1, 1, 1])
     p.setConstraintModes([mode] * 4)
-    p.setContactNormals(np.tile([0.0, 0.0, 1.0], (4, 1)))
+    p.setContactNormals(NORMALS.copy())
     return p
 
 
@@ -124,7 +125,7 @@ def stancelab_inputs(params, J, mode):
 
 def stancelab_region(params, J, mode, method="shadow", tol=None):
     mu, mass, pyramid, tau = stancelab_inputs(params, J, mode)
-    st = stance3d.Stance.from_arrays(FEET, np.tile([0.0, 0.0, 1.0], (4, 1)), mu, [pyramid] * 4)
+    st = stance3d.Stance.from_arrays(FEET, NORMALS, mu, [pyramid] * 4)
     w = stance3d.Wrench3(force=(0.0, 0.0, -9.81 * mass))
     limits = None
     if mode == "FRICTION_AND_ACTUATION":
@@ -147,8 +148,7 @@ def batch_inputs(params, feet: list[np.ndarray], Js: list[np.ndarray], mode: str
     """The stances, one wrench and the limits (``None`` friction-only) of a trajectory: the same
     construction as :func:`stancelab_region`, per configuration."""
     mu, mass, pyramid, tau = stancelab_inputs(params, None, mode)
-    normals = np.tile([0.0, 0.0, 1.0], (4, 1))
-    stances = [stance3d.Stance.from_arrays(f, normals, mu, [pyramid] * 4) for f in feet]
+    stances = [stance3d.Stance.from_arrays(f, NORMALS, mu, [pyramid] * 4) for f in feet]
     w = stance3d.Wrench3(force=(0.0, 0.0, -9.81 * mass))
     if mode != "FRICTION_AND_ACTUATION":
         return stances, w, None

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from types import MappingProxyType
 
 import numpy as np
 from numba import njit
@@ -54,22 +55,21 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     contact order); the external force ``force`` ``(3,)`` and ``tau`` its torque over its norm
     ``fnorm``; limits ``G`` ``(S, r, 3k)``, ``h`` ``(S, r)`` (``r = 0``: none).
 
-    Returns ``frame`` ``(3, 3)``; ``ints`` ``(S, 3)`` = (0 for a certified bounded section, else 1:
-    the caller's general path; pivots; limit rows kept); the certificates ``(S,)``; the corners
-    ``V``, edge normals ``N`` and offsets ``off`` of all sections stacked (section ``s``'s are
-    rows ``at[s]:at[s + 1]``)."""
+    Returns ``ints`` ``(S, 4)`` = (0 for a certified bounded section, else 1: the caller's general
+    path; pivots; limit rows kept; where its rows end) and one float array (few arrays to box:
+    each costs a third of a microsecond) holding the ``frame`` ``(3, 3)``, the certificates
+    ``(S,)`` and the corners ``V`` ``(T, 2)``, edge normals ``N`` ``(T, 2)`` and offsets ``(T,)``
+    of all sections stacked (section ``s``'s rows end at ``ints[s, 3]``), in that order."""
     S, k = pos.shape[0], pos.shape[1]
     explicit = gens.shape[1] > 0
     m = gens.shape[1] if explicit else k * edges
     per = m // k
     r = G.shape[1]
     frame = _frame_of(force)
-    ints = np.zeros((S, 3), dtype=np.int64)
+    ints = np.zeros((S, 4), dtype=np.int64)
     cert = np.zeros(S)
-    at = np.zeros(S + 1, dtype=np.int64)
-    V = np.empty((S * 8 + 8, 2))
-    N = np.empty((S * 8 + 8, 2))
-    off = np.empty(S * 8 + 8)
+    # every stance's rows fit: a polygon has at most one corner per certified basis
+    W = np.empty((S * (8 * (m + r) + 16), 5))
     g = np.empty((m, 3))
     points = np.empty((m, 3))
     Gl = np.empty((r, m))
@@ -77,14 +77,14 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     sizes = np.empty(r)
     at_ = 0
     for s in range(S):
-        at[s + 1] = at_
+        ints[s, 3] = at_
         ints[s, 0] = 1
         # the size test of stance2d.units.length_unit and is_ordinary, on the same numbers
         extent = 0.0
         for i in range(k):
             for q in range(3):
                 extent = max(extent, abs(pos[s, i, q] - pos[s, 0, q]))
-        far = max(abs(pos[s, 0, 0]), abs(pos[s, 0, 1]), abs(pos[s, 0, 2]))
+        far = max(max(abs(pos[s, 0, 0]), abs(pos[s, 0, 1])), abs(pos[s, 0, 2]))
         if not ((extent == 0.0 or 1.0 / 16.0 <= extent <= 16.0) and far <= 16.0):
             continue
         # unit generators as stance3d.problem.unit_generators (np.linalg.norm's sum order)
@@ -94,7 +94,11 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
                 nrm = np.sqrt((x0 * x0 + x1 * x1) + x2 * x2)
                 g[j, 0], g[j, 1], g[j, 2] = x0 / nrm, x1 / nrm, x2 / nrm
         else:
-            g[:, :] = _polyhedral(nor[s], mu[s], edges, scale, phase)
+            gp = _polyhedral(nor[s], mu[s], edges, scale, phase)
+            # (entry by entry: an array assignment compiles numba's shape-mismatch message,
+            # seconds of a fresh first call)
+            for j in range(m):
+                g[j, 0], g[j, 1], g[j, 2] = gp[j, 0], gp[j, 1], gp[j, 2]
         for j in range(m):
             for q in range(3):
                 points[j, q] = pos[s, j // per, q]
@@ -166,31 +170,38 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         n = C.shape[0]
         top = 0.0
         for q in range(n):
-            top = max(top, abs(C[q, 0]), abs(C[q, 1]))
+            top = max(top, max(abs(C[q, 0]), abs(C[q, 1])))
         if miss > 1e-9 * (1.0 + top):
             continue  # the general path raises
-        if at_ + n > V.shape[0]:
-            grow = 2 * V.shape[0] + n
-            V2, N2, off2 = np.empty((grow, 2)), np.empty((grow, 2)), np.empty(grow)
-            V2[:at_] = V[:at_]
-            N2[:at_] = N[:at_]
-            off2[:at_] = off[:at_]
-            V, N, off = V2, N2, off2
         # moved to the world last, as stance3d.polyhedral.section._boundaries does
         for q in range(n):
-            V[at_ + q, 0] = C[q, 0] + o[0]
-            V[at_ + q, 1] = C[q, 1] + o[1]
+            W[at_ + q, 0] = C[q, 0] + o[0]
+            W[at_ + q, 1] = C[q, 1] + o[1]
         for q in range(Nc.shape[0]):
-            N[at_ + q, 0] = Nc[q, 0]
-            N[at_ + q, 1] = Nc[q, 1]
-            off[at_ + q] = oc[q] + (Nc[q, 0] * o[0] + Nc[q, 1] * o[1])
+            W[at_ + q, 2] = Nc[q, 0]
+            W[at_ + q, 3] = Nc[q, 1]
+            W[at_ + q, 4] = oc[q] + (Nc[q, 0] * o[0] + Nc[q, 1] * o[1])
         at_ += n
-        at[s + 1] = at_
+        ints[s, 3] = at_
         ints[s, 0] = 0
         ints[s, 1] = info[3]
         ints[s, 2] = nk
         cert[s] = worst
-    return frame, ints, cert, V, N, off, at
+    T = at_
+    out = np.empty(9 + S + 5 * T)
+    for i in range(3):
+        for q in range(3):
+            out[3 * i + q] = frame[i, q]
+    for e in range(S):
+        out[9 + e] = cert[e]
+    base = 9 + S
+    for q in range(T):
+        out[base + 2 * q] = W[q, 0]
+        out[base + 2 * q + 1] = W[q, 1]
+        out[base + 2 * T + 2 * q] = W[q, 2]
+        out[base + 2 * T + 2 * q + 1] = W[q, 3]
+        out[base + 4 * T + q] = W[q, 4]
+    return ints, out
 
 
 def _group(stances: Sequence[Stance], limits: Sequence[ForceLimits | None]) -> tuple:
@@ -204,7 +215,8 @@ def _group(stances: Sequence[Stance], limits: Sequence[ForceLimits | None]) -> t
         gens = _NONE3
     else:
         nor, mu = _NONE3, _NONE2
-        gens = np.array([s.explicit for s in stances])
+        # (the (k, m, 3) array Stance.from_arrays keeps, when there is one: one copy, not k)
+        gens = np.array([s.__dict__.get("_stacked_generators", s.explicit) for s in stances])
         gens = gens.reshape(len(stances), -1, 3)
     if limits[0] is None:
         G, h = _NONE3, _NONE2
@@ -212,6 +224,23 @@ def _group(stances: Sequence[Stance], limits: Sequence[ForceLimits | None]) -> t
         G = np.array([lim.G for lim in limits])  # type: ignore[union-attr]
         h = np.array([lim.h for lim in limits])  # type: ignore[union-attr]
     return pos, nor, mu, gens, G, h
+
+
+def _wrench(w: Wrench3, limited: bool) -> tuple[np.ndarray, np.ndarray, float]:
+    """The kernel's force (a writable copy), torque over the force's norm (as
+    :func:`stance3d.problem.projection`) and, for the limits (``limited``; else 1, unused), the
+    norm as the general path's lifting takes it: the same bits. Cached on the (immutable)
+    wrench, as a stance caches its cones."""
+    cache = w.__dict__
+    hit = cache.get("_kernel_inputs")
+    if hit is None:
+        hit = cache["_kernel_inputs"] = (np.array(w.force), w.torque / math.hypot(*w.force))
+    if not limited:
+        return hit[0], hit[1], 1.0
+    fnorm = cache.get("_kernel_norm")
+    if fnorm is None:
+        fnorm = cache["_kernel_norm"] = float(np.linalg.norm(w.force))
+    return hit[0], hit[1], fnorm
 
 
 def group_key(stance: Stance, limits: ForceLimits | None) -> tuple | None:
@@ -238,26 +267,44 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     the others. All stances share one group key (:func:`group_key`, not ``None``); ``limits``
     has one entry per stance, checked against it; ``scale``, ``phase`` are ``cone``'s."""
     pos, nor, mu, gens, G, h = _group(stances, limits)
-    force = np.array(w.force)
-    fnorm = float(np.linalg.norm(w.force))  # (as the general path: the same bits)
-    tau = w.torque / math.hypot(*w.force)  # (as stance3d.problem.projection: the same bits)
-    frame, ints, cert, V, N, off, at = _sections(pos, nor, mu, gens, edges, scale, phase, force, tau,
-                                                 G, h, fnorm)
-    for arr in (frame, V, N, off):
-        arr.setflags(write=False)  # fresh arrays: their rows become the results' own, not copied
     limited = limits[0] is not None
+    force, tau, fnorm = _wrench(w, limited)
+    ints, flat = _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm)
+    flat.setflags(write=False)  # fresh: its views become the results' own arrays, not copied
+    S = len(stances)
+    T = (len(flat) - 9 - S) // 5
+    frame = flat[:9].reshape(3, 3)
+    cert = flat[9:9 + S].tolist()
+    V = flat[9 + S:9 + S + 2 * T].reshape(T, 2)
+    N = flat[9 + S + 2 * T:9 + S + 4 * T].reshape(T, 2)
+    off = flat[9 + S + 4 * T:]
     out: list = []
-    wrap = _section._wrap
-    at = at.tolist()
-    for s, (code, pivots, kept) in enumerate(ints.tolist()):
+    a = 0
+    for s, (code, pivots, kept, b) in enumerate(ints.tolist()):
         if code:
             out.append(None)
             continue
-        a, b = at[s], at[s + 1]
         if b - a < 3:
             poly = ConvexPolygon.from_vertices(V[a:b])
         else:
             poly = ConvexPolygon(N[a:b], off[a:b], V[a:b], _NO_RAYS, False, V[a:b])  # checked
+        a = b
         stats = {"force_limits": kept, "pivots": pivots} if limited else {"pivots": pivots}
-        out.append(wrap(poly, frame, "shadow", edges, cone, cert[s], stats))
+        out.append(_cross_section(poly, frame, edges, cone, cert[s], stats))
     return out
+
+
+_FIELDS = ("polygon", "frame", "method", "edges", "cone", "certificate", "stats")
+
+
+def _cross_section(poly: ConvexPolygon, frame: np.ndarray, edges: int, cone: str, certificate: float,
+                   stats: dict) -> _section.CrossSection:
+    """``CrossSection(poly, frame, "shadow", edges, cone, certificate, stats)`` of values built
+    here (a checked polygon, a read-only frame, a fresh dict), its fields set directly: what its
+    ``__post_init__`` would check and convert holds by construction, and its two microseconds
+    are a tenth of a small section."""
+    self = object.__new__(_section.CrossSection)
+    for name, value in zip(_FIELDS, (poly, frame, "shadow", edges, cone, float(certificate),
+                                      MappingProxyType(stats)), strict=True):
+        object.__setattr__(self, name, value)
+    return self
