@@ -179,13 +179,15 @@ _NO_INDEX = np.zeros(0, dtype=np.int64)
 
 
 def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
-                    gens: list | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple] | None:
+                    gens: list | None) -> tuple | None:
     """:meth:`Stance.from_arrays`'s contacts checked and normalised all at once, by the same
     arithmetic as :class:`Contact` (so the same bits), or ``None`` when any contact fails a check
     (the caller then builds them one by one, whose errors name the contact and field). One
     compiled pass (:func:`_checked_contacts`) instead of ~10 numpy calls per contact, which
     dominated a small section. ``pos``, ``nor`` ``(k, 3)`` and ``mus`` ``(k,)`` are fresh float
-    arrays (the stance's own, made read-only here); ``gens`` ``None`` or one entry per contact."""
+    arrays (the stance's own, made read-only here); ``gens`` ``None`` or one entry per contact.
+    Returns the stance's four fields and, when every contact has explicit generators, the
+    ``(k, m, 3)`` array their arrays are views of (else ``None``)."""
     k = len(pos)
     if not pos.flags.c_contiguous:  # (a copy keeps its source's layout: a transposed one is F)
         pos = np.ascontiguousarray(pos)
@@ -208,13 +210,13 @@ def _checked_arrays(pos: np.ndarray, nor: np.ndarray, mus: np.ndarray,
     for arr in (pos, normals, mus, unit):
         arr.setflags(write=False)
     if not len(given):
-        return pos, normals, mus, (None,) * k
+        return pos, normals, mus, (None,) * k, None
     if len(given) == k:
-        return pos, normals, mus, tuple(unit)
+        return pos, normals, mus, tuple(unit), unit
     explicit: list = [None] * k
     for q, i in enumerate(given.tolist()):
         explicit[i] = unit[q]
-    return pos, normals, mus, tuple(explicit)
+    return pos, normals, mus, tuple(explicit), None
 
 
 @dataclass(frozen=True, eq=False)
@@ -284,7 +286,10 @@ class Stance(Value):
                 raise StanceError(f"generators must be given for all {len(pos)} contacts, got {len(gens)}")
         fast = _checked_arrays(pos, nor, mus, gens)
         if fast is not None:
-            return cls._of(*fast)
+            self = cls._of(*fast[:4])
+            if fast[4] is not None:  # derived, not a field: spares a section stacking them again
+                self.__dict__["_stacked_generators"] = fast[4]
+            return self
         # some contact fails a check: the per-contact constructors name it and the field
         return cls(Contact(p, n, m, g, name=f"contact {i}") for i, (p, n, m, g)
                    in enumerate(zip(pos, nor, mus, gens or [None] * len(pos), strict=True)))
