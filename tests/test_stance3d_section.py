@@ -335,7 +335,7 @@ def test_batch_recomputes_a_failed_certificate_alone(monkeypatch):
         calls.append(len(pos))
         out = real_batch(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm)
         if pos.shape[1] * edges == 40 and gens.shape[1] == 0 and G.shape[1] == 0:
-            out[1][:, 0] = 1  # the certificate "failed": the general path takes these stances
+            out[0][:, 0] = 1  # the certificate "failed": the general path takes these stances
         return out
 
     monkeypatch.setattr(section, "shadow", failing)

@@ -279,10 +279,11 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     N = flat[9 + S + 2 * T:9 + S + 4 * T].reshape(T, 2)
     off = flat[9 + S + 4 * T:]
     out: list = []
-    a = 0
+    a = 0  # stance s's rows are a:b (none when the kernel did not take it)
     for s, (code, pivots, kept, b) in enumerate(ints.tolist()):
         if code:
             out.append(None)
+            a = b
             continue
         if b - a < 3:
             poly = ConvexPolygon.from_vertices(V[a:b])
