@@ -26,6 +26,7 @@ FRICTIONS = ("polyhedral", "exact")
 # the arguments each friction model takes (beyond stance and wrench)
 _APPLIES = {"polyhedral": ("edges", "cone", "method", "tol", "force_limits"),
             "exact": ("tol", "solver", "force_limits")}
+_TAKES = {name: frozenset(args) for name, args in _APPLIES.items()}
 
 
 def _options(where: str, friction: object, given: dict) -> dict:
@@ -34,6 +35,8 @@ def _options(where: str, friction: object, given: dict) -> dict:
     if friction not in FRICTIONS:
         raise StanceError(f"{where}: friction must be 'polyhedral' or 'exact', got {friction!r}")
     passed = {k: v for k, v in given.items() if v is not None}
+    if passed.keys() <= _TAKES[friction]:  # (the common case, without building lists)
+        return passed
     wrong = sorted(set(passed) - set(_APPLIES[friction]))
     if wrong:
         raise StanceError(f"{where}: {', '.join(wrong)} do{'es' if len(wrong) == 1 else ''} not apply "

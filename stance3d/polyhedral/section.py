@@ -11,7 +11,11 @@ world ``(x, y)``, and answers its methods), computed by one of
 * ``"projection"``: Bretl & Lall's iterative inner/outer projection with LPs, to a certified
   Hausdorff tolerance (:mod:`stance3d.polyhedral.projection`).
 
-:func:`polyhedral_sections` solves many stances in one compiled batch.
+:func:`polyhedral_sections` solves many stances in one compiled batch. The shadow method's
+common case (a bounded, certified section of a stance of ordinary size) runs from the stance's
+arrays to the checked polygon in one compiled call, alone or for a batch
+(:mod:`stance3d.polyhedral.pipeline`, the same arithmetic and bits as the general path, which
+takes every other case).
 """
 
 from __future__ import annotations
@@ -383,14 +387,15 @@ def polyhedral_section(stance: Stance, edges: int = 8, cone: str = "inscribed", 
     (:func:`stance2d.units.length_unit`, recorded as ``stats["length_unit"]``), so every
     tolerance is relative to the stance."""
     stance, w = as_stance(stance), as_wrench3(wrench)
-    _check(method, edges, cone)
+    if method not in METHODS:
+        _check(method, edges, cone)  # raises, naming it
+    scale, phase = cone_parameters(edges, cone, "cross_section")  # (_check's test of both)
     if tol is not None and method != "projection":
         raise StanceError(f"cross_section: tol does not apply to method={method!r} (it is exact; only "
                           "'projection' takes a tolerance)")
     if method == "shadow":  # the common case in one compiled call (stance3d.polyhedral.pipeline)
         limits = as_limits(force_limits, stance)
         if pipeline.group_key(stance, limits) is not None:
-            scale, phase = cone_parameters(edges, cone)
             fast = pipeline.shadow_sections([stance], w, edges, cone, scale, phase, [limits])[0]
             if fast is not None:
                 return fast
