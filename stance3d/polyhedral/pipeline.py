@@ -74,6 +74,12 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     points = np.empty((m, 3))
     Gl = np.empty((r, m))
     kept = np.empty(r, dtype=np.int64)
+    fb = bb = np.empty((0, 0), dtype=np.int64)
+    fa = ba = np.empty(0)
+    fv = bv = np.empty((0, 2))
+    fk = bk = np.empty(0, dtype=np.bool_)
+    info = np.zeros(4, dtype=np.int64)
+    ends = np.zeros(7)
     sizes = np.empty(r)
     at_ = 0
     for s in range(S):
@@ -143,17 +149,20 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
                 QA[4 + e, j] = Gl[q, j] / sizes[q]
             QA[4 + e, m + e] = 1.0
             Qb[4 + e] = (h[s, q] / fnorm) / sizes[q]
+        # the histories of shadow(), of its shapes, allocated once for the stances that share
+        # them (every one in a group without limits) and not zeroed: the kernel writes each
+        # entry before it reads it (a quadruped's lifted problem: 150 kB a stance otherwise)
         cap = 8 * mm + 16
-        fb = np.zeros((cap, rows), dtype=np.int64)
-        bb = np.zeros((cap, rows), dtype=np.int64)
-        fa = np.zeros(cap)
-        ba = np.zeros(cap)
-        fv = np.zeros((cap, 2))
-        bv = np.zeros((cap, 2))
-        fk = np.zeros(cap, dtype=np.bool_)
-        bk = np.zeros(cap, dtype=np.bool_)
-        info = np.zeros(4, dtype=np.int64)
-        ends = np.zeros(7)
+        if fb.shape[0] != cap or fb.shape[1] != rows:
+            fb = np.empty((cap, rows), dtype=np.int64)
+            bb = np.empty((cap, rows), dtype=np.int64)
+            fa, ba = np.empty(cap), np.empty(cap)
+            fv, bv = np.empty((cap, 2)), np.empty((cap, 2))
+            fk, bk = np.empty(cap, dtype=np.bool_), np.empty(cap, dtype=np.bool_)
+        for q in range(4):
+            info[q] = 0
+        for q in range(7):
+            ends[q] = 0.0
         solve_one(QA, Qb, QL, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
         # shadow()'s acceptance: bounded, and every basis certified to CERT_TOL of the scale
         big = 1.0
