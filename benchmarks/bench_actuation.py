@@ -123,16 +123,27 @@ def stancelab_inputs(params, J, mode):
     return mu, mass, pyramid, tau
 
 
+_LEGS = np.arange(4)
+
+
+def torque_rows(J: np.ndarray, tau: np.ndarray) -> stance3d.ForceLimits:
+    """``|J_leg^T f_leg| <= tau_lim`` per joint as ``ForceLimits`` ``(24, 12)``: row ``(leg,
+    joint)`` of the block-diagonal ``J_leg^T`` (filled by one indexed assignment), then its
+    negation; ``h`` the limits twice."""
+    G = np.zeros((24, 12))
+    G.reshape(2, 4, 3, 4, 3)[0, _LEGS, :, _LEGS, :] = J.transpose(0, 2, 1)  # [leg, joint, axis]
+    np.negative(G[:12], out=G[12:])
+    h = np.empty(24)
+    h[:12] = tau.reshape(-1)
+    h[12:] = h[:12]
+    return stance3d.ForceLimits(G, h)
+
+
 def stancelab_region(params, J, mode, method="shadow", tol=None):
     mu, mass, pyramid, tau = stancelab_inputs(params, J, mode)
     st = stance3d.Stance.from_arrays(FEET, NORMALS, mu, [pyramid] * 4)
     w = stance3d.Wrench3(force=(0.0, 0.0, -9.81 * mass))
-    limits = None
-    if mode == "FRICTION_AND_ACTUATION":
-        G = np.zeros((12, 12))
-        for leg in range(4):
-            G[3 * leg:3 * leg + 3, 3 * leg:3 * leg + 3] = J[leg].T  # row (leg, joint): J_leg^T f_leg
-        limits = stance3d.ForceLimits(np.vstack([G, -G]), np.concatenate([tau.ravel(), tau.ravel()]))
+    limits = torque_rows(J, tau) if mode == "FRICTION_AND_ACTUATION" else None
     kw = {"tol": tol} if tol else {}
     return stance3d.cross_section(st, method=method, wrench=w, force_limits=limits, **kw)
 
@@ -152,13 +163,7 @@ def batch_inputs(params, feet: list[np.ndarray], Js: list[np.ndarray], mode: str
     w = stance3d.Wrench3(force=(0.0, 0.0, -9.81 * mass))
     if mode != "FRICTION_AND_ACTUATION":
         return stances, w, None
-    limits = []
-    for J in Js:
-        G = np.zeros((12, 12))
-        for leg in range(4):
-            G[3 * leg:3 * leg + 3, 3 * leg:3 * leg + 3] = J[leg].T
-        limits.append(stance3d.ForceLimits(np.vstack([G, -G]), np.concatenate([tau.ravel(), tau.ravel()])))
-    return stances, w, limits
+    return stances, w, [torque_rows(J, tau) for J in Js]
 
 
 def run_trajectory(cd, robot: str, mode: str, n: int, loops: int) -> dict:

@@ -274,7 +274,7 @@ class Stance(Value):
         if mus.ndim > 1 or (mus.ndim == 1 and len(mus) != len(pos)):
             raise StanceError(f"mu must be a scalar or have shape ({len(pos)},), got {mus.shape}")
         if mus.ndim == 0:
-            mus = np.full(len(pos), float(mus))
+            mus = mus.repeat(len(pos))  # (a fresh (k,) array of the scalar, by a method, not np.full)
         gens = None
         if generators is not None:
             try:
@@ -298,10 +298,7 @@ class Stance(Value):
     def _of(cls, positions: np.ndarray, normals: np.ndarray, mu: np.ndarray, explicit: tuple) -> Stance:
         """A stance of arrays that passed every check of :class:`Contact` (read-only already)."""
         self = object.__new__(cls)
-        object.__setattr__(self, "positions", positions)
-        object.__setattr__(self, "normals", normals)
-        object.__setattr__(self, "mu", mu)
-        object.__setattr__(self, "explicit", explicit)
+        self.__dict__.update(positions=positions, normals=normals, mu=mu, explicit=explicit)  # (frozen)
         return self
 
     def __len__(self) -> int:

@@ -18,6 +18,7 @@ route (:mod:`stance3d.polyhedral.limited`).
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,7 +59,8 @@ class ForceLimits:
             Ga = Ga[None]
         if Ga.ndim != 2 or Ga.shape[1] == 0 or Ga.shape[1] % 3:
             raise StanceError(f"force_limits: G must have shape (r, 3k) for k contacts, got {Ga.shape}")
-        ha = np.atleast_1d(ha)
+        if ha.ndim == 0:
+            ha = ha.reshape(1)  # (np.atleast_1d's wrapper costs more than this test)
         if ha.shape != (len(Ga),):
             raise StanceError(f"force_limits: h must have shape ({len(Ga)},) (one bound per row of G), "
                               f"got {ha.shape}")
@@ -67,7 +69,7 @@ class ForceLimits:
         if not np.isfinite(Ga).all():
             bad = int(np.flatnonzero(~np.all(np.isfinite(Ga), axis=1))[0])
             raise StanceError(f"force_limits: G must be finite (row {bad} is not)")
-        if not (ha > -np.inf).all():  # (NaN and -inf fail it)
+        if not ha.min(initial=math.inf) > -math.inf:  # (NaN propagates through min and fails, as -inf)
             bad = int(np.flatnonzero(np.isnan(ha) | (ha == -np.inf))[0])
             raise StanceError(f"force_limits: h[{bad}] must be a number or +inf, got {ha[bad]}")
         labels = _row_names(len(Ga)) if names is None else tuple(str(n) for n in names)
@@ -76,9 +78,7 @@ class ForceLimits:
                               f"got {len(labels)}")
         for arr in (Ga, ha):
             arr.setflags(write=False)
-        object.__setattr__(self, "G", Ga)
-        object.__setattr__(self, "h", ha)
-        object.__setattr__(self, "names", labels)
+        self.__dict__.update(G=Ga, h=ha, names=labels)  # (frozen: one update, not three setattrs)
 
     @property
     def contacts(self) -> int:

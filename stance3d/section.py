@@ -66,6 +66,12 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | Non
     does not apply to the chosen friction model raises :class:`StanceError`. Empty, point,
     segment, polygon and unbounded regions are all results.
     """
+    if solver is None and tol is None and isinstance(friction, str) and friction == "polyhedral":
+        # the common case straight to the polyhedral model, whose own checks are those _options
+        # would lead to (its defaults: 8 edges, inscribed, shadow), without building the options
+        return polyhedral_section(stance, 8 if edges is None else edges,
+                                  "inscribed" if cone is None else cone,
+                                  "shadow" if method is None else method, wrench, None, force_limits)
     return _section("cross_section", stance, friction, wrench,
                     dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver,
                          force_limits=force_limits))

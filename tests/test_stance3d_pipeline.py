@@ -87,5 +87,11 @@ def test_stances_the_pipeline_does_not_take_go_to_the_general_path():
 
 
 def test_the_direct_construction_sets_every_field():
-    """:func:`pipeline._cross_section` sets CrossSection's fields by name: it must know them all."""
-    assert tuple(f.name for f in dataclasses.fields(CrossSection)) == pipeline._FIELDS
+    """:func:`pipeline._cross_section` sets CrossSection's fields by name: it must set them all
+    (and nothing else), to the values the constructor would hold."""
+    st = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.tile([0, 0, 1.0], (3, 1)), 0.5)
+    r = s3.cross_section(st)
+    direct = pipeline._cross_section(r.polygon, r.frame, 8, "inscribed", r.certificate, dict(r.stats))
+    assert set(vars(direct)) == {f.name for f in dataclasses.fields(CrossSection)}
+    assert direct == r and direct.certificate == r.certificate and direct.stats == r.stats
+    assert direct.method == "shadow" and not direct.frame.flags.writeable

@@ -215,20 +215,27 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
 
 def _group(stances: Sequence[Stance], limits: Sequence[ForceLimits | None]) -> tuple:
     """The kernel's inputs for stances of one group (see :func:`group_key`): fresh writable
-    C-contiguous float64 arrays, so that one compiled signature serves every call."""
+    C-contiguous float64 arrays, so that one compiled signature serves every call (a single
+    stance's are copies given a leading axis, cheaper than stacking a list of one)."""
     s0 = stances[0]
-    pos = np.array([s.positions for s in stances])
+    one = len(stances) == 1
+    pos = s0.positions.copy()[None] if one else np.array([s.positions for s in stances])
     if s0.explicit[0] is None:
-        nor = np.array([s.normals for s in stances])
-        mu = np.array([s.mu for s in stances])
+        if one:
+            nor, mu = s0.normals.copy()[None], s0.mu.copy()[None]
+        else:
+            nor, mu = np.array([s.normals for s in stances]), np.array([s.mu for s in stances])
         gens = _NONE3
     else:
         nor, mu = _NONE3, _NONE2
         # (the (k, m, 3) array Stance.from_arrays keeps, when there is one: one copy, not k)
-        gens = np.array([s.__dict__.get("_stacked_generators", s.explicit) for s in stances])
-        gens = gens.reshape(len(stances), -1, 3)
-    if limits[0] is None:
+        stacked = [s.__dict__.get("_stacked_generators", s.explicit) for s in stances]
+        gens = (np.array(stacked[0]) if one else np.array(stacked)).reshape(len(stances), -1, 3)
+    lim0 = limits[0]
+    if lim0 is None:
         G, h = _NONE3, _NONE2
+    elif one:
+        G, h = lim0.G.copy()[None], lim0.h.copy()[None]
     else:
         G = np.array([lim.G for lim in limits])  # type: ignore[union-attr]
         h = np.array([lim.h for lim in limits])  # type: ignore[union-attr]
@@ -240,22 +247,23 @@ def _wrench(w: Wrench3, limited: bool) -> tuple[np.ndarray, np.ndarray, float]:
     :func:`stance3d.problem.projection`) and, for the limits (``limited``; else 1, unused), the
     norm as the general path's lifting takes it: the same bits. Cached on the (immutable)
     wrench, as a stance caches its cones."""
-    cache = w.__dict__
-    hit = cache.get("_kernel_inputs")
+    hit = w.__dict__.get("_kernel_inputs")
     if hit is None:
-        hit = cache["_kernel_inputs"] = (np.array(w.force), w.torque / math.hypot(*w.force))
-    if not limited:
-        return hit[0], hit[1], 1.0
-    fnorm = cache.get("_kernel_norm")
-    if fnorm is None:
-        fnorm = cache["_kernel_norm"] = float(np.linalg.norm(w.force))
-    return hit[0], hit[1], fnorm
+        f = w.force
+        # np.linalg.norm's own arithmetic for a float vector (ravel, dot, sqrt), the same bits
+        # without its ~2 us of wrapper
+        hit = w.__dict__["_kernel_inputs"] = (np.array(f), w.torque / math.hypot(*f.tolist()),
+                                              math.sqrt(f.dot(f)))
+    return hit if limited else (hit[0], hit[1], 1.0)
 
 
 def group_key(stance: Stance, limits: ForceLimits | None) -> tuple | None:
     """Stances the kernel solves together: the same number of contacts, all polyhedral cones or
     all explicit with the same generator count, and the same number of limit rows; ``None`` for
     a stance it does not take (explicit generators on some contacts only, or of unequal counts)."""
+    stacked = stance.__dict__.get("_stacked_generators")
+    if stacked is not None:  # (Stance.from_arrays: every contact explicit, equal counts)
+        return len(stacked), stacked.shape[1], -1 if limits is None else len(limits.h)
     ex = stance.explicit
     if ex[0] is None:
         if any(e is not None for e in ex):
@@ -281,15 +289,25 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     ints, flat = _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm)
     flat.setflags(write=False)  # fresh: its views become the results' own arrays, not copied
     S = len(stances)
-    T = (len(flat) - 9 - S) // 5
+    rows = ints.tolist()
+    T = rows[-1][3]  # (every stance's row end, the last one's the total)
     frame = flat[:9].reshape(3, 3)
-    cert = flat[9:9 + S].tolist()
-    V = flat[9 + S:9 + S + 2 * T].reshape(T, 2)
-    N = flat[9 + S + 2 * T:9 + S + 4 * T].reshape(T, 2)
-    off = flat[9 + S + 4 * T:]
+    base = 9 + S
+    V = flat[base:base + 2 * T].reshape(T, 2)
+    N = flat[base + 2 * T:base + 4 * T].reshape(T, 2)
+    off = flat[base + 4 * T:]
+    if S == 1:  # a single section (the common call): its rows are all of them, no slicing
+        code, pivots, kept, _ = rows[0]
+        if code:
+            return [None]
+        poly = (ConvexPolygon(N, off, V, _NO_RAYS, False, V) if T >= 3  # checked
+                else ConvexPolygon.from_vertices(V))
+        stats = {"force_limits": kept, "pivots": pivots} if limited else {"pivots": pivots}
+        return [_cross_section(poly, frame, edges, cone, flat[9].item(), stats)]
+    cert = flat[9:base].tolist()
     out: list = []
     a = 0  # stance s's rows are a:b (none when the kernel did not take it)
-    for s, (code, pivots, kept, b) in enumerate(ints.tolist()):
+    for s, (code, pivots, kept, b) in enumerate(rows):
         if code:
             out.append(None)
             a = b
@@ -304,17 +322,14 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
     return out
 
 
-_FIELDS = ("polygon", "frame", "method", "edges", "cone", "certificate", "stats")
-
-
 def _cross_section(poly: ConvexPolygon, frame: np.ndarray, edges: int, cone: str, certificate: float,
                    stats: dict) -> _section.CrossSection:
     """``CrossSection(poly, frame, "shadow", edges, cone, certificate, stats)`` of values built
-    here (a checked polygon, a read-only frame, a fresh dict), its fields set directly: what its
-    ``__post_init__`` would check and convert holds by construction, and its two microseconds
-    are a tenth of a small section."""
+    here (a checked polygon, a read-only frame, a fresh dict), its fields set directly (one
+    update of the frozen instance's ``__dict__``, where ``object.__setattr__`` would do it field
+    by field): what its ``__post_init__`` would check and convert holds by construction, and its
+    two microseconds are a tenth of a small section."""
     self = object.__new__(_section.CrossSection)
-    for name, value in zip(_FIELDS, (poly, frame, "shadow", edges, cone, float(certificate),
-                                      MappingProxyType(stats)), strict=True):
-        object.__setattr__(self, name, value)
+    self.__dict__.update(polygon=poly, frame=frame, method="shadow", edges=edges, cone=cone,
+                         certificate=float(certificate), stats=MappingProxyType(stats))
     return self
