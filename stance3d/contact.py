@@ -20,6 +20,7 @@ library's linearisation or a foot's corner cones; they win over ``edges``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -116,13 +117,18 @@ def _unit_rows3(rows):
     norms = np.empty(n)
     eps4 = 4.0 * 2.220446049250313e-16
     for i in range(n):
-        big = max(abs(rows[i, 0]), abs(rows[i, 1]), abs(rows[i, 2]))
+        # (Python's max of three written out, and math's sqrt: no generic builtins to compile)
+        big = abs(rows[i, 0])
+        a = abs(rows[i, 1])
+        big = a if a > big else big
+        a = abs(rows[i, 2])
+        big = a if a > big else big
         d = big if big > 0 else 1.0
         s0, s1, s2 = rows[i, 0] / d, rows[i, 1] / d, rows[i, 2] / d
         acc = s0 * s0
         acc = acc + s1 * s1
         acc = acc + s2 * s2
-        length = np.sqrt(acc)
+        length = math.sqrt(acc)
         norms[i] = big * length
         if abs(norms[i] - 1.0) <= eps4:
             out[i, 0], out[i, 1], out[i, 2] = rows[i, 0], rows[i, 1], rows[i, 2]
@@ -143,7 +149,7 @@ def _checked_contacts(pos, nor, mus, g, given):
     k = pos.shape[0]
     for i in range(k):
         for q in range(3):
-            if not (np.isfinite(pos[i, q]) and np.isfinite(nor[i, q])):
+            if not (math.isfinite(pos[i, q]) and math.isfinite(nor[i, q])):
                 return False, nor, g
         if not (mus[i] >= 0.0 and mus[i] <= MU_MAX):  # (NaN and inf mu fail it too)
             return False, nor, g
@@ -155,7 +161,7 @@ def _checked_contacts(pos, nor, mus, g, given):
     for e in range(c):
         for j in range(m):
             for q in range(3):
-                if not np.isfinite(g[e, j, q]):
+                if not math.isfinite(g[e, j, q]):
                     return False, nor, g
     flat, gnorms = _unit_rows3(g.reshape(c * m, 3))
     out = flat.reshape(c, m, 3)

@@ -95,3 +95,30 @@ def test_the_direct_construction_sets_every_field():
     assert set(vars(direct)) == {f.name for f in dataclasses.fields(CrossSection)}
     assert direct == r and direct.certificate == r.certificate and direct.stats == r.stats
     assert direct.method == "shadow" and not direct.frame.flags.writeable
+
+
+def test_the_quick_checks_still_refuse_bad_input():
+    """The cheaper checks of ForceLimits and the facade's direct route refuse what they refused,
+    naming the field: -inf and NaN bounds (min propagates NaN), non-finite rows of G, and every
+    polyhedral argument the options would have checked."""
+    with pytest.raises(s3.StanceError, match=r"h\[0\] must be a number or \+inf, got -inf"):
+        s3.ForceLimits(np.ones((2, 9)), [-np.inf, 1.0])
+    with pytest.raises(s3.StanceError, match=r"h\[1\] must be a number or \+inf, got nan"):
+        s3.ForceLimits(np.ones((2, 9)), [np.inf, np.nan])
+    for bad in (np.inf, np.nan):
+        G = np.ones((3, 9))
+        G[2, 4] = bad
+        with pytest.raises(s3.StanceError, match=r"G must be finite \(row 2 is not\)"):
+            s3.ForceLimits(G, np.ones(3))
+    one = s3.ForceLimits(np.ones(9), 2.0)  # a single row and a scalar bound
+    assert one.G.shape == (1, 9) and one.h.tolist() == [2.0] and not one.h.flags.writeable
+    assert s3.ForceLimits(np.ones((1, 9)), [np.inf]).h.tolist() == [np.inf]
+    st = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.tile([0, 0, 1.0], (3, 1)), 0.5)
+    for kw, msg in (({"method": "simplex"}, "unknown method"), ({"cone": "outer"}, "cone must be"),
+                    ({"edges": 2}, "edges must be"), ({"tol": 1e-6}, "tol does not apply"),
+                    ({"solver": "native"}, "solver does not apply"), ({"friction": "coulomb"}, "friction must"),
+                    ({"wrench": (0, 0, -1)}, "wrench must be")):
+        with pytest.raises(s3.StanceError, match=msg):
+            s3.cross_section(st, **kw)
+    with pytest.raises(s3.StanceError, match="stance"):
+        s3.cross_section([[0, 0, 0]])

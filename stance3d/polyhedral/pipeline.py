@@ -66,8 +66,11 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     per = m // k
     r = G.shape[1]
     frame = _frame_of(force)
-    ints = np.zeros((S, 4), dtype=np.int64)
-    cert = np.zeros(S)
+    # (np.empty of five kinds only, and no builtin max, np.isfinite or np.sqrt on scalars: each
+    # distinct array constructor and generic builtin is typed and lowered anew, a fresh first
+    # call's cost; Python's max(a, b) is written out as "b if b > a else a", the same value)
+    ints = np.empty((S, 4), dtype=np.int64)
+    cert = np.empty(S)
     # every stance's rows fit: a polygon has at most one corner per certified basis
     W = np.empty((S * (8 * (m + r) + 16), 5))
     g = np.empty((m, 3))
@@ -78,26 +81,30 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     fa = ba = np.empty(0)
     fv = bv = np.empty((0, 2))
     fk = bk = np.empty(0, dtype=np.bool_)
-    info = np.zeros(4, dtype=np.int64)
-    ends = np.zeros(7)
+    info = np.empty(4, dtype=np.int64)  # (both reset before each solve)
+    ends = np.empty(7)
     sizes = np.empty(r)
     at_ = 0
     for s in range(S):
-        ints[s, 3] = at_
-        ints[s, 0] = 1
+        ints[s, 0], ints[s, 1], ints[s, 2], ints[s, 3] = 1, 0, 0, at_
+        cert[s] = 0.0
         # the size test of stance2d.units.length_unit and is_ordinary, on the same numbers
         extent = 0.0
         for i in range(k):
             for q in range(3):
-                extent = max(extent, abs(pos[s, i, q] - pos[s, 0, q]))
-        far = max(max(abs(pos[s, 0, 0]), abs(pos[s, 0, 1])), abs(pos[s, 0, 2]))
+                d = abs(pos[s, i, q] - pos[s, 0, q])
+                extent = d if d > extent else extent
+        far = 0.0
+        for q in range(3):
+            d = abs(pos[s, 0, q])
+            far = d if d > far else far
         if not ((extent == 0.0 or 1.0 / 16.0 <= extent <= 16.0) and far <= 16.0):
             continue
         # unit generators as stance3d.problem.unit_generators (np.linalg.norm's sum order)
         if explicit:
             for j in range(m):
                 x0, x1, x2 = gens[s, j, 0], gens[s, j, 1], gens[s, j, 2]
-                nrm = np.sqrt((x0 * x0 + x1 * x1) + x2 * x2)
+                nrm = math.sqrt((x0 * x0 + x1 * x1) + x2 * x2)
                 g[j, 0], g[j, 1], g[j, 2] = x0 / nrm, x1 / nrm, x2 / nrm
         else:
             gp = _polyhedral(nor[s], mu[s], edges, scale, phase)
@@ -116,26 +123,34 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         for q in range(r):
             ref = 0.0
             for c in range(3 * k):
-                ref = max(ref, abs(G[s, q, c]))
+                d = abs(G[s, q, c])
+                ref = d if d > ref else ref
             size = 0.0
             for j in range(m):
                 c = 3 * (j // per)
                 v = (G[s, q, c] * g[j, 0] + G[s, q, c + 2] * g[j, 2]) + G[s, q, c + 1] * g[j, 1]
                 Gl[q, j] = v
-                size = max(size, abs(v))
+                d = abs(v)
+                size = d if d > size else size
             sizes[q] = size
-            zero = size <= ZERO_ROW * max(ref, 1e-300)
+            zero = size <= ZERO_ROW * (1e-300 if 1e-300 > ref else ref)
             if zero and h[s, q] / fnorm < 0:
                 blocked = True  # the general path names the limit
-            elif not zero and np.isfinite(h[s, q] / fnorm):
+            elif not zero and math.isfinite(h[s, q] / fnorm):
                 kept[nk] = q
                 nk += 1
         if blocked:
             continue
         rows, mm = 4 + nk, m + nk
-        QA = np.zeros((rows, mm))
+        QA = np.empty((rows, mm))
         Qb = np.empty(rows)
-        QL = np.zeros((2, mm))
+        QL = np.empty((2, mm))
+        for i in range(rows):
+            for j in range(mm):
+                QA[i, j] = 0.0
+        for j in range(mm):
+            QL[0, j] = 0.0
+            QL[1, j] = 0.0
         for i in range(4):
             Qb[i] = b[i]
             for j in range(m):
@@ -168,18 +183,22 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         big = 1.0
         for i in range(rows):
             for j in range(mm):
-                big = max(big, abs(QA[i, j]))
+                d = abs(QA[i, j])
+                big = d if d > big else big
         for i in range(2):
             for j in range(mm):
-                big = max(big, abs(QL[i, j]))
-        worst = ends[6] if np.isfinite(ends[6]) else np.inf
+                d = abs(QL[i, j])
+                big = d if d > big else big
+        worst = ends[6] if math.isfinite(ends[6]) else math.inf
         if info[0] != 0 or not worst <= CERT_TOL * big:
             continue
         C, Nc, oc, miss = _section._boundary(fv[:info[2]])
         n = C.shape[0]
         top = 0.0
         for q in range(n):
-            top = max(top, max(abs(C[q, 0]), abs(C[q, 1])))
+            d0, d1 = abs(C[q, 0]), abs(C[q, 1])
+            d = d1 if d1 > d0 else d0
+            top = d if d > top else top
         if miss > 1e-9 * (1.0 + top):
             continue  # the general path raises
         # moved to the world last, as stance3d.polyhedral.section._boundaries does
