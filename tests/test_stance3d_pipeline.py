@@ -116,7 +116,8 @@ def test_the_quick_checks_still_refuse_bad_input():
     st = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.tile([0, 0, 1.0], (3, 1)), 0.5)
     for kw, msg in (({"method": "simplex"}, "unknown method"), ({"cone": "outer"}, "cone must be"),
                     ({"edges": 2}, "edges must be"), ({"tol": 1e-6}, "tol does not apply"),
-                    ({"solver": "native"}, "solver does not apply"), ({"friction": "coulomb"}, "friction must"),
+                    ({"solver": "native"}, "solver does not apply"),
+                    ({"friction": "coulomb"}, "friction must"),
                     ({"wrench": (0, 0, -1)}, "wrench must be")):
         with pytest.raises(s3.StanceError, match=msg):
             s3.cross_section(st, **kw)
