@@ -34,6 +34,7 @@ import numpy as np
 from . import barrier as kb
 from . import placement as _placement
 from . import plane as _plane
+from . import rounds as _rounds_kernel
 from .data import ExactData
 
 MAX_ROUNDS = 80
@@ -284,12 +285,23 @@ def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_windo
 def refinement(data: ExactData, tol: float, window: float, max_window: float, n0: int = 8,
                seed: Callable[[], np.ndarray] | None = None) -> Generator[tuple, tuple, Refinement]:
     """:func:`refine` as a generator: it yields the oracle's arguments ``(C, Y0, warm)`` for
-    each round, is sent the oracle's outputs, and returns the :class:`Refinement`."""
+    each round, is sent the oracle's outputs, and returns the :class:`Refinement`. The rounds
+    run compiled (:func:`stance3d.exact.rounds.advance`) while every direction is bounded and
+    certified, and interpreted from the first round that is not (the same steps either way)."""
     C = uniform(n0)
     res = yield C, np.zeros((n0, 4)), np.zeros(n0, np.bool_)
-    S = Supports.join(None, res, C)
-    br = Bracket(S, _plane.box(data.centre, window), np.zeros((0, 2)), np.zeros((0, 2)), window,
-                 expect=np.full(n0, np.inf))
+    state = yield from _compiled_rounds(data, C, res, tol, window, max_window)
+    if isinstance(state, Refinement):
+        return state
+    br, C, res = state
+    return (yield from _rounds(data, br, C, res, tol, max_window, n0, seed))
+
+
+def _rounds(data: ExactData, br: Bracket, C: np.ndarray, res: tuple, tol: float, max_window: float, n0: int,
+            seed: Callable[[], np.ndarray] | None) -> Generator[tuple, tuple, Refinement]:
+    """The interpreted rounds from ``br``, whose supports end with the directions ``C`` just
+    solved (the oracle's outputs ``res``): cut, window, inner bound, gap, stopping rules, the
+    next directions and their solves, until a stopping rule."""
     while True:
         cut_br = cut(data, br, C, res[1])
         if cut_br is None:
@@ -308,6 +320,69 @@ def refinement(data: ExactData, tol: float, window: float, max_window: float, n0
             return done
         Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
         br, res = joined(br, C, expect, (yield C, Y0, warm))
+
+
+class _Store:
+    """The support arrays of a refinement in buffers with room to grow (rows ``0 .. n - 1``
+    used; the fields of :class:`Supports`, then the predicted gaps ``expect``), and the sorted
+    angles of the solved directions with their rows (kept by :func:`stance3d.exact.rounds.advance`)."""
+
+    DTYPES = (float, np.int64, float, float, float, float, float, np.int64)
+
+    def __init__(self, C: np.ndarray, res: tuple):
+        cap = max(256, 4 * len(C))
+        self.arrays = [np.empty((cap, *np.shape(x)[1:]), dtype=t)
+                       for x, t in zip((C, *res), self.DTYPES, strict=True)]
+        self.expect = np.empty(cap)
+        self.ang = np.empty(cap)
+        self.idx = np.empty(cap, dtype=np.int64)
+        self.n = 0
+
+    def put(self, C: np.ndarray, res: tuple, expect: np.ndarray) -> None:
+        """Append the directions ``C`` with the oracle's outputs ``res`` and predicted gaps."""
+        n, m = self.n, len(C)
+        if n + m > len(self.expect):
+            cap = max(2 * len(self.expect), n + m)
+            grow = lambda a: np.concatenate([a[:n], np.empty((cap - n, *a.shape[1:]), a.dtype)])  # noqa: E731
+            self.arrays = [grow(a) for a in self.arrays]
+            self.expect, self.ang, self.idx = grow(self.expect), grow(self.ang), grow(self.idx)
+        for a, x in zip(self.arrays, (C, *res), strict=True):
+            a[n:n + m] = x
+        self.expect[n:n + m] = expect
+        self.n = n + m
+
+    def supports(self) -> Supports:
+        return Supports(*(a[:self.n] for a in self.arrays))
+
+
+def _compiled_rounds(data: ExactData, C: np.ndarray, res: tuple, tol: float, window: float,
+                     max_window: float) -> Generator[tuple, tuple, Refinement | tuple]:
+    """The rounds by :func:`stance3d.exact.rounds.advance` from the first solves ``C`` (outputs
+    ``res``): a :class:`Refinement` when they reach a stopping rule, else (the first round that
+    is not bounded and certified) the :class:`Bracket` before that round with the directions
+    just solved and their outputs, for :func:`_rounds` to carry on from."""
+    store = _Store(C, res)
+    store.put(C, res, np.full(len(C), np.inf))
+    outer, hull = _plane.box(data.centre, window), np.zeros((0, 2))
+    best, best_round, rounds, n = np.inf, 0, 1, 0
+    A = store.arrays
+    while True:
+        code, V, H, bound, best_, best_round_, C_new, expect, Y0, warm = _rounds_kernel.advance(
+            A[0], A[2], A[3], A[5], A[1], store.expect, store.ang, store.idx, n, store.n - n, outer, hull,
+            data.centre, window, max_window, tol, best, best_round, rounds, MAX_ROUNDS, STALL_ROUNDS,
+            MAX_SOLVES, ANGLE_TOL, SPLIT_MARGIN, MAX_SPLIT, HELD)
+        if code == _rounds_kernel.FALLBACK:
+            S = store.supports()
+            return Bracket(S, outer, hull, hull, window, best=best, best_round=best_round, rounds=rounds,
+                           expect=store.expect[:store.n]), C, res
+        if code == _rounds_kernel.DONE:
+            return Refinement(store.supports(), V, H, bound, rounds, window, 0.0)
+        outer, hull, best, best_round = V, H, best_, best_round_
+        C, n = C_new, store.n
+        res = yield C, Y0, warm
+        store.put(C, res, expect)
+        A = store.arrays
+        rounds += 1
 
 
 def _solved_angles(S: Supports) -> np.ndarray:
