@@ -115,7 +115,9 @@ class Refinement:
     """What :func:`refine` ends with: the supports ``S``, the outer and inner vertices (scaled
     units; ``None`` when ``empty``), the certified ``bound`` on their gap, the ``rounds``, the
     window's half-width ``half``, the half-planes' relaxation ``relaxed`` and whether the
-    certified half-planes have an empty intersection (``empty``)."""
+    certified half-planes have an empty intersection (``empty``); ``excess``, when the
+    compiled rounds measured it, the largest violation of the certified half-planes by the
+    inner vertices (``None``: not measured)."""
 
     S: Supports
     outer: np.ndarray | None
@@ -125,6 +127,7 @@ class Refinement:
     half: float
     relaxed: float
     empty: bool = False
+    excess: float | None = None
 
 
 def cut(data: ExactData, br: Bracket, C: np.ndarray, h: np.ndarray) -> Bracket | None:
@@ -367,7 +370,7 @@ def _compiled_rounds(data: ExactData, C: np.ndarray, res: tuple, tol: float, win
     best, best_round, rounds, n = np.inf, 0, 1, 0
     A = store.arrays
     while True:
-        code, V, H, bound, best_, best_round_, C_new, expect, Y0, warm = _rounds_kernel.advance(
+        code, V, H, bound, best_, best_round_, excess, C_new, expect, Y0, warm = _rounds_kernel.advance(
             A[0], A[2], A[3], A[5], A[1], store.expect, store.ang, store.idx, n, store.n - n, outer, hull,
             data.centre, window, max_window, tol, best, best_round, rounds, MAX_ROUNDS, STALL_ROUNDS,
             MAX_SOLVES, ANGLE_TOL, SPLIT_MARGIN, MAX_SPLIT, HELD)
@@ -376,7 +379,7 @@ def _compiled_rounds(data: ExactData, C: np.ndarray, res: tuple, tol: float, win
             return Bracket(S, outer, hull, hull, window, best=best, best_round=best_round, rounds=rounds,
                            expect=store.expect[:store.n]), C, res
         if code == _rounds_kernel.DONE:
-            return Refinement(store.supports(), V, H, bound, rounds, window, 0.0)
+            return Refinement(store.supports(), V, H, bound, rounds, window, 0.0, excess=excess)
         outer, hull, best, best_round = V, H, best_, best_round_
         C, n = C_new, store.n
         res = yield C, Y0, warm

@@ -57,6 +57,125 @@ def _merge_angles(C, ang, idx, n, m):
 
 
 @njit(cache=True, error_model="numpy")
+def _clip(V, C, h, lo, hi):
+    """:func:`stance3d.exact.plane.clip_arc` of the convex polygon ``V`` (ccw, 3 or more
+    vertices) by the half-planes ``C_j . x <= h_j``, ``j = lo .. hi - 1`` (in angular order),
+    on a circular doubly linked list of vertices instead of arrays: each cut splices out the
+    arc of vertices it removes and links in its two crossing points, so a round costs
+    O(n + m) instead of a copy of the polygon per cut (the hundreds of cuts of a round on a
+    polygon of hundreds of vertices). The same climbs, arcs and crossing points as
+    ``clip_arc`` (the vertices it returns, from another start); empty when a cut leaves
+    nothing."""
+    n = V.shape[0]
+    cap = n + 2 * (hi - lo)
+    X = np.empty((cap, 2))
+    nxt = np.empty(cap, dtype=np.int64)
+    prv = np.empty(cap, dtype=np.int64)
+    for q in range(n):
+        X[q, 0] = V[q, 0]
+        X[q, 1] = V[q, 1]
+        nxt[q] = q + 1 if q + 1 < n else 0
+        prv[q] = q - 1 if q > 0 else n - 1
+    used, live, e = n, n, 0
+    for j in range(lo, hi):
+        if not math.isfinite(h[j]):
+            continue
+        c0, c1, hj = C[j, 0], C[j, 1], h[j]
+        fe = c0 * X[e, 0] + c1 * X[e, 1] - hj
+        for forward in (True, False):  # climb forward, then backward (across ties: repeated vertices)
+            for _ in range(live):
+                f = nxt[e] if forward else prv[e]
+                ff = c0 * X[f, 0] + c1 * X[f, 1] - hj
+                if ff >= fe:
+                    e, fe = f, ff
+                else:
+                    break
+        if not fe > 0.0:
+            continue
+        s, t, cnt = e, e, 1
+        while cnt < live:
+            q = prv[s]
+            if not c0 * X[q, 0] + c1 * X[q, 1] - hj > 0.0:
+                break
+            s, cnt = q, cnt + 1
+        while cnt < live:
+            q = nxt[t]
+            if not c0 * X[q, 0] + c1 * X[q, 1] - hj > 0.0:
+                break
+            t, cnt = q, cnt + 1
+        if cnt >= live:
+            return np.zeros((0, 2))
+        sp, tn = prv[s], nxt[t]
+        fsp = c0 * X[sp, 0] + c1 * X[sp, 1] - hj
+        fs = c0 * X[s, 0] + c1 * X[s, 1] - hj
+        ft = c0 * X[t, 0] + c1 * X[t, 1] - hj
+        ftn = c0 * X[tn, 0] + c1 * X[tn, 1] - hj
+        last = sp
+        if fsp < 0.0:  # the edge into the arc crosses the line
+            u = fsp / (fsp - fs)
+            X[used, 0] = X[sp, 0] + u * (X[s, 0] - X[sp, 0])
+            X[used, 1] = X[sp, 1] + u * (X[s, 1] - X[sp, 1])
+            nxt[last], prv[used] = used, last
+            last, used, live = used, used + 1, live + 1
+        e = tn
+        if ftn < 0.0:  # the edge out of the arc crosses the line
+            u = ft / (ft - ftn)
+            X[used, 0] = X[t, 0] + u * (X[tn, 0] - X[t, 0])
+            X[used, 1] = X[t, 1] + u * (X[tn, 1] - X[t, 1])
+            nxt[last], prv[used] = used, last
+            e = last = used
+            used, live = used + 1, live + 1
+        nxt[last], prv[tn] = tn, last
+        live -= cnt
+    out = np.empty((live, 2))
+    q = e
+    for a in range(live):
+        out[a, 0] = X[q, 0]
+        out[a, 1] = X[q, 1]
+        q = nxt[q]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _excess(H, C, h, idx, nm):
+    """``max(0, max_j (max_v C_j . v - h_j))`` over the inner vertices ``H`` (ccw) and the solved
+    directions ``C_j`` with a finite ``h_j`` (rows ``idx[:nm]``, in angular order): how far
+    certified points lie outside certified half-planes (rounding in ill-conditioned sections,
+    which :func:`stance3d.exact.section._result` relaxes the half-planes by). The vertex
+    maximising ``C_j . v`` turns with ``C_j``, so it is followed around ccw and confirmed
+    against the one behind it, as :func:`stance3d.exact.plane.support` does after sorting; with
+    fewer than 3 vertices every one is tried."""
+    n = H.shape[0]
+    worst = 0.0
+    e = -1
+    for q in range(nm):
+        r = idx[q]
+        if not math.isfinite(h[r]):
+            continue
+        c0, c1 = C[r, 0], C[r, 1]
+        if n < 3 or e < 0:
+            best = -np.inf
+            for a in range(n):
+                s = c0 * H[a, 0] + c1 * H[a, 1]
+                if s > best:
+                    best, e = s, a
+            worst = max(worst, best - h[r])
+            continue
+        cur = c0 * H[e, 0] + c1 * H[e, 1]
+        for _ in range(n):  # climb forward (ccw) while the next vertex is not lower
+            f = e + 1 if e + 1 < n else 0
+            s = c0 * H[f, 0] + c1 * H[f, 1]
+            if s >= cur:
+                e, cur = f, s
+            else:
+                break
+        b = e - 1 if e > 0 else n - 1
+        cur = max(cur, c0 * H[b, 0] + c1 * H[b, 1])
+        worst = max(worst, cur - h[r])
+    return worst
+
+
+@njit(cache=True, error_model="numpy")
 def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, half, max_half, tol, best,
             best_round, rounds, max_rounds, stall_rounds, max_solves, angle_tol, margin, max_split, held):
     """One round after the solves of rows ``n .. n + m - 1`` of the support arrays (directions
@@ -67,22 +186,24 @@ def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, hal
     bound so far and its round, ``rounds`` the round count; the remaining arguments are the
     module constants of :mod:`stance3d.exact.refine`.
 
-    Returns ``(code, outer, inner, bound, best, best_round, C_new, expect_new, Y0, warm)``:
-    ``CONTINUE`` with the next directions (sorted by angle), their predicted gaps and warm
-    starts; ``DONE`` (the bound is below ``tol``, or a stopping rule, or no new direction);
-    ``FALLBACK`` (module docstring) with nothing changed but ``ang`` / ``idx``."""
+    Returns ``(code, outer, inner, bound, best, best_round, excess, C_new, expect_new, Y0,
+    warm)``: ``CONTINUE`` with the next directions (sorted by angle), their predicted gaps and
+    warm starts; ``DONE`` (the bound is below ``tol``, or a stopping rule, or no new direction)
+    with the largest violation of the certified half-planes by the inner vertices
+    (:func:`_excess`); ``FALLBACK`` (module docstring) with nothing changed but ``ang`` /
+    ``idx``."""
     nm = n + m
     none2 = np.zeros((0, 2))
     none1 = np.zeros(0)
     nowarm = np.zeros(0, dtype=np.bool_)
     noY = np.zeros((0, Y.shape[1]))
-    giveup = (FALLBACK, outer, hull, np.inf, best, best_round, none2, none1, noY, nowarm)
+    giveup = (FALLBACK, outer, hull, np.inf, best, best_round, 0.0, none2, none1, noY, nowarm)
     for d in range(n, nm):
         if status[d] != OK:
             return giveup
     if outer.shape[0] < 3:
         return giveup
-    V = _plane.clip_arc(outer, C[n:nm], h[n:nm])
+    V = _clip(outer, C, h, n, nm)
     nv = V.shape[0]
     if nv == 0:
         return giveup
@@ -136,7 +257,7 @@ def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, hal
     if bound < 0.999 * best:
         best, best_round = bound, rounds
     if bound <= tol or rounds >= max_rounds or rounds - best_round >= stall_rounds or nm >= max_solves:
-        return (DONE, V, H, bound, best, best_round, none2, none1, noY, nowarm)
+        return (DONE, V, H, bound, best, best_round, _excess(H, C, h, idx, nm), none2, none1, noY, nowarm)
     # the next directions: the far vertices' proposals, then the splits of those on arcs
     far = np.empty(nfar, dtype=np.int64)
     c = 0
@@ -183,7 +304,7 @@ def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, hal
     na, keep = _placement.fresh(cand, old, angle_tol)
     q = na.shape[0]
     if q == 0:
-        return (DONE, V, H, bound, best, best_round, none2, none1, noY, nowarm)
+        return (DONE, V, H, bound, best, best_round, _excess(H, C, h, idx, nm), none2, none1, noY, nowarm)
     Cn = np.empty((q, 2))
     En = np.empty(q)
     for c in range(q):
@@ -194,7 +315,7 @@ def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, hal
     for d in range(nm):
         ok[d] = status[d] == OK
     Y0, warm = _placement.warm_starts(C[:nm], Y[:nm], ok, Cn)
-    return (CONTINUE, V, H, bound, best, best_round, Cn, En, Y0, warm)
+    return (CONTINUE, V, H, bound, best, best_round, 0.0, Cn, En, Y0, warm)
 
 
 __all__ = ["CONTINUE", "DONE", "FALLBACK", "advance"]

@@ -131,17 +131,24 @@ def contact_modes(data: ExactData, W: np.ndarray) -> np.ndarray:
     """Contact modes ``(n, k)`` of local forces ``W`` ``(n, k, 3)``: ``"broken"`` (force below
     MODE_EPS of the largest), ``"sliding"`` (on the cone boundary to MODE_EPS; every acting
     frictionless contact) or ``"sticking"`` (strictly inside)."""
-    wt = np.hypot(W[..., 1], W[..., 2])
-    hi, lo = W[..., 0] + wt, W[..., 0] - wt
-    top = hi.max(axis=1, keepdims=True)
-    broken = hi <= MODE_EPS * top
-    sliding = ~broken & ((lo <= MODE_EPS * hi) | (data.mu[None, :] == 0.0))
-    # the names picked by index from one object array: np.where over strings builds fixed-width
-    # string arrays first, several times the cost for a few hundred directions
-    return _MODE_NAMES[np.where(broken, 0, np.where(sliding, 1, 2))]
+    return _MODE_NAMES[_mode_codes(data, W)]
 
 
-_MODE_NAMES = np.array(["broken", "sliding", "sticking"], dtype=object)
+def _mode_codes(data: ExactData, W: np.ndarray) -> np.ndarray:
+    """:func:`contact_modes` as indices into ``_MODE_NAMES`` (0 broken, 1 sliding, 2 sticking)."""
+    w0, w1, w2 = W[..., 0], W[..., 1], W[..., 2]
+    wt = np.sqrt(w1 * w1 + w2 * w2)
+    hi, lo = w0 + wt, w0 - wt
+    broken = hi <= MODE_EPS * hi.max(axis=1, keepdims=True)
+    sliding = (lo <= MODE_EPS * hi) | (data.mu == 0.0)
+    # 0 broken, else 1 sliding, else 2 sticking
+    return 2 - (sliding | broken).view(np.int8) - broken.view(np.int8)
+
+
+# the names picked by index from one object array: np.where over strings builds fixed-width
+# string arrays first, several times the cost for a few hundred directions ("" for a direction
+# without a certified point)
+_MODE_NAMES = np.array(["broken", "sliding", "sticking", ""], dtype=object)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -398,36 +405,37 @@ def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
              np.zeros((n, run.S.Y.shape[1])),  # 4 dual components, or 4 + r with limit rows
              np.full((n, 2), np.nan), np.zeros(n, np.int64))
     S = Supports.join(run.S, extra, N)
-    return dataclasses.replace(run, S=S, outer=outer, bound=bound), n
+    return dataclasses.replace(run, S=S, outer=outer, bound=bound, excess=None), n
 
 
 def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: dict) -> ExactSection:
     """The :class:`ExactSection` of a refinement: status, degenerate inner sets and any
     relaxation decided in scaled units, then everything mapped to the world section frame."""
-    S, k, L = run.S, len(data.B), data.length
-    has_p = np.all(np.isfinite(S.P), axis=1)
-    forces = np.einsum("nir,irx->nix", S.W, data.J) * data.scale
+    S, L = run.S, data.length
+    has_p = np.isfinite(S.P[:, 0]) & np.isfinite(S.P[:, 1])
+    forces = _world_forces(data, S.W)
     forces[~has_p] = np.nan
-    modes = np.full((len(S.C), k), "", dtype=object)
-    if has_p.any():
-        modes[has_p] = contact_modes(data, S.W[has_p])
-    rays = _extreme_rays(S.rays[np.all(np.isfinite(S.rays), axis=1)])
+    codes = _mode_codes(data, S.W)  # rows without a point (zero forces) get "" below
+    codes[~has_p] = 3
+    modes = _MODE_NAMES[codes]
+    rays = _extreme_rays(S.rays[np.isfinite(S.rays[:, 0]) & np.isfinite(S.rays[:, 1])])
 
-    def section(inner, outer, bound, status, converged, S):
-        return ExactSection(inner, outer, bound * L, tol=tol, directions=S.C, values=_world_values(data, S),
+    def section(inner, outer, bound, status, converged, S, values):
+        return ExactSection(inner, outer, bound * L, tol=tol, directions=S.C, values=values,
                             points=data.to_world(S.P), forces=forces, modes=modes, rays=rays, status=status,
                             converged=converged, frame=data.frame, solver=solver, stats=stats,
                             window=run.half * L)
 
     if run.empty:
         e = ConvexPolygon.empty()
-        return section(e, e, 0.0, "empty", True, S)
+        return section(e, e, 0.0, "empty", True, S, _world_values(data, S))
     stol = tol / L
     outer, inner, bound = run.outer, run.inner, run.bound
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
-    excess = _excess(inner, S)
+    # measured by the compiled rounds, which know the half-planes' angular order
+    excess = _excess(inner, S) if run.excess is None else run.excess
     if excess > 0.0:
         # ill-conditioned sections (huge or degenerate ones, with duals ~1e8) certify points and
         # half-planes that agree only to |y| x residual: relax the half-planes until every
@@ -451,9 +459,20 @@ def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: di
             inner = inner[[np.argmin(t), np.argmax(t)]]
         # the smaller inner set is farther from outer: the bound is measured again
         bound = max(bound, float(_plane.distance_scan(outer, np.ascontiguousarray(inner))[0].max()))
-    outer_poly = _outer_polygon(data, S, outer, run.half)
-    inner_poly = _hull_polygon(data.to_world(inner))
-    return section(inner_poly, outer_poly, bound, status, bound <= stol, S)
+    values = _world_values(data, S)
+    outer_poly = _outer_polygon(data, S, values, outer, run.half)
+    inner_poly = _ring_polygon(data.to_world(inner))
+    return section(inner_poly, outer_poly, bound, status, bound <= stol, S, values)
+
+
+def _world_forces(data: ExactData, W: np.ndarray) -> np.ndarray:
+    """World forces ``(n, k, 3)`` (N) of local forces ``W`` ``(n, k, 3)``: ``J_i^T w_i`` scaled by
+    the wrench's size, one small matrix product per contact (an einsum over all is ~5x slower)."""
+    F = np.empty(W.shape)
+    for i in range(W.shape[1]):
+        np.matmul(W[:, i, :], data.J[i], out=F[:, i, :])
+    F *= data.scale
+    return F
 
 
 def _world_values(data: ExactData, S: Supports) -> np.ndarray:
@@ -475,27 +494,27 @@ def _excess(P: np.ndarray, S: Supports) -> float:
                            - S.outer[ok]).max()))
 
 
-def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> ConvexPolygon:
+def _outer_polygon(data: ExactData, S: Supports, values: np.ndarray, V: np.ndarray,
+                   half: float) -> ConvexPolygon:
     """The outer bound in world units with the certified half-planes themselves as its
-    half-plane form (and the window's when clipped), not normals recomputed from its vertices,
-    which micro-edges between near-parallel half-planes would make inaccurate; vertices from the
-    clipping (ccw, scaled units ``V``)."""
+    half-plane form (``values``: their world offsets; and the window's when clipped), not
+    normals recomputed from its vertices, which micro-edges between near-parallel half-planes
+    would make inaccurate; vertices from the clipping (ccw hull, scaled units ``V``)."""
     Vw = np.ascontiguousarray(data.to_world(V), dtype=float)
     if len(V) < 3 or not np.all(np.isfinite(Vw)):
         return ConvexPolygon.from_points(Vw)
     # the clipping's micro-edges between near-parallel half-planes can leave a vertex turning
-    # back by rounding (~1e-8 rad): its hull drops it, only ever enlarging this outer bound,
-    # and keeps the remaining vertices on their certified lines. The compiled hull of
-    # _hull_polygon, whose ring the polygon's own check below verifies (from_points if it
-    # refuses it)
-    H = _plane.ring(Vw, 8 * np.finfo(float).eps * float(np.abs(Vw).max()))
+    # back by rounding (~1e-8 rad): the hull V drops it, only ever enlarging this outer bound,
+    # and keeps the remaining vertices on their certified lines. Vertices a few ulps apart
+    # (whose edge normal would be noise) are merged as from_points merges them (_ring); the
+    # polygon's own check below verifies the ring (_hull_polygon's if it refuses it)
+    H = _ring(Vw)
     if len(H) < 3:
         return ConvexPolygon.from_points(Vw)
     ok = np.isfinite(S.outer)
-    window = uniform(4)
+    window = _WINDOW_DIRS
     N = np.vstack([S.C[ok], window])  # the window (redundant unless the outer bound reaches it)
-    h = np.concatenate([_world_values(data, S)[ok],
-                        window @ data.origin + data.length * (window @ data.centre + half)])
+    h = np.concatenate([values[ok], window @ data.origin + data.length * (window @ data.centre + half)])
     order = np.argsort(np.arctan2(N[:, 1], N[:, 0]), kind="stable")  # angular order: the polygon
     N, h = N[order], h[order]  # check then runs in O(n + m log m) (stance2d.polygon._numbers)
     frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, H, np.zeros((0, 2)), H)]
@@ -508,6 +527,37 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
         if len(H) < 3:
             return ConvexPolygon.from_points(Vw)
         return ConvexPolygon(frozen[0], frozen[1], _readonly(H), frozen[3], False, _readonly(H))
+
+
+_WINDOW_DIRS = uniform(4)
+_WINDOW_DIRS.setflags(write=False)
+
+
+def _ring(P: np.ndarray) -> np.ndarray:
+    """The ccw convex ring ``P`` ``(n, 2)`` (m; a hull mapped to world units) with consecutive
+    vertices within a few ulps of the coordinates merged, as :meth:`ConvexPolygon.from_points`
+    merges them (by :func:`stance3d.exact.plane.ring`; ``P`` itself when no two are that close,
+    the common case)."""
+    same = 8 * np.finfo(float).eps * float(np.abs(P).max())
+    d = np.abs(P[1:] - P[:-1])
+    if len(P) >= 2 and (((d[:, 0] <= same) & (d[:, 1] <= same)).any() or np.abs(P[0] - P[-1]).max() <= same):
+        return _plane.ring(np.ascontiguousarray(P), same)
+    return P
+
+
+def _ring_polygon(P: np.ndarray) -> ConvexPolygon:
+    """The polygon of a ccw convex ring ``P`` (m; the inner hull mapped to world units) checked
+    by :meth:`ConvexPolygon.from_vertices` after :func:`_ring`; :func:`_hull_polygon` (a hull
+    again) if that check refuses it or it has fewer than 3 vertices."""
+    P = np.ascontiguousarray(P, dtype=float)
+    if len(P) >= 3 and np.all(np.isfinite(P)):
+        H = _ring(P)
+        if len(H) >= 3:
+            try:
+                return ConvexPolygon.from_vertices(H)
+            except StanceError:
+                pass
+    return _hull_polygon(P)
 
 
 def _hull_polygon(P: np.ndarray) -> ConvexPolygon:
@@ -532,12 +582,14 @@ def _shape(V: np.ndarray, tol: float) -> str:
     true section lies in the outer set, so one of diameter <= 2 tol is a point, and one whose
     area fits a strip of width 2 tol along its diameter is a segment (one or two contacts,
     Prop. 6.1)."""
-    far = V[np.argmax(np.hypot(V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]))]
-    diameter = float(np.max(np.hypot(V[:, 0] - far[0], V[:, 1] - far[1])))
+    x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
+    far = int(np.argmax(x * x + y * y))
+    fx, fy = x - x[far], y - y[far]
+    diameter = math.sqrt(float(np.max(fx * fx + fy * fy)))
     if diameter <= 2.0 * tol:
         return "point"
-    x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))) if len(V) >= 3 else 0.0
+    # the shoelace sum about V[0] (its wrap-around terms vanish there)
+    area = 0.5 * abs(float(np.dot(x[:-1], y[1:]) - np.dot(y[:-1], x[1:]))) if len(V) >= 3 else 0.0
     return "segment" if area <= 2.0 * tol * diameter else "polygon"
 
 
