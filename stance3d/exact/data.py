@@ -14,11 +14,13 @@ poses the same numbers (to rounding), and costs the same at the same relative to
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import Stance, tangent_frame
+from ..contact import Stance
 from ..problem import Wrench3, _rows, as_stance, as_wrench3, section_frame
 
 
@@ -61,40 +63,66 @@ def length_scale(stance: Stance) -> tuple[np.ndarray, float]:
     contacts coincide: one point has no size, and its section is that point or nothing)."""
     stance = as_stance(stance)
     centroid = stance.positions.mean(axis=0)
-    size = float(np.max(np.linalg.norm(stance.positions - centroid, axis=1)))
+    d = stance.positions - centroid
+    size = math.sqrt(float(np.max(np.einsum("ij,ij->i", d, d))))
     return centroid, (size if size > 0.0 and np.isfinite(size) else 1.0)
+
+
+@functools.cache
+def _axes(k: int) -> np.ndarray:
+    """The three world axes as each of ``k`` contacts' generators ``(3 k, 3)`` (read-only)."""
+    g = np.ascontiguousarray(np.tile(np.eye(3), (k, 1)))
+    g.setflags(write=False)
+    return g
+
+
+def local_axes(normals: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """``J`` ``(k, 3, 3)``: rows ``n_i``, ``mu_i t1_i``, ``mu_i t2_i`` for unit normals ``(k, 3)``
+    with ``(t1, t2)`` the documented tangent frame (:func:`stance3d.contact.tangent_frame`, by
+    the same arithmetic on Python floats: numpy's per-call cost on these (k, 3) arrays, ~40 us
+    there, is a few percent of a whole small section). ``t1`` is ``e_x`` (``e_y`` within ~25 deg
+    of ``e_x``) less its normal component, normalised, and ``t2 = n x t1``."""
+    rows = []
+    for (n0, n1, n2), m in zip(normals.tolist(), mu.tolist(), strict=True):
+        x = abs(n0) < 0.9
+        d = n0 if x else n1  # ref . n (its other terms are exact zeros)
+        a0, a1, a2 = (1.0 if x else 0.0) - d * n0, (0.0 if x else 1.0) - d * n1, -(d * n2)
+        r = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        a0, a1, a2 = a0 / r, a1 / r, a2 / r
+        rows.append(((n0, n1, n2), (m * a0, m * a1, m * a2),
+                     (m * (n1 * a2 - n2 * a1), m * (n2 * a0 - n0 * a2), m * (n0 * a1 - n1 * a0))))
+    return np.array(rows).reshape(len(rows), 3, 3)
 
 
 def exact_data(stance: Stance, wrench: Wrench3 | None = None) -> ExactData:
     """Build :class:`ExactData` in units of :func:`length_scale` (module docstring)."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     k = len(stance)
-    fnorm = float(np.linalg.norm(w.force))
-    frame = section_frame(w.force)
+    f = w.force
+    fnorm = math.sqrt(float(f @ f))
+    frame = section_frame(f)
     centroid, L = length_scale(stance)
     scaled = (stance.positions - centroid) / L
-    pts = np.ascontiguousarray(np.repeat(scaled, 3, axis=0))
-    g = np.ascontiguousarray(np.tile(np.eye(3), (k, 1)))
-    A, b, Lrows, off = _rows(pts, g, frame, w.torque / (fnorm * L))
-    t1, t2 = tangent_frame(stance.normals)
-    mu = stance.mu[:, None]
-    J = np.stack([stance.normals, mu * t1, mu * t2], axis=1)  # (k, 3, 3), rows
-    A3 = A.reshape(4, k, 3).transpose(1, 2, 0)  # (k, 3 axes, 4)
-    L3 = Lrows.reshape(2, k, 3).transpose(1, 2, 0)
-    B = np.ascontiguousarray(np.einsum("irx,ixp->irp", J, A3))
-    E = np.ascontiguousarray(np.einsum("irx,ixp->irp", J, L3))
+    A, b, Lrows, off = _rows(np.repeat(scaled, 3, axis=0), _axes(k), frame, w.torque / (fnorm * L))
+    J = local_axes(stance.normals, stance.mu)
+    # B_i = J_i A_i, E_i = J_i L_i with A_i (3 axes, 4) and L_i (3 axes, 2) contact i's columns
+    B = np.matmul(J, A.reshape(4, k, 3).transpose(1, 2, 0))
+    E = np.ascontiguousarray(np.matmul(J, Lrows.reshape(2, k, 3).transpose(1, 2, 0)))
     centre = frame[:2] @ scaled.mean(axis=0)
     # Rotate the dual to the eigenvectors of sum B_i^T B_i and zero its null directions exactly
     # (one contact, two contacts without friction, ...): there b's component is rounding when
     # forces can balance the wrench, and the barrier would otherwise follow t b.y along a
     # direction that changes no cone -- or it is real, and the wrench cannot be balanced at all.
-    lam, V = np.linalg.eigh(np.einsum("irp,irq->pq", B, B))
-    B = np.ascontiguousarray(B @ V)
+    flat = B.reshape(3 * k, 4)
+    lam, V = np.linalg.eigh(flat.T @ flat)
+    B = np.ascontiguousarray((flat @ V).reshape(k, 3, 4))
     b = V.T @ b
     null = lam <= 1e-24 * lam.max()  # rounding leaves ~1e-32 of the largest in a true null direction
-    unreachable = float(np.abs(b[null]).max()) if null.any() else 0.0
-    B[:, :, null] = 0.0
-    b[null] = 0.0
+    unreachable = 0.0
+    if null.any():
+        unreachable = float(np.abs(b[null]).max())
+        B[:, :, null] = 0.0
+        b[null] = 0.0
     return ExactData(B, E, b, off, J, frame, fnorm, centre, stance.mu.copy(), frame[:2] @ centroid, L,
                      unreachable)
 
