@@ -268,15 +268,16 @@ def joined(br: Bracket, C: np.ndarray, expect: np.ndarray | None, res: tuple) ->
 
 
 def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_window: float, n0: int = 8,
-           seed: Callable[[], np.ndarray] | None = None) -> Refinement:
+           seed: Callable[[], np.ndarray] | None = None, compiled: bool = True) -> Refinement:
     """The adaptive loop (module docstring) to a gap of ``tol``, in the scaled units of
     ``data``; ``window`` the initial half-width of the square an unbounded section is clipped
     to, ``max_window`` the largest a bounded one grows it to. It stops at ``tol``, when the
     bound has not improved by 0.1% for ``STALL_ROUNDS`` rounds (support gaps that cannot close
     -- a reference solver's tolerance -- would double the directions each round), after
     ``MAX_ROUNDS`` rounds or past ``MAX_SOLVES`` directions. :func:`refinement` is the same loop
-    as a generator, for callers that solve many stances' directions together."""
-    run = refinement(data, tol, window, max_window, n0, seed)
+    as a generator, for callers that solve many stances' directions together. ``compiled``:
+    whether the rounds that can run compiled do (:func:`refinement`; the same steps)."""
+    run = refinement(data, tol, window, max_window, n0, seed, compiled)
     request = next(run)
     try:
         while True:
@@ -286,17 +287,23 @@ def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_windo
 
 
 def refinement(data: ExactData, tol: float, window: float, max_window: float, n0: int = 8,
-               seed: Callable[[], np.ndarray] | None = None) -> Generator[tuple, tuple, Refinement]:
+               seed: Callable[[], np.ndarray] | None = None,
+               compiled: bool = True) -> Generator[tuple, tuple, Refinement]:
     """:func:`refine` as a generator: it yields the oracle's arguments ``(C, Y0, warm)`` for
     each round, is sent the oracle's outputs, and returns the :class:`Refinement`. The rounds
     run compiled (:func:`stance3d.exact.rounds.advance`) while every direction is bounded and
-    certified, and interpreted from the first round that is not (the same steps either way)."""
+    certified, and interpreted from the first round that is not (the same steps either way;
+    ``compiled=False``: every round interpreted)."""
     C = uniform(n0)
     res = yield C, np.zeros((n0, 4)), np.zeros(n0, np.bool_)
-    state = yield from _compiled_rounds(data, C, res, tol, window, max_window)
-    if isinstance(state, Refinement):
-        return state
-    br, C, res = state
+    if compiled:
+        state = yield from _compiled_rounds(data, C, res, tol, window, max_window)
+        if isinstance(state, Refinement):
+            return state
+        br, C, res = state
+    else:
+        br = Bracket(Supports.join(None, res, C), _plane.box(data.centre, window), np.zeros((0, 2)),
+                     np.zeros((0, 2)), window, expect=np.full(n0, np.inf))
     return (yield from _rounds(data, br, C, res, tol, max_window, n0, seed))
 
 
