@@ -340,7 +340,7 @@ class _Store:
     DTYPES = (float, np.int64, float, float, float, float, float, np.int64)
 
     def __init__(self, C: np.ndarray, res: tuple):
-        cap = max(256, 4 * len(C))
+        cap = max(1024, 4 * len(C))  # most sections need fewer rows: one allocation
         self.arrays = [np.empty((cap, *np.shape(x)[1:]), dtype=t)
                        for x, t in zip((C, *res), self.DTYPES, strict=True)]
         self.expect = np.empty(cap)

@@ -79,15 +79,18 @@ POLYHEDRAL_SLACK = 1e-9
 
 
 def native_oracle(data: ExactData, tol: float):
-    """Support solves by :func:`stance3d.exact.barrier.support_batch`, to a per-direction gap of
-    ``tol / 10`` (scaled units)."""
-    t_final = _t_final(len(data.B), tol)
+    """Support solves by :func:`stance3d.exact.barrier.support_multi` (one stance's call, as
+    :func:`stance3d.exact.barrier.support_batch` makes it, with the stance's arrays stacked
+    once rather than every round), to a per-direction gap of ``tol / 10`` (scaled units)."""
     # warm starts go straight to the final t: 13 Newton steps per solve instead of 22 when
     # staged from 1e5, and the few that stall there are caught by their gap and redone cold
-    t_warm = t_final
+    t = np.array([_t_final(len(data.B), tol)])
+    one = [np.ascontiguousarray(x, dtype=float)[None] for x in (data.B, data.E, data.b, data.offset)]
 
     def oracle(C, Y0, warm):
-        return kb.support_batch(data.B, data.E, data.b, data.offset, C, Y0, warm, t_final, t_warm)
+        C, Y0 = np.ascontiguousarray(C, dtype=float), np.ascontiguousarray(Y0, dtype=float)
+        return kb.support_multi(*one, np.zeros(len(C), dtype=np.int64), C, Y0,
+                                np.ascontiguousarray(warm, dtype=np.bool_), t, t)
 
     return oracle
 
@@ -335,15 +338,24 @@ def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol
         run = refinement(data, tol / length, WINDOW / length, MAX_WINDOW / length,
                          seed=functools.partial(_seed_points, data, st, wrench))
         jobs[i] = [data, run, _t_final(len(data.B), tol / length), next(run)]
+    # each size's stances stacked once (a finished stance's rows stay, unused)
+    sizes_of = sorted({len(job[0].B) for job in jobs.values()})
+    stacks = {}
+    for k in sizes_of:
+        members = [i for i, job in jobs.items() if len(job[0].B) == k]
+        datas = [jobs[i][0] for i in members]
+        stacks[k] = ({i: r for r, i in enumerate(members)},
+                     *(np.stack([getattr(d, f) for d in datas]) for f in ("B", "E", "b", "offset")),
+                     np.array([jobs[i][2] for i in members]))
     while jobs:
-        for k in sorted({len(job[0].B) for job in jobs.values()}):
-            group = [i for i, job in jobs.items() if len(job[0].B) == k]
-            datas, reqs = [jobs[i][0] for i in group], [jobs[i][3] for i in group]
+        for k in sizes_of:
+            row, B, E, b, off, t = stacks[k]
+            group = [i for i in jobs if len(jobs[i][0].B) == k]
+            if not group:
+                continue
+            reqs = [jobs[i][3] for i in group]
             sizes = [len(r[0]) for r in reqs]
-            t = np.array([jobs[i][2] for i in group])
-            res = kb.support_multi(np.stack([d.B for d in datas]), np.stack([d.E for d in datas]),
-                                   np.stack([d.b for d in datas]), np.stack([d.offset for d in datas]),
-                                   np.repeat(np.arange(len(group)), sizes),
+            res = kb.support_multi(B, E, b, off, np.repeat(np.array([row[i] for i in group]), sizes),
                                    np.ascontiguousarray(np.vstack([r[0] for r in reqs])),
                                    np.ascontiguousarray(np.vstack([r[1] for r in reqs])),
                                    np.concatenate([r[2] for r in reqs]), t, t)
