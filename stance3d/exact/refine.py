@@ -20,7 +20,10 @@ points), :func:`gap` (the bound, with exact scans where the local descent is sta
 :func:`next_directions`; :func:`refine` runs rounds until the bound is below ``tol``, stalls or a
 limit is reached. :func:`refinement` is the same loop as a generator (it yields each round's
 directions and is sent the oracle's answers), which :func:`stance3d.exact.section.exact_sections`
-drives for many stances at once.
+drives for many stances at once. While every direction is bounded and certified (the common
+case) a round's steps run in one compiled call (:func:`stance3d.exact.rounds.advance`, on the
+supports kept in growing buffers, :class:`_Store`); the first round that is not is handed, with
+the state before it, to the interpreted steps above, which finish the refinement.
 """
 
 from __future__ import annotations
