@@ -127,3 +127,17 @@ def test_a_round_that_is_not_bounded_hands_over_to_the_interpreted_rounds(monkey
     assert np.array_equal(a.S.C, b.S.C) and np.array_equal(a.S.outer, b.S.outer, equal_nan=True)
     E = s3.cross_section(stance, friction="exact", tol=1e-6)
     assert E.status == "unbounded" and len(E.rays)
+
+
+def test_a_hand_over_in_a_later_round_carries_the_state_on(monkeypatch):
+    """Two contacts at tol 1e-9 (a sliver whose bound stalls): compiled rounds, then a round that
+    needs the interpreted steps (an exact scan of the gap); the interpreted rounds carry on from
+    the state the compiled ones left, and the refinement is the interpreted one's (same solves,
+    rounds and bound)."""
+    stance = random_stance(11, k_range=(2, 4), tilt_max=70.0, mu_range=(0.05, 1.5))
+    assert len(stance) == 2
+    (a, b), codes = _both(stance, 1e-9, monkeypatch)
+    assert rounds.FALLBACK in codes and codes.index(rounds.FALLBACK) >= 1, codes
+    assert codes[:codes.index(rounds.FALLBACK)] == [rounds.CONTINUE] * codes.index(rounds.FALLBACK)
+    assert len(a.S.C) == len(b.S.C) and a.rounds == b.rounds and a.bound == b.bound
+    assert a.excess is None  # measured by the interpreted result, as for any hand-over
