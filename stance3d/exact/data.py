@@ -94,14 +94,16 @@ def local_axes(normals: np.ndarray, mu: np.ndarray) -> np.ndarray:
     return np.array(rows).reshape(len(rows), 3, 3)
 
 
-def exact_data(stance: Stance, wrench: Wrench3 | None = None) -> ExactData:
-    """Build :class:`ExactData` in units of :func:`length_scale` (module docstring)."""
+def exact_data(stance: Stance, wrench: Wrench3 | None = None,
+               scale: tuple[np.ndarray, float] | None = None) -> ExactData:
+    """Build :class:`ExactData` in units of :func:`length_scale` (module docstring; ``scale``:
+    its value for ``stance`` when the caller has it already)."""
     stance, w = as_stance(stance), as_wrench3(wrench)
     k = len(stance)
     f = w.force
     fnorm = math.sqrt(float(f @ f))
     frame = section_frame(f)
-    centroid, L = length_scale(stance)
+    centroid, L = length_scale(stance) if scale is None else scale
     scaled = (stance.positions - centroid) / L
     A, b, Lrows, off = _rows(np.repeat(scaled, 3, axis=0), _axes(k), frame, w.torque / (fnorm * L))
     J = local_axes(stance.normals, stance.mu)

@@ -280,9 +280,10 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
     centroid, :func:`stance3d.exact.data.length_scale`): the problem is solved in units of ``L``,
     so the cost depends on ``tol / L`` only, and smaller relative gaps are refused."""
     stance = as_stance(stance)
-    _, length = length_scale(stance)
+    scale = length_scale(stance)
+    length = scale[1]
     _check(tol, solver, length)
-    data = exact_data(stance, wrench)
+    data = exact_data(stance, wrench, scale)
     stol = tol / length
     stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0, "length_scale": length}
     if data.unreachable > 1e-12:
@@ -329,9 +330,11 @@ def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol
     out: list[ExactSection | None] = [None] * len(stances)
     jobs: dict[int, list] = {}  # stance index -> [data, refinement generator, t_final, request]
     for i, st in enumerate(stances):
-        _, length = length_scale(st)
+        scale = length_scale(st)
+        length = scale[1]
         _check(tol, solver, length)
-        data = exact_data(st, wrench) if solver == "native" and not st.mu.max(initial=0.0) > RAY_MU else None
+        native = solver == "native" and not st.mu.max(initial=0.0) > RAY_MU
+        data = exact_data(st, wrench, scale) if native else None
         if data is None or data.unreachable > 1e-12:
             out[i] = exact_section(st, wrench, tol, solver)
             continue
@@ -424,11 +427,12 @@ def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: di
     """The :class:`ExactSection` of a refinement: status, degenerate inner sets and any
     relaxation decided in scaled units, then everything mapped to the world section frame."""
     S, L = run.S, data.length
-    has_p = np.isfinite(S.P[:, 0]) & np.isfinite(S.P[:, 1])
+    has_p = np.isfinite(S.P).all(axis=1)
     forces = _world_forces(data, S.W)
-    forces[~has_p] = np.nan
     codes = _mode_codes(data, S.W)  # rows without a point (zero forces) get "" below
-    codes[~has_p] = 3
+    if not has_p.all():
+        forces[~has_p] = np.nan
+        codes[~has_p] = 3
     modes = _MODE_NAMES[codes]
     rays = _extreme_rays(S.rays[np.isfinite(S.rays[:, 0]) & np.isfinite(S.rays[:, 1])])
 
