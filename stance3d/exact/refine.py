@@ -20,7 +20,10 @@ points), :func:`gap` (the bound, with exact scans where the local descent is sta
 :func:`next_directions`; :func:`refine` runs rounds until the bound is below ``tol``, stalls or a
 limit is reached. :func:`refinement` is the same loop as a generator (it yields each round's
 directions and is sent the oracle's answers), which :func:`stance3d.exact.section.exact_sections`
-drives for many stances at once.
+drives for many stances at once. While every direction is bounded and certified (the common
+case) a round's steps run in one compiled call (:func:`stance3d.exact.rounds.advance`, on the
+supports kept in growing buffers, :class:`_Store`); the first round that is not is handed, with
+the state before it, to the interpreted steps above, which finish the refinement.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ import numpy as np
 from . import barrier as kb
 from . import placement as _placement
 from . import plane as _plane
+from . import rounds as _rounds_kernel
 from .data import ExactData
 
 MAX_ROUNDS = 80
@@ -114,7 +118,9 @@ class Refinement:
     """What :func:`refine` ends with: the supports ``S``, the outer and inner vertices (scaled
     units; ``None`` when ``empty``), the certified ``bound`` on their gap, the ``rounds``, the
     window's half-width ``half``, the half-planes' relaxation ``relaxed`` and whether the
-    certified half-planes have an empty intersection (``empty``)."""
+    certified half-planes have an empty intersection (``empty``); ``excess``, when the
+    compiled rounds measured it, the largest violation of the certified half-planes by the
+    inner vertices (``None``: not measured)."""
 
     S: Supports
     outer: np.ndarray | None
@@ -124,6 +130,7 @@ class Refinement:
     half: float
     relaxed: float
     empty: bool = False
+    excess: float | None = None
 
 
 def cut(data: ExactData, br: Bracket, C: np.ndarray, h: np.ndarray) -> Bracket | None:
@@ -264,15 +271,16 @@ def joined(br: Bracket, C: np.ndarray, expect: np.ndarray | None, res: tuple) ->
 
 
 def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_window: float, n0: int = 8,
-           seed: Callable[[], np.ndarray] | None = None) -> Refinement:
+           seed: Callable[[], np.ndarray] | None = None, compiled: bool = True) -> Refinement:
     """The adaptive loop (module docstring) to a gap of ``tol``, in the scaled units of
     ``data``; ``window`` the initial half-width of the square an unbounded section is clipped
     to, ``max_window`` the largest a bounded one grows it to. It stops at ``tol``, when the
     bound has not improved by 0.1% for ``STALL_ROUNDS`` rounds (support gaps that cannot close
     -- a reference solver's tolerance -- would double the directions each round), after
     ``MAX_ROUNDS`` rounds or past ``MAX_SOLVES`` directions. :func:`refinement` is the same loop
-    as a generator, for callers that solve many stances' directions together."""
-    run = refinement(data, tol, window, max_window, n0, seed)
+    as a generator, for callers that solve many stances' directions together. ``compiled``:
+    whether the rounds that can run compiled do (:func:`refinement`; the same steps)."""
+    run = refinement(data, tol, window, max_window, n0, seed, compiled)
     request = next(run)
     try:
         while True:
@@ -282,14 +290,31 @@ def refine(data: ExactData, oracle: Oracle, tol: float, window: float, max_windo
 
 
 def refinement(data: ExactData, tol: float, window: float, max_window: float, n0: int = 8,
-               seed: Callable[[], np.ndarray] | None = None) -> Generator[tuple, tuple, Refinement]:
+               seed: Callable[[], np.ndarray] | None = None,
+               compiled: bool = True) -> Generator[tuple, tuple, Refinement]:
     """:func:`refine` as a generator: it yields the oracle's arguments ``(C, Y0, warm)`` for
-    each round, is sent the oracle's outputs, and returns the :class:`Refinement`."""
+    each round, is sent the oracle's outputs, and returns the :class:`Refinement`. The rounds
+    run compiled (:func:`stance3d.exact.rounds.advance`) while every direction is bounded and
+    certified, and interpreted from the first round that is not (the same steps either way;
+    ``compiled=False``: every round interpreted)."""
     C = uniform(n0)
     res = yield C, np.zeros((n0, 4)), np.zeros(n0, np.bool_)
-    S = Supports.join(None, res, C)
-    br = Bracket(S, _plane.box(data.centre, window), np.zeros((0, 2)), np.zeros((0, 2)), window,
-                 expect=np.full(n0, np.inf))
+    if compiled:
+        state = yield from _compiled_rounds(data, C, res, tol, window, max_window)
+        if isinstance(state, Refinement):
+            return state
+        br, C, res = state
+    else:
+        br = Bracket(Supports.join(None, res, C), _plane.box(data.centre, window), np.zeros((0, 2)),
+                     np.zeros((0, 2)), window, expect=np.full(n0, np.inf))
+    return (yield from _rounds(data, br, C, res, tol, max_window, n0, seed))
+
+
+def _rounds(data: ExactData, br: Bracket, C: np.ndarray, res: tuple, tol: float, max_window: float, n0: int,
+            seed: Callable[[], np.ndarray] | None) -> Generator[tuple, tuple, Refinement]:
+    """The interpreted rounds from ``br``, whose supports end with the directions ``C`` just
+    solved (the oracle's outputs ``res``): cut, window, inner bound, gap, stopping rules, the
+    next directions and their solves, until a stopping rule."""
     while True:
         cut_br = cut(data, br, C, res[1])
         if cut_br is None:
@@ -308,6 +333,69 @@ def refinement(data: ExactData, tol: float, window: float, max_window: float, n0
             return done
         Y0, warm = _warm_starts(br.S.C, br.S.Y, br.S.status == kb.OK, C)
         br, res = joined(br, C, expect, (yield C, Y0, warm))
+
+
+class _Store:
+    """The support arrays of a refinement in buffers with room to grow (rows ``0 .. n - 1``
+    used; the fields of :class:`Supports`, then the predicted gaps ``expect``), and the sorted
+    angles of the solved directions with their rows (kept by :func:`stance3d.exact.rounds.advance`)."""
+
+    DTYPES = (float, np.int64, float, float, float, float, float, np.int64)
+
+    def __init__(self, C: np.ndarray, res: tuple):
+        cap = max(1024, 4 * len(C))  # most sections need fewer rows: one allocation
+        self.arrays = [np.empty((cap, *np.shape(x)[1:]), dtype=t)
+                       for x, t in zip((C, *res), self.DTYPES, strict=True)]
+        self.expect = np.empty(cap)
+        self.ang = np.empty(cap)
+        self.idx = np.empty(cap, dtype=np.int64)
+        self.n = 0
+
+    def put(self, C: np.ndarray, res: tuple, expect: np.ndarray) -> None:
+        """Append the directions ``C`` with the oracle's outputs ``res`` and predicted gaps."""
+        n, m = self.n, len(C)
+        if n + m > len(self.expect):
+            cap = max(2 * len(self.expect), n + m)
+            grow = lambda a: np.concatenate([a[:n], np.empty((cap - n, *a.shape[1:]), a.dtype)])  # noqa: E731
+            self.arrays = [grow(a) for a in self.arrays]
+            self.expect, self.ang, self.idx = grow(self.expect), grow(self.ang), grow(self.idx)
+        for a, x in zip(self.arrays, (C, *res), strict=True):
+            a[n:n + m] = x
+        self.expect[n:n + m] = expect
+        self.n = n + m
+
+    def supports(self) -> Supports:
+        return Supports(*(a[:self.n] for a in self.arrays))
+
+
+def _compiled_rounds(data: ExactData, C: np.ndarray, res: tuple, tol: float, window: float,
+                     max_window: float) -> Generator[tuple, tuple, Refinement | tuple]:
+    """The rounds by :func:`stance3d.exact.rounds.advance` from the first solves ``C`` (outputs
+    ``res``): a :class:`Refinement` when they reach a stopping rule, else (the first round that
+    is not bounded and certified) the :class:`Bracket` before that round with the directions
+    just solved and their outputs, for :func:`_rounds` to carry on from."""
+    store = _Store(C, res)
+    store.put(C, res, np.full(len(C), np.inf))
+    outer, hull = _plane.box(data.centre, window), np.zeros((0, 2))
+    best, best_round, rounds, n = np.inf, 0, 1, 0
+    A = store.arrays
+    while True:
+        code, V, H, bound, best_, best_round_, excess, C_new, expect, Y0, warm = _rounds_kernel.advance(
+            A[0], A[2], A[3], A[5], A[1], store.expect, store.ang, store.idx, n, store.n - n, outer, hull,
+            data.centre, window, max_window, tol, best, best_round, rounds, MAX_ROUNDS, STALL_ROUNDS,
+            MAX_SOLVES, ANGLE_TOL, SPLIT_MARGIN, MAX_SPLIT, HELD)
+        if code == _rounds_kernel.FALLBACK:
+            S = store.supports()
+            return Bracket(S, outer, hull, hull, window, best=best, best_round=best_round, rounds=rounds,
+                           expect=store.expect[:store.n]), C, res
+        if code == _rounds_kernel.DONE:
+            return Refinement(store.supports(), V, H, bound, rounds, window, 0.0, excess=excess)
+        outer, hull, best, best_round = V, H, best_, best_round_
+        C, n = C_new, store.n
+        res = yield C, Y0, warm
+        store.put(C, res, expect)
+        A = store.arrays
+        rounds += 1
 
 
 def _solved_angles(S: Supports) -> np.ndarray:
