@@ -7,6 +7,15 @@ BENCH_STAMP := $(VENV)/.installed-bench
 
 .PHONY: demo test lint bench clean
 
+# numba's cache keys a compiled kernel on its own source file only, so a kernel that calls
+# another file's kernel would reload stale machine code after that file changed (numba issue
+# 6845). The suite and the demo use a cache keyed by the hash of every package source instead:
+# an unchanged tree reuses it, any change recompiles, and older keys are removed.
+NUMBA_KEY := $(shell find stance2d stance3d robots -name '*.py' | LC_ALL=C sort | xargs cat | sha1sum | cut -c1-16)
+NUMBA_DIR := .numba-cache
+export NUMBA_CACHE_DIR := $(CURDIR)/$(NUMBA_DIR)/$(NUMBA_KEY)
+PRUNE_CACHE = find $(NUMBA_DIR) -mindepth 1 -maxdepth 1 ! -name $(NUMBA_KEY) -exec rm -rf {} + 2>/dev/null || true
+
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
@@ -16,10 +25,12 @@ $(STAMP): pyproject.toml
 # the main job: a quadruped on a 20 degree slope (its region, support polygon and CoM margin;
 # a top view PNG, a 3D scene .glb and the JSON analysis in stancelab-out/, replaced on a rerun)
 demo: $(STAMP)
+	@$(PRUNE_CACHE)
 	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out --force
 
 # one pytest worker per core (pytest-xdist): the suite is CPU-bound, and a 2-core machine halves it
 test: $(STAMP)
+	@$(PRUNE_CACHE)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 	$(BIN)/ruff check .
 
@@ -45,4 +56,4 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_first_call.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info $(NUMBA_DIR)
