@@ -79,15 +79,18 @@ POLYHEDRAL_SLACK = 1e-9
 
 
 def native_oracle(data: ExactData, tol: float):
-    """Support solves by :func:`stance3d.exact.barrier.support_batch`, to a per-direction gap of
-    ``tol / 10`` (scaled units)."""
-    t_final = _t_final(len(data.B), tol)
+    """Support solves by :func:`stance3d.exact.barrier.support_multi` (one stance's call, as
+    :func:`stance3d.exact.barrier.support_batch` makes it, with the stance's arrays stacked
+    once rather than every round), to a per-direction gap of ``tol / 10`` (scaled units)."""
     # warm starts go straight to the final t: 13 Newton steps per solve instead of 22 when
     # staged from 1e5, and the few that stall there are caught by their gap and redone cold
-    t_warm = t_final
+    t = np.array([_t_final(len(data.B), tol)])
+    one = [np.ascontiguousarray(x, dtype=float)[None] for x in (data.B, data.E, data.b, data.offset)]
 
     def oracle(C, Y0, warm):
-        return kb.support_batch(data.B, data.E, data.b, data.offset, C, Y0, warm, t_final, t_warm)
+        C, Y0 = np.ascontiguousarray(C, dtype=float), np.ascontiguousarray(Y0, dtype=float)
+        return kb.support_multi(*one, np.zeros(len(C), dtype=np.int64), C, Y0,
+                                np.ascontiguousarray(warm, dtype=np.bool_), t, t)
 
     return oracle
 
@@ -131,17 +134,24 @@ def contact_modes(data: ExactData, W: np.ndarray) -> np.ndarray:
     """Contact modes ``(n, k)`` of local forces ``W`` ``(n, k, 3)``: ``"broken"`` (force below
     MODE_EPS of the largest), ``"sliding"`` (on the cone boundary to MODE_EPS; every acting
     frictionless contact) or ``"sticking"`` (strictly inside)."""
-    wt = np.hypot(W[..., 1], W[..., 2])
-    hi, lo = W[..., 0] + wt, W[..., 0] - wt
-    top = hi.max(axis=1, keepdims=True)
-    broken = hi <= MODE_EPS * top
-    sliding = ~broken & ((lo <= MODE_EPS * hi) | (data.mu[None, :] == 0.0))
-    # the names picked by index from one object array: np.where over strings builds fixed-width
-    # string arrays first, several times the cost for a few hundred directions
-    return _MODE_NAMES[np.where(broken, 0, np.where(sliding, 1, 2))]
+    return _MODE_NAMES[_mode_codes(data, W)]
 
 
-_MODE_NAMES = np.array(["broken", "sliding", "sticking"], dtype=object)
+def _mode_codes(data: ExactData, W: np.ndarray) -> np.ndarray:
+    """:func:`contact_modes` as indices into ``_MODE_NAMES`` (0 broken, 1 sliding, 2 sticking)."""
+    w0, w1, w2 = W[..., 0], W[..., 1], W[..., 2]
+    wt = np.sqrt(w1 * w1 + w2 * w2)
+    hi, lo = w0 + wt, w0 - wt
+    broken = hi <= MODE_EPS * hi.max(axis=1, keepdims=True)
+    sliding = (lo <= MODE_EPS * hi) | (data.mu == 0.0)
+    # 0 broken, else 1 sliding, else 2 sticking
+    return 2 - (sliding | broken).view(np.int8) - broken.view(np.int8)
+
+
+# the names picked by index from one object array: np.where over strings builds fixed-width
+# string arrays first, several times the cost for a few hundred directions ("" for a direction
+# without a certified point)
+_MODE_NAMES = np.array(["broken", "sliding", "sticking", ""], dtype=object)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -270,9 +280,10 @@ def exact_section(stance: Stance, wrench: Wrench3 | None = None, tol: float = 1e
     centroid, :func:`stance3d.exact.data.length_scale`): the problem is solved in units of ``L``,
     so the cost depends on ``tol / L`` only, and smaller relative gaps are refused."""
     stance = as_stance(stance)
-    _, length = length_scale(stance)
+    scale = length_scale(stance)
+    length = scale[1]
     _check(tol, solver, length)
-    data = exact_data(stance, wrench)
+    data = exact_data(stance, wrench, scale)
     stol = tol / length
     stats = {"solver": solver, "solves": 0, "newton_steps": 0, "rounds": 0, "length_scale": length}
     if data.unreachable > 1e-12:
@@ -319,24 +330,35 @@ def exact_sections(stances: Sequence[Stance], wrench: Wrench3 | None = None, tol
     out: list[ExactSection | None] = [None] * len(stances)
     jobs: dict[int, list] = {}  # stance index -> [data, refinement generator, t_final, request]
     for i, st in enumerate(stances):
-        _, length = length_scale(st)
+        scale = length_scale(st)
+        length = scale[1]
         _check(tol, solver, length)
-        data = exact_data(st, wrench) if solver == "native" and not st.mu.max(initial=0.0) > RAY_MU else None
+        native = solver == "native" and not st.mu.max(initial=0.0) > RAY_MU
+        data = exact_data(st, wrench, scale) if native else None
         if data is None or data.unreachable > 1e-12:
             out[i] = exact_section(st, wrench, tol, solver)
             continue
         run = refinement(data, tol / length, WINDOW / length, MAX_WINDOW / length,
                          seed=functools.partial(_seed_points, data, st, wrench))
         jobs[i] = [data, run, _t_final(len(data.B), tol / length), next(run)]
+    # each size's stances stacked once (a finished stance's rows stay, unused)
+    sizes_of = sorted({len(job[0].B) for job in jobs.values()})
+    stacks = {}
+    for k in sizes_of:
+        members = [i for i, job in jobs.items() if len(job[0].B) == k]
+        datas = [jobs[i][0] for i in members]
+        stacks[k] = ({i: r for r, i in enumerate(members)},
+                     *(np.stack([getattr(d, f) for d in datas]) for f in ("B", "E", "b", "offset")),
+                     np.array([jobs[i][2] for i in members]))
     while jobs:
-        for k in sorted({len(job[0].B) for job in jobs.values()}):
-            group = [i for i, job in jobs.items() if len(job[0].B) == k]
-            datas, reqs = [jobs[i][0] for i in group], [jobs[i][3] for i in group]
+        for k in sizes_of:
+            row, B, E, b, off, t = stacks[k]
+            group = [i for i in jobs if len(jobs[i][0].B) == k]
+            if not group:
+                continue
+            reqs = [jobs[i][3] for i in group]
             sizes = [len(r[0]) for r in reqs]
-            t = np.array([jobs[i][2] for i in group])
-            res = kb.support_multi(np.stack([d.B for d in datas]), np.stack([d.E for d in datas]),
-                                   np.stack([d.b for d in datas]), np.stack([d.offset for d in datas]),
-                                   np.repeat(np.arange(len(group)), sizes),
+            res = kb.support_multi(B, E, b, off, np.repeat(np.array([row[i] for i in group]), sizes),
                                    np.ascontiguousarray(np.vstack([r[0] for r in reqs])),
                                    np.ascontiguousarray(np.vstack([r[1] for r in reqs])),
                                    np.concatenate([r[2] for r in reqs]), t, t)
@@ -398,36 +420,38 @@ def _polyhedral_cut(data: ExactData, run: Refinement, stance: Stance,
              np.zeros((n, run.S.Y.shape[1])),  # 4 dual components, or 4 + r with limit rows
              np.full((n, 2), np.nan), np.zeros(n, np.int64))
     S = Supports.join(run.S, extra, N)
-    return dataclasses.replace(run, S=S, outer=outer, bound=bound), n
+    return dataclasses.replace(run, S=S, outer=outer, bound=bound, excess=None), n
 
 
 def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: dict) -> ExactSection:
     """The :class:`ExactSection` of a refinement: status, degenerate inner sets and any
     relaxation decided in scaled units, then everything mapped to the world section frame."""
-    S, k, L = run.S, len(data.B), data.length
-    has_p = np.all(np.isfinite(S.P), axis=1)
-    forces = np.einsum("nir,irx->nix", S.W, data.J) * data.scale
-    forces[~has_p] = np.nan
-    modes = np.full((len(S.C), k), "", dtype=object)
-    if has_p.any():
-        modes[has_p] = contact_modes(data, S.W[has_p])
-    rays = _extreme_rays(S.rays[np.all(np.isfinite(S.rays), axis=1)])
+    S, L = run.S, data.length
+    has_p = np.isfinite(S.P).all(axis=1)
+    forces = _world_forces(data, S.W)
+    codes = _mode_codes(data, S.W)  # rows without a point (zero forces) get "" below
+    if not has_p.all():
+        forces[~has_p] = np.nan
+        codes[~has_p] = 3
+    modes = _MODE_NAMES[codes]
+    rays = _extreme_rays(S.rays[np.isfinite(S.rays[:, 0]) & np.isfinite(S.rays[:, 1])])
 
-    def section(inner, outer, bound, status, converged, S):
-        return ExactSection(inner, outer, bound * L, tol=tol, directions=S.C, values=_world_values(data, S),
+    def section(inner, outer, bound, status, converged, S, values):
+        return ExactSection(inner, outer, bound * L, tol=tol, directions=S.C, values=values,
                             points=data.to_world(S.P), forces=forces, modes=modes, rays=rays, status=status,
                             converged=converged, frame=data.frame, solver=solver, stats=stats,
                             window=run.half * L)
 
     if run.empty:
         e = ConvexPolygon.empty()
-        return section(e, e, 0.0, "empty", True, S)
+        return section(e, e, 0.0, "empty", True, S, _world_values(data, S))
     stol = tol / L
     outer, inner, bound = run.outer, run.inner, run.bound
     if not np.isfinite(bound):
         raise SolverError(f"exact cross-section: no certified inner point after {stats['rounds']} rounds "
                           f"({solver}); the section may be empty or degenerate to within rounding")
-    excess = _excess(inner, S)
+    # measured by the compiled rounds, which know the half-planes' angular order
+    excess = _excess(inner, S) if run.excess is None else run.excess
     if excess > 0.0:
         # ill-conditioned sections (huge or degenerate ones, with duals ~1e8) certify points and
         # half-planes that agree only to |y| x residual: relax the half-planes until every
@@ -451,9 +475,20 @@ def _result(data: ExactData, run: Refinement, tol: float, solver: str, stats: di
             inner = inner[[np.argmin(t), np.argmax(t)]]
         # the smaller inner set is farther from outer: the bound is measured again
         bound = max(bound, float(_plane.distance_scan(outer, np.ascontiguousarray(inner))[0].max()))
-    outer_poly = _outer_polygon(data, S, outer, run.half)
-    inner_poly = _hull_polygon(data.to_world(inner))
-    return section(inner_poly, outer_poly, bound, status, bound <= stol, S)
+    values = _world_values(data, S)
+    outer_poly = _outer_polygon(data, S, values, outer, run.half)
+    inner_poly = _ring_polygon(data.to_world(inner))
+    return section(inner_poly, outer_poly, bound, status, bound <= stol, S, values)
+
+
+def _world_forces(data: ExactData, W: np.ndarray) -> np.ndarray:
+    """World forces ``(n, k, 3)`` (N) of local forces ``W`` ``(n, k, 3)``: ``J_i^T w_i`` scaled by
+    the wrench's size, one small matrix product per contact (an einsum over all is ~5x slower)."""
+    F = np.empty(W.shape)
+    for i in range(W.shape[1]):
+        np.matmul(W[:, i, :], data.J[i], out=F[:, i, :])
+    F *= data.scale
+    return F
 
 
 def _world_values(data: ExactData, S: Supports) -> np.ndarray:
@@ -475,27 +510,27 @@ def _excess(P: np.ndarray, S: Supports) -> float:
                            - S.outer[ok]).max()))
 
 
-def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> ConvexPolygon:
+def _outer_polygon(data: ExactData, S: Supports, values: np.ndarray, V: np.ndarray,
+                   half: float) -> ConvexPolygon:
     """The outer bound in world units with the certified half-planes themselves as its
-    half-plane form (and the window's when clipped), not normals recomputed from its vertices,
-    which micro-edges between near-parallel half-planes would make inaccurate; vertices from the
-    clipping (ccw, scaled units ``V``)."""
+    half-plane form (``values``: their world offsets; and the window's when clipped), not
+    normals recomputed from its vertices, which micro-edges between near-parallel half-planes
+    would make inaccurate; vertices from the clipping (ccw hull, scaled units ``V``)."""
     Vw = np.ascontiguousarray(data.to_world(V), dtype=float)
     if len(V) < 3 or not np.all(np.isfinite(Vw)):
         return ConvexPolygon.from_points(Vw)
     # the clipping's micro-edges between near-parallel half-planes can leave a vertex turning
-    # back by rounding (~1e-8 rad): its hull drops it, only ever enlarging this outer bound,
-    # and keeps the remaining vertices on their certified lines. The compiled hull of
-    # _hull_polygon, whose ring the polygon's own check below verifies (from_points if it
-    # refuses it)
-    H = _plane.ring(Vw, 8 * np.finfo(float).eps * float(np.abs(Vw).max()))
+    # back by rounding (~1e-8 rad): the hull V drops it, only ever enlarging this outer bound,
+    # and keeps the remaining vertices on their certified lines. Vertices a few ulps apart
+    # (whose edge normal would be noise) are merged as from_points merges them (_ring); the
+    # polygon's own check below verifies the ring (_hull_polygon's if it refuses it)
+    H = _ring(Vw)
     if len(H) < 3:
         return ConvexPolygon.from_points(Vw)
     ok = np.isfinite(S.outer)
-    window = uniform(4)
+    window = _WINDOW_DIRS
     N = np.vstack([S.C[ok], window])  # the window (redundant unless the outer bound reaches it)
-    h = np.concatenate([_world_values(data, S)[ok],
-                        window @ data.origin + data.length * (window @ data.centre + half)])
+    h = np.concatenate([values[ok], window @ data.origin + data.length * (window @ data.centre + half)])
     order = np.argsort(np.arctan2(N[:, 1], N[:, 0]), kind="stable")  # angular order: the polygon
     N, h = N[order], h[order]  # check then runs in O(n + m log m) (stance2d.polygon._numbers)
     frozen = [np.ascontiguousarray(x, dtype=float) for x in (N, h, H, np.zeros((0, 2)), H)]
@@ -508,6 +543,37 @@ def _outer_polygon(data: ExactData, S: Supports, V: np.ndarray, half: float) -> 
         if len(H) < 3:
             return ConvexPolygon.from_points(Vw)
         return ConvexPolygon(frozen[0], frozen[1], _readonly(H), frozen[3], False, _readonly(H))
+
+
+_WINDOW_DIRS = uniform(4)
+_WINDOW_DIRS.setflags(write=False)
+
+
+def _ring(P: np.ndarray) -> np.ndarray:
+    """The ccw convex ring ``P`` ``(n, 2)`` (m; a hull mapped to world units) with consecutive
+    vertices within a few ulps of the coordinates merged, as :meth:`ConvexPolygon.from_points`
+    merges them (by :func:`stance3d.exact.plane.ring`; ``P`` itself when no two are that close,
+    the common case)."""
+    same = 8 * np.finfo(float).eps * float(np.abs(P).max())
+    d = np.abs(P[1:] - P[:-1])
+    if len(P) >= 2 and (((d[:, 0] <= same) & (d[:, 1] <= same)).any() or np.abs(P[0] - P[-1]).max() <= same):
+        return _plane.ring(np.ascontiguousarray(P), same)
+    return P
+
+
+def _ring_polygon(P: np.ndarray) -> ConvexPolygon:
+    """The polygon of a ccw convex ring ``P`` (m; the inner hull mapped to world units) checked
+    by :meth:`ConvexPolygon.from_vertices` after :func:`_ring`; :func:`_hull_polygon` (a hull
+    again) if that check refuses it or it has fewer than 3 vertices."""
+    P = np.ascontiguousarray(P, dtype=float)
+    if len(P) >= 3 and np.all(np.isfinite(P)):
+        H = _ring(P)
+        if len(H) >= 3:
+            try:
+                return ConvexPolygon.from_vertices(H)
+            except StanceError:
+                pass
+    return _hull_polygon(P)
 
 
 def _hull_polygon(P: np.ndarray) -> ConvexPolygon:
@@ -532,12 +598,14 @@ def _shape(V: np.ndarray, tol: float) -> str:
     true section lies in the outer set, so one of diameter <= 2 tol is a point, and one whose
     area fits a strip of width 2 tol along its diameter is a segment (one or two contacts,
     Prop. 6.1)."""
-    far = V[np.argmax(np.hypot(V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]))]
-    diameter = float(np.max(np.hypot(V[:, 0] - far[0], V[:, 1] - far[1])))
+    x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
+    far = int(np.argmax(x * x + y * y))
+    fx, fy = x - x[far], y - y[far]
+    diameter = math.sqrt(float(np.max(fx * fx + fy * fy)))
     if diameter <= 2.0 * tol:
         return "point"
-    x, y = V[:, 0] - V[0, 0], V[:, 1] - V[0, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))) if len(V) >= 3 else 0.0
+    # the shoelace sum about V[0] (its wrap-around terms vanish there)
+    area = 0.5 * abs(float(np.dot(x[:-1], y[1:]) - np.dot(y[:-1], x[1:]))) if len(V) >= 3 else 0.0
     return "segment" if area <= 2.0 * tol * diameter else "polygon"
 
 
