@@ -17,6 +17,8 @@ route (:mod:`stance3d.polyhedral.limited`).
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +29,12 @@ from .contact import Stance
 from .problem import Projection, as_stance
 
 ZERO_ROW = 1e-12  # a row of G_lambda this small (relative to the row of G) bounds nothing
+
+
+@functools.lru_cache(maxsize=64)
+def _row_names(r: int) -> tuple[str, ...]:
+    """The default labels of ``r`` limit rows (an immutable tuple, shared)."""
+    return tuple(f"row {i}" for i in range(r))
 
 
 @dataclass(frozen=True, eq=False)  # arrays inside: identity, not elementwise ==
@@ -51,25 +59,26 @@ class ForceLimits:
             Ga = Ga[None]
         if Ga.ndim != 2 or Ga.shape[1] == 0 or Ga.shape[1] % 3:
             raise StanceError(f"force_limits: G must have shape (r, 3k) for k contacts, got {Ga.shape}")
-        ha = np.atleast_1d(ha)
+        if ha.ndim == 0:
+            ha = ha.reshape(1)  # (np.atleast_1d's wrapper costs more than this test)
         if ha.shape != (len(Ga),):
             raise StanceError(f"force_limits: h must have shape ({len(Ga)},) (one bound per row of G), "
                               f"got {ha.shape}")
-        if not np.all(np.isfinite(Ga)):
+        # (ndarray methods, and one test each: numpy's function wrappers cost more than the
+        # arithmetic of a quadruped's 24 rows, and a trajectory builds one limit per configuration)
+        if not np.isfinite(Ga).all():
             bad = int(np.flatnonzero(~np.all(np.isfinite(Ga), axis=1))[0])
             raise StanceError(f"force_limits: G must be finite (row {bad} is not)")
-        if np.any(np.isnan(ha)) or np.any(ha == -np.inf):
+        if not ha.min(initial=math.inf) > -math.inf:  # (NaN propagates through min and fails, as -inf)
             bad = int(np.flatnonzero(np.isnan(ha) | (ha == -np.inf))[0])
             raise StanceError(f"force_limits: h[{bad}] must be a number or +inf, got {ha[bad]}")
-        labels = tuple(f"row {i}" for i in range(len(Ga))) if names is None else tuple(str(n) for n in names)
+        labels = _row_names(len(Ga)) if names is None else tuple(str(n) for n in names)
         if len(labels) != len(Ga):
             raise StanceError(f"force_limits: names must have {len(Ga)} entries (one per row), "
                               f"got {len(labels)}")
         for arr in (Ga, ha):
             arr.setflags(write=False)
-        object.__setattr__(self, "G", Ga)
-        object.__setattr__(self, "h", ha)
-        object.__setattr__(self, "names", labels)
+        self.__dict__.update(G=Ga, h=ha, names=labels)  # (frozen: one update, not three setattrs)
 
     @property
     def contacts(self) -> int:
@@ -152,7 +161,10 @@ def lift_rows(g: np.ndarray, owner: np.ndarray, G: np.ndarray, h: np.ndarray,
     and a non-zero row)."""
     S, r = G.shape[:2]
     blocks = G.reshape(S, r, -1, 3)[:, :, owner, :]  # (S, r, m, 3)
-    Gl = np.einsum("srmx,smx->srm", blocks, g)
+    gs = g[:, None]
+    # written out in the order einsum sums three terms (x, z, then y), so that the compiled
+    # lifting of stance3d.polyhedral.pipeline, which must give the same bits, can follow it
+    Gl = (blocks[..., 0] * gs[..., 0] + blocks[..., 2] * gs[..., 2]) + blocks[..., 1] * gs[..., 1]
     hl = h / fnorm
     size = np.abs(Gl).max(axis=2, initial=0.0)
     ref = np.abs(G).max(axis=2, initial=0.0)

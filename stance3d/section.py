@@ -26,6 +26,7 @@ FRICTIONS = ("polyhedral", "exact")
 # the arguments each friction model takes (beyond stance and wrench)
 _APPLIES = {"polyhedral": ("edges", "cone", "method", "tol", "force_limits"),
             "exact": ("tol", "solver", "force_limits")}
+_TAKES = {name: frozenset(args) for name, args in _APPLIES.items()}
 
 
 def _options(where: str, friction: object, given: dict) -> dict:
@@ -34,6 +35,8 @@ def _options(where: str, friction: object, given: dict) -> dict:
     if friction not in FRICTIONS:
         raise StanceError(f"{where}: friction must be 'polyhedral' or 'exact', got {friction!r}")
     passed = {k: v for k, v in given.items() if v is not None}
+    if passed.keys() <= _TAKES[friction]:  # (the common case, without building lists)
+        return passed
     wrong = sorted(set(passed) - set(_APPLIES[friction]))
     if wrong:
         raise StanceError(f"{where}: {', '.join(wrong)} do{'es' if len(wrong) == 1 else ''} not apply "
@@ -63,6 +66,12 @@ def cross_section(stance: Stance, friction: str = "polyhedral", edges: int | Non
     does not apply to the chosen friction model raises :class:`StanceError`. Empty, point,
     segment, polygon and unbounded regions are all results.
     """
+    if solver is None and tol is None and isinstance(friction, str) and friction == "polyhedral":
+        # the common case straight to the polyhedral model, whose own checks are those _options
+        # would lead to (its defaults: 8 edges, inscribed, shadow), without building the options
+        return polyhedral_section(stance, 8 if edges is None else edges,
+                                  "inscribed" if cone is None else cone,
+                                  "shadow" if method is None else method, wrench, None, force_limits)
     return _section("cross_section", stance, friction, wrench,
                     dict(edges=edges, cone=cone, method=method, tol=tol, solver=solver,
                          force_limits=force_limits))

@@ -442,6 +442,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     r1 = np.zeros(m)
     unit_at = np.zeros(m + rows, dtype=np.int64)
     covered = np.zeros(rows, dtype=np.int64)  # 0/1 flags (see solve_batch's inb)
+    ucol = np.zeros(rows, dtype=np.int64)  # the basis position of the unit column on a covered row
     ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
     cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
     Mw = np.zeros((rows, rows))
@@ -488,13 +489,6 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             for k in range(count):
                 if not keep[k]:
                     continue  # its vertex is never used
-                for q in range(rows):
-                    j = bases[k, q]
-                    for i in range(rows):
-                        if j < m:
-                            B[i, q] = sA[i, j]
-                        else:
-                            B[i, q] = 1.0 if j - m == i else 0.0
                 for i in range(rows):
                     covered[i] = False
                 nc = 0
@@ -508,6 +502,14 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         singular = True  # two unit columns on one row
                     else:
                         covered[u] = True
+                        ucol[u] = q
+                # B's other columns (structural: an artificial is a unit column); its unit columns
+                # are never stored, only their rows: a quadruped's 28 x 28 basis is mostly slacks
+                for c in range(nc):
+                    q = cidx[c]
+                    j = bases[k, q]
+                    for i in range(rows):
+                        B[i, q] = sA[i, j]
                 nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
                 for i in range(rows):
                     if not covered[i]:
@@ -551,9 +553,18 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 for q in range(rows):
                     worst = max(worst, -x[q])
                 for i in range(rows):
+                    # B x - rhs in the order of the basis positions, as a dense product would sum
+                    # it (a unit column adds its x on its own row and an exact zero elsewhere)
                     acc = -rhs[i]
-                    for q in range(rows):
+                    uq = ucol[i] if covered[i] else rows
+                    for c in range(nc):
+                        q = cidx[c]
+                        if uq < q:
+                            acc += x[uq]
+                            uq = rows
                         acc += B[i, q] * x[q]
+                    if uq < rows:
+                        acc += x[uq]
                     worst = max(worst, abs(acc))
                 for q in range(rows):
                     j = bases[k, q]
@@ -584,6 +595,11 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         ridx[nz] = i
                         nz += 1
                 for j in range(m):
+                    u = unit_at[j]
+                    if u >= 0:  # a unit column (a limit's slack): its one entry, the others exact zeros
+                        r0[j] = Lp[0, j] - y0[u]
+                        r1[j] = Lp[1, j] - y1[u]
+                        continue
                     a0 = Lp[0, j]
                     a1 = Lp[1, j]
                     for e in range(nz):
@@ -632,3 +648,25 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 verts[nv, 1] = verts[k, 1]
                 nv += 1
             info[s, 2] = nv
+
+
+@njit(cache=True)
+def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
+    """One problem (``A`` ``(4, m)``, histories ``(cap, 4)``, ``(cap,)``, ``(cap, 2)``, ``info``
+    ``(4,)``, ``ends`` ``(7,)``): :func:`solve_batch` then :func:`certify_batch` on the batch of
+    one, for a compiled caller (:mod:`stance3d.polyhedral.pipeline`)."""
+    rows, m = A.shape
+    cap = fb.shape[0]
+    info1 = np.zeros((1, 5), dtype=np.int64)
+    ends1 = np.zeros((1, 7))
+    A1, b1, L1 = A.reshape((1, rows, m)), b.reshape((1, rows)), L.reshape((1, 2, m))
+    fb1, bb1 = fb.reshape((1, cap, rows)), bb.reshape((1, cap, rows))
+    fa1, ba1 = fa.reshape((1, cap)), ba.reshape((1, cap))
+    fv1, bv1 = fv.reshape((1, cap, 2)), bv.reshape((1, cap, 2))
+    fk1, bk1 = fk.reshape((1, cap)), bk.reshape((1, cap))
+    solve_batch(A1, b1, L1, fb1, fa1, bb1, ba1, fv1, bv1, fk1, bk1, info1, ends1)
+    certify_batch(A1, b1, L1, fb1, fa1, bb1, ba1, fv1, bv1, fk1, bk1, info1, ends1)
+    for q in range(4):
+        info[q] = info1[0, q]
+    for q in range(7):
+        ends[q] = ends1[0, q]
