@@ -6,9 +6,9 @@ stance of a group (the same number of contacts, of generators per contact and of
 rows) one compiled loop (:func:`_sections`) builds the unit generators (polyhedral cones, or the
 explicit ones normalised), the rows of :mod:`stance3d.problem`, the lifted rows of
 :mod:`stance3d.limits`, runs the shadow-vertex simplex with its certificate
-(:func:`stance3d.polyhedral.simplex.solve_one`, the very kernel of
-:func:`stance3d.polyhedral.shadow.shadow`) and finds the polygon's corners and edge lines
-(:func:`stance3d.polyhedral.section._boundary`). Each step is the arithmetic of the path it
+(:func:`stance3d.polyhedral.simplex.solve_batch` and ``certify_batch``, the very kernels of
+:func:`stance3d.polyhedral.shadow.shadow`, on the batch of one) and finds the polygon's corners
+and edge lines (:func:`stance3d.polyhedral.section._boundaries`). Each step is the arithmetic of the path it
 replaces, in the same order, so the results are the same bits; what is saved is Python: no
 :class:`~stance3d.problem.Projection`, :class:`~stance3d.polyhedral.shadow.Shadow` or history
 arrays per stance, and one call instead of five or six.
@@ -38,7 +38,7 @@ from ..limits import ZERO_ROW, ForceLimits
 from ..problem import Wrench3, _frame_of, _polyhedral, _rows
 from . import section as _section
 from .shadow import CERT_TOL
-from .simplex import solve_one
+from .simplex import certify_batch, solve_batch
 
 _NONE3 = np.zeros((0, 0, 3))  # no explicit generators / no normals (a fixed type: one signature)
 _NONE2 = np.zeros((0, 0))
@@ -77,12 +77,15 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     points = np.empty((m, 3))
     Gl = np.empty((r, m))
     kept = np.empty(r, dtype=np.int64)
-    fb = bb = np.empty((0, 0), dtype=np.int64)
-    fa = ba = np.empty(0)
-    fv = bv = np.empty((0, 2))
-    fk = bk = np.empty(0, dtype=np.bool_)
-    info = np.empty(4, dtype=np.int64)  # (both reset before each solve)
-    ends = np.empty(7)
+    # the kernels' batch arrays for a batch of one (called directly: numba links a callee's code
+    # into every caller, so a wrapper between would compile the simplex once more)
+    fb = bb = np.empty((1, 0, 0), dtype=np.int64)
+    fa = ba = np.empty((1, 0))
+    fv = bv = np.empty((1, 0, 2))
+    fk = bk = np.empty((1, 0), dtype=np.bool_)
+    info = np.empty((1, 5), dtype=np.int64)  # (both reset before each solve)
+    ends = np.empty((1, 7))
+    starts = np.zeros(2, dtype=np.int64)
     sizes = np.empty(r)
     at_ = 0
     for s in range(S):
@@ -168,17 +171,19 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         # them (every one in a group without limits) and not zeroed: the kernel writes each
         # entry before it reads it (a quadruped's lifted problem: 150 kB a stance otherwise)
         cap = 8 * mm + 16
-        if fb.shape[0] != cap or fb.shape[1] != rows:
-            fb = np.empty((cap, rows), dtype=np.int64)
-            bb = np.empty((cap, rows), dtype=np.int64)
-            fa, ba = np.empty(cap), np.empty(cap)
-            fv, bv = np.empty((cap, 2)), np.empty((cap, 2))
-            fk, bk = np.empty(cap, dtype=np.bool_), np.empty(cap, dtype=np.bool_)
-        for q in range(4):
-            info[q] = 0
+        if fb.shape[1] != cap or fb.shape[2] != rows:
+            fb = np.empty((1, cap, rows), dtype=np.int64)
+            bb = np.empty((1, cap, rows), dtype=np.int64)
+            fa, ba = np.empty((1, cap)), np.empty((1, cap))
+            fv, bv = np.empty((1, cap, 2)), np.empty((1, cap, 2))
+            fk, bk = np.empty((1, cap), dtype=np.bool_), np.empty((1, cap), dtype=np.bool_)
+        for q in range(5):
+            info[0, q] = 0
         for q in range(7):
-            ends[q] = 0.0
-        solve_one(QA, Qb, QL, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+            ends[0, q] = 0.0
+        QA1, Qb1, QL1 = QA.reshape((1, rows, mm)), Qb.reshape((1, rows)), QL.reshape((1, 2, mm))
+        solve_batch(QA1, Qb1, QL1, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
+        certify_batch(QA1, Qb1, QL1, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
         # shadow()'s acceptance: bounded, and every basis certified to CERT_TOL of the scale
         big = 1.0
         for i in range(rows):
@@ -189,30 +194,26 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
             for j in range(mm):
                 d = abs(QL[i, j])
                 big = d if d > big else big
-        worst = ends[6] if math.isfinite(ends[6]) else math.inf
-        if info[0] != 0 or not worst <= CERT_TOL * big:
+        worst = ends[0, 6] if math.isfinite(ends[0, 6]) else math.inf
+        if info[0, 0] != 0 or not worst <= CERT_TOL * big:
             continue
-        C, Nc, oc, miss = _section._boundary(fv[:info[2]])
-        n = C.shape[0]
-        top = 0.0
-        for q in range(n):
-            d0, d1 = abs(C[q, 0]), abs(C[q, 1])
-            d = d1 if d1 > d0 else d0
-            top = d if d > top else top
-        if miss > 1e-9 * (1.0 + top):
+        starts[1] = info[0, 2]
+        Vo, No, oo, at, lost, size = _section._boundaries(fv[0], starts, o.reshape((1, 2)))
+        n = at[1]
+        if lost[0] > 1e-9 * size[0]:
             continue  # the general path raises
-        # moved to the world last, as stance3d.polyhedral.section._boundaries does
+        # (the corners and lines moved to the world last by _boundaries, as on the general path)
         for q in range(n):
-            W[at_ + q, 0] = C[q, 0] + o[0]
-            W[at_ + q, 1] = C[q, 1] + o[1]
-        for q in range(Nc.shape[0]):
-            W[at_ + q, 2] = Nc[q, 0]
-            W[at_ + q, 3] = Nc[q, 1]
-            W[at_ + q, 4] = oc[q] + (Nc[q, 0] * o[0] + Nc[q, 1] * o[1])
+            W[at_ + q, 0] = Vo[q, 0]
+            W[at_ + q, 1] = Vo[q, 1]
+            if n >= 3:
+                W[at_ + q, 2] = No[q, 0]
+                W[at_ + q, 3] = No[q, 1]
+                W[at_ + q, 4] = oo[q]
         at_ += n
         ints[s, 3] = at_
         ints[s, 0] = 0
-        ints[s, 1] = info[3]
+        ints[s, 1] = info[0, 3]
         ints[s, 2] = nk
         cert[s] = worst
     T = at_

@@ -290,19 +290,6 @@ def _boundaries(V, starts, offsets):
     return Vo, No, oo, at, lost, size
 
 
-@njit(cache=True)
-def _boundary(V):
-    """:func:`_boundaries` of one counter-clockwise vertex list, unmoved, for a compiled caller
-    (:mod:`stance3d.polyhedral.pipeline`): its corners, their edge normals and offsets (none
-    for fewer than three corners) and how far the farthest vertex lies outside them."""
-    starts = np.zeros(2, dtype=np.int64)
-    starts[1] = V.shape[0]
-    Vo, No, oo, at, lost, _ = _boundaries(V, starts, np.zeros((1, 2)))
-    n = at[1]
-    e = n if n >= 3 else 0
-    return Vo[:n], No[:e], oo[:e], lost[0]
-
-
 def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> list[ConvexPolygon]:
     """:func:`_polygon_from_shadow` of a batch (``offsets`` ``(S, 2)``): the bounded ones' corners
     and half-planes by one :func:`_boundaries` call, then each polygon checked as it is built
@@ -555,4 +542,4 @@ def wrench_sections(stance: Stance, forces: np.ndarray, torques: np.ndarray, edg
 __all__ = ["METHODS", "CrossSection", "polyhedral_section", "polyhedral_sections", "wrench_sections"]
 
 
-from . import pipeline  # noqa: E402  (it uses this module's CrossSection and _boundary)
+from . import pipeline  # noqa: E402  (it uses this module's CrossSection and _boundaries)

@@ -649,24 +649,3 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 nv += 1
             info[s, 2] = nv
 
-
-@njit(cache=True)
-def solve_one(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
-    """One problem (``A`` ``(4, m)``, histories ``(cap, 4)``, ``(cap,)``, ``(cap, 2)``, ``info``
-    ``(4,)``, ``ends`` ``(7,)``): :func:`solve_batch` then :func:`certify_batch` on the batch of
-    one, for a compiled caller (:mod:`stance3d.polyhedral.pipeline`)."""
-    rows, m = A.shape
-    cap = fb.shape[0]
-    info1 = np.zeros((1, 5), dtype=np.int64)
-    ends1 = np.zeros((1, 7))
-    A1, b1, L1 = A.reshape((1, rows, m)), b.reshape((1, rows)), L.reshape((1, 2, m))
-    fb1, bb1 = fb.reshape((1, cap, rows)), bb.reshape((1, cap, rows))
-    fa1, ba1 = fa.reshape((1, cap)), ba.reshape((1, cap))
-    fv1, bv1 = fv.reshape((1, cap, 2)), bv.reshape((1, cap, 2))
-    fk1, bk1 = fk.reshape((1, cap)), bk.reshape((1, cap))
-    solve_batch(A1, b1, L1, fb1, fa1, bb1, ba1, fv1, bv1, fk1, bk1, info1, ends1)
-    certify_batch(A1, b1, L1, fb1, fa1, bb1, ba1, fv1, bv1, fk1, bk1, info1, ends1)
-    for q in range(4):
-        info[q] = info1[0, q]
-    for q in range(7):
-        ends[q] = ends1[0, q]
