@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .plane import argsort, search_left
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -40,7 +42,10 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         w[j] = (a[j2] - a[j]) % TWO_PI
         chord = math.hypot(P[j2, 0] - P[j, 0], P[j2, 1] - P[j, 1])
         R[j] = chord / w[j] if w[j] > 0.0 else np.inf
-    order = np.argsort(-dist, kind="mergesort")
+    neg = np.empty(f)
+    for i in range(f):
+        neg[i] = -dist[i]
+    order = argsort(neg)
     used = np.zeros(n, dtype=np.bool_)
     cap = 0
     pick_lo = np.empty(f, dtype=np.int64)
@@ -51,7 +56,7 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         i = order[oi]
         if not (dist[i] > 0.0):
             continue
-        hi = np.searchsorted(a, ap[i]) % n
+        hi = search_left(a, ap[i]) % n
         lo = (hi - 1) % n
         width = w[lo]
         if used[lo] or not (0.0 < width < math.pi):
@@ -103,7 +108,7 @@ def _gap_to(old, x):
     n = old.shape[0]
     if n == 0:
         return np.inf
-    pos = np.searchsorted(old, x)
+    pos = search_left(old, x)
     d_lo = abs(x - old[(pos - 1) % n])
     d_hi = abs(old[pos % n] - x)
     return min(min(d_lo, d_hi), TWO_PI - max(d_lo, d_hi))
@@ -118,7 +123,7 @@ def fresh(C, old, angle_tol):
     ang = np.empty(m)
     for i in range(m):
         ang[i] = math.atan2(C[i, 1], C[i, 0])
-    order = np.argsort(ang, kind="mergesort")
+    order = argsort(ang)
     keep = np.empty(m, dtype=np.int64)
     out = np.empty(m)
     c = 0
@@ -160,11 +165,14 @@ def warm_starts(C_old, Y_old, ok_old, C_new):
             idx[c] = i
             ang[c] = math.atan2(C_old[i, 1], C_old[i, 0])
             c += 1
-    o = np.argsort(ang, kind="mergesort")
-    a_sorted = ang[o]
-    srt = idx[o]
+    o = argsort(ang)
+    a_sorted = np.empty(nok)
+    srt = np.empty(nok, dtype=np.int64)
+    for c in range(nok):  # entry by entry: fancy indexing compiles more of numba's array code
+        a_sorted[c] = ang[o[c]]
+        srt[c] = idx[o[c]]
     for d in range(m):
-        pos = np.searchsorted(a_sorted, math.atan2(C_new[d, 1], C_new[d, 0]))
+        pos = search_left(a_sorted, math.atan2(C_new[d, 1], C_new[d, 0]))
         i = srt[(pos - 1) % nok]
         j = srt[pos % nok]
         det = C_old[i, 0] * C_old[j, 1] - C_old[i, 1] * C_old[j, 0]

@@ -130,6 +130,45 @@ def _lex_order(P):
 
 
 @njit(cache=True, error_model="numpy")
+def argsort(x):
+    """The stable ascending order of ``x`` ``(n,)``, NaN last (``np.argsort(x, kind="mergesort")``)
+    by :func:`_lex_order` of the rows ``(x_i, 0)``: one compiled sort for every kernel here and in
+    :mod:`stance3d.exact.placement` instead of numba's generic sorts (seconds of a first call)."""
+    n = x.shape[0]
+    P = np.empty((n, 2))
+    for i in range(n):
+        P[i, 0] = x[i]
+        P[i, 1] = 0.0
+    return _lex_order(P)
+
+
+@njit(cache=True, error_model="numpy")
+def argsort_angles(C):
+    """:func:`argsort` of the angles ``atan2(C[:, 1], C[:, 0])`` of the rows of ``C`` ``(m, 2)``."""
+    m = C.shape[0]
+    P = np.empty((m, 2))
+    for j in range(m):
+        P[j, 0] = math.atan2(C[j, 1], C[j, 0])
+        P[j, 1] = 0.0
+    return _lex_order(P)
+
+
+@njit(cache=True, error_model="numpy")
+def search_left(a, x):
+    """``np.searchsorted(a, x)`` (side "left") for sorted ``a`` ``(n,)``, NaN last: the first
+    index ``i`` with ``not a[i] < x`` in that order, by bisection."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        v = a[mid]
+        if v < x or (x != x and v == v):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, error_model="numpy")
 def hull(P):
     """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; repeated and
     collinear points (turns below 1e-12 rad, see :func:`_turns_left`) are dropped."""
@@ -290,7 +329,7 @@ def support(V, C):
             for a in range(n):
                 out[j] = max(out[j], C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1])
         return out
-    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
+    order = argsort_angles(C)
     j0 = order[0]
     e = 0
     best = -np.inf
@@ -357,7 +396,9 @@ def clip_arc(V, C, h):
     cap = n + 2 * C.shape[0] + 1
     A = np.empty((cap, 2))
     Bf = np.empty((cap, 2))
-    A[:n] = V
+    for q in range(n):  # entry by entry: see _lex_order on compile time
+        A[q, 0] = V[q, 0]
+        A[q, 1] = V[q, 1]
     e = 0
     for j in range(C.shape[0]):
         if n == 0:
