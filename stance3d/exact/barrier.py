@@ -40,6 +40,12 @@ PRIMAL_TOL = 1e-12
 EQUATION_TOL = 1e-12
 
 OK, UNBOUNDED, UNDECIDED, EMPTY = 0, 1, 2, 3
+# internal: phase I stopped where a primal ray may certify the direction unbounded; the batch's
+# wrapper resumes it in a kernel of its own (_phase1_rays) and never returns it
+RAY = 4
+# how a direction's solve starts (_solve_one): phase I, a warm dual start at t_warm, or a
+# strictly feasible dual from a resumed phase I at t = 1
+COLD, WARM, STARTED = 0, 1, 2
 # m: a dual objective this far below zero means it is unbounded (no forces balance the wrench);
 # the half-plane is kept, and opposite ones (h(c) + h(-c) >= 0 for any non-empty set) then
 # certify emptiness
@@ -51,11 +57,6 @@ FINAL_DECREMENT = 1e-4
 # WARM_RESTART * t_final (see _solve_one)
 WARM_STEPS = 25
 WARM_RESTART = 1e-4
-
-
-@njit(cache=True, error_model="numpy")
-def _dot4(a, x):
-    return a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + a[3] * x[3]
 
 
 @njit(cache=True, error_model="numpy")
@@ -130,36 +131,36 @@ def _derivatives(M, g, cost, x, n, t, u, grad, H):
 
 
 @njit(cache=True, error_model="numpy")
-def _cholesky(H, n, ridge, L):
-    for p in range(n):
-        for q in range(p + 1):
-            s = H[p, q]
-            for r in range(q):
-                s -= L[p, r] * L[q, r]
-            if p == q:
-                s += ridge
-                if s <= 0.0:
-                    return False
-                L[p, p] = math.sqrt(s)
-            else:
-                L[p, q] = s / L[q, q]
-    return True
-
-
-@njit(cache=True, error_model="numpy")
 def _solve_spd(H, rhs, n, L, out):
     """Solve ``H out = rhs`` by Cholesky with a relative ridge (singular for one or two contacts,
-    whose dual has directions that change no u); grows the ridge if a pivot fails."""
+    whose dual has directions that change no u); grows the ridge 100-fold (up to 30 times) while
+    a pivot fails."""
     tr = 0.0
     for p in range(n):
         tr += H[p, p]
     ridge = 1e-14 * tr + 1e-300
-    ok = _cholesky(H, n, ridge, L)
-    tries = 0
-    while not ok and tries < 30:
-        ridge *= 100.0
-        tries += 1
-        ok = _cholesky(H, n, ridge, L)
+    ok = False
+    for tries in range(31):
+        if tries > 0:
+            ridge *= 100.0
+        ok = True
+        for p in range(n):
+            for q in range(p + 1):
+                s = H[p, q]
+                for r in range(q):
+                    s -= L[p, r] * L[q, r]
+                if p == q:
+                    s += ridge
+                    if s <= 0.0:
+                        ok = False
+                        break
+                    L[p, p] = math.sqrt(s)
+                else:
+                    L[p, q] = s / L[q, q]
+            if not ok:
+                break
+        if ok:
+            break
     if not ok:
         return False
     for p in range(n):
@@ -223,11 +224,10 @@ def _work(k, n):
 
 
 @njit(cache=True, error_model="numpy")
-def _phase1(B, E, c, M5, g, x5, W5, ray_w):
-    """Maximise the common margin s: ``u_i(y) - s e0 in Q``. Returns (status, steps): OK with
-    ``x5[:4]`` strictly dual feasible as soon as s > 0; UNBOUNDED when the optimum is certified
-    negative by a primal ray (``ray_w``: ``w_i in Q``, ``sum B_i^T w_i = 0``, ``c . sum E_i^T w_i > 0``,
-    a recession direction of the section); UNDECIDED otherwise (margin ~ 0: a boundary direction)."""
+def _phase1_start(B, E, c, M5, g, x5, state, fresh):
+    """Set up phase I for direction ``c``: the stacked ``M5`` ``(k + 1, 3, 5)`` and ``g``, and when
+    ``fresh`` the start ``x5`` (y = 0 and the margin s of y = 0) and the loop ``state`` (see
+    :func:`_phase1_run`)."""
     k = B.shape[0]
     _fill_g(E, c, g)
     s0 = np.inf
@@ -246,17 +246,30 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
         g[k, r] = 0.0
     M5[k, 0, 4] = -1.0
     g[k, 0] = -1.0
+    if not fresh:
+        return
     for q in range(4):
         x5[q] = 0.0
     x5[4] = min(s0, 1.0) - 1.0
-    cost = np.zeros(5)
-    cost[4] = -1.0
-    t = 1.0
-    steps = 0
+    state[0] = 1.0  # t
+    for q in range(1, 5):
+        state[q] = 0.0  # steps, steps at this t, stalled steps, size of y
+
+
+@njit(cache=True, error_model="numpy")
+def _phase1_run(B, M5, g, x5, W5, cost5, state):
+    """Maximise the common margin s: ``u_i(y) - s e0 in Q``, from ``x5`` and the loop ``state``
+    ``(t, steps, steps at t, stalled steps, size of y)`` (updated). Returns OK with ``x5[:4]``
+    strictly dual feasible as soon as s > 0; UNDECIDED after 800 steps or past t = 1e14 (margin
+    ~ 0: a boundary direction); RAY when the optimum is certified negative (below s + 2(k+1)/t
+    < 0), where a primal ray may certify the direction unbounded (:func:`_phase1_rays`, which
+    resumes from the state: a kernel of its own, so that the batches that never meet one do
+    not compile it)."""
+    k = B.shape[0]
+    t, steps, size = state[0], np.int64(state[1]), state[4]
+    at_t, stalled = np.int64(state[2]), np.int64(state[3])
     u = W5[0]
-    stalled = 0
-    at_t = 0
-    size = 0.0
+    status = UNDECIDED
     while steps < 800 and t <= 1e14:
         # single Newton steps, checking s after each: s > 0 is all that is needed. Without a
         # centre (a dual direction along which every cone's u grows, which makes every
@@ -266,11 +279,12 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
         # solves) stays literal, its loops unrolled (~30% faster solves), while iteration caps,
         # rows and work sizes pass as np.int64 so that each of those compiles once (seconds of a
         # fresh first call)
-        _, lam2, conv = _centre(M5, g, cost, x5, 5, t, np.int64(1), 1e-10, W5)
+        _, lam2, conv = _centre(M5, g, cost5, x5, 5, t, np.int64(1), 1e-10, W5)
         steps += 1
         at_t += 1
         if x5[4] > 0.0 and _margins(B, g, x5, 4, u) > START_MARGIN:
-            return OK, steps
+            status = OK
+            break
         grown = 0.0
         for q in range(4):
             grown = max(grown, abs(x5[q]))
@@ -279,16 +293,74 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w):
         if conv or at_t >= 40:
             # the optimum is below s + 2(k+1)/t; a primal ray certifies it negative
             if x5[4] + 2.0 * (k + 1) / t < 0.0 and t > 10.0:
-                if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
-                    steps += _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w)
-                    return UNBOUNDED, steps
+                status = RAY
+                break
             t *= 10.0
             at_t = 0
         elif stalled >= 4:
             t *= 10.0
             stalled = 0
             at_t = 0
-    return UNDECIDED, steps
+    state[0], state[1], state[2], state[3], state[4] = t, steps, at_t, stalled, size
+    return status
+
+
+@njit(cache=True, error_model="numpy")
+def _phase1(B, E, c, M5, g, x5, W5, ray_w, cost5, state, fresh):
+    """Phase I with its ray certificates, from the start (``fresh``) or from ``x5`` and
+    ``state`` where :func:`_phase1_run` stopped with RAY. Returns (status, steps): OK with
+    ``x5[:4]`` strictly dual feasible; UNBOUNDED when the optimum is certified negative by a
+    primal ray (``ray_w``: ``w_i in Q``, ``sum B_i^T w_i = 0``, ``c . sum E_i^T w_i > 0``, a
+    recession direction of the section); UNDECIDED otherwise (margin ~ 0: a boundary
+    direction). ``steps``: phase I's Newton steps in all."""
+    _phase1_start(B, E, c, M5, g, x5, state, fresh)
+    status = _phase1_run(B, M5, g, x5, W5, cost5, state) if fresh else RAY
+    extra = 0
+    while status == RAY:
+        t = state[0]
+        if _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
+            extra = _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w)
+            status = UNBOUNDED
+            break
+        state[0] = 10.0 * t  # no ray: on to the next t, as when the optimum is not certified
+        state[2] = 0.0
+        status = _phase1_run(B, M5, g, x5, W5, cost5, state)
+    return status, np.int64(state[1]) + extra
+
+
+@njit(cache=True, error_model="numpy")
+def _phase1_rays(B, E, sid, C, X5, S5):
+    """:func:`_phase1` resumed for the directions ``C`` ``(n, 2)`` (stances ``sid``) where the
+    support batch stopped with RAY, from their ``x5`` and loop states ``X5``, ``S5`` ``(n, 5)``.
+    Returns their status, dual starts ``(n, 4)`` (where OK), phase-I steps, and unit recession
+    directions ``(n, 2)`` (NaN unless UNBOUNDED)."""
+    n = C.shape[0]
+    k = B.shape[1]
+    M5, g5, x5 = np.empty((k + 1, 3, 5)), np.empty((k + 1, 3)), np.empty(5)
+    W5, ray_w, cost5, state = _work(k + 1, np.int64(5)), np.empty((k + 1, 3)), np.zeros(5), np.empty(5)
+    cost5[4] = -1.0
+    status = np.empty(n, dtype=np.int64)
+    Y = np.zeros((n, 4))
+    steps = np.empty(n, dtype=np.int64)
+    rays = np.full((n, 2), np.nan)
+    for j in range(n):
+        s = sid[j]
+        for q in range(5):
+            x5[q] = X5[j, q]
+            state[q] = S5[j, q]
+        st, n1 = _phase1(B[s], E[s], C[j], M5, g5, x5, W5, ray_w, cost5, state, False)
+        status[j] = st
+        steps[j] = n1
+        if st == OK:
+            for q in range(4):
+                Y[j, q] = x5[q]
+        elif st == UNBOUNDED:
+            r = point_of(E[s], np.zeros(2), ray_w[:k])
+            nr = math.hypot(r[0], r[1])
+            if nr > 0.0:
+                rays[j, 0] = r[0] / nr
+                rays[j, 1] = r[1] / nr
+    return status, Y, steps, rays
 
 
 @njit(cache=True, error_model="numpy")
@@ -372,12 +444,14 @@ def project(B, b, w):
     null columns are left alone."""
     k = B.shape[0]
     r = np.empty(4)
-    G = np.zeros((4, 4))
+    G = np.empty((4, 4))
     L = np.empty((4, 4))
     lam = np.empty(4)
     nb = 1.0
     for p in range(4):
         nb += abs(b[p])
+        for q in range(4):
+            G[p, q] = 0.0
     for i in range(k):
         for p in range(4):
             for q in range(4):
@@ -552,27 +626,31 @@ def point_of(E, off, w):
 
 
 @njit(cache=True, error_model="numpy")
-def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, P, Wf, Y, rays, steps):
-    """One support direction into row ``d`` of the outputs; returns whether both sides were
-    certified."""
-    g, g5, M5, x5, W5, W4, w, wlo, wm, ray_w = ws
+def _solve_one(B, E, b, off, c, y, start, t_final, t_warm, ws, d, status, outer, P, Wf, Y, S1, steps):
+    """One support direction into row ``d`` of the outputs, started as ``start`` says (COLD,
+    WARM or STARTED); returns whether both sides were certified. A cold start whose phase I
+    stops with RAY leaves its phase-I point and state in ``S1[d]`` (``x5``, then the state)."""
+    g, g5, M5, x5, W5, W4, w, wlo, wm, cost5, state = ws
     k = B.shape[0]
+    warm = start == WARM
     if warm:
         t = t_warm
     else:
-        st, s1 = _phase1(B, E, c, M5, g5, x5, W5, ray_w)
-        steps[d] += s1
-        status[d] = st
-        if st != OK:
-            if st == UNBOUNDED:
-                r = point_of(E, np.zeros(2), ray_w[:k])
-                nr = math.hypot(r[0], r[1])
-                if nr > 0.0:
-                    rays[d, 0] = r[0] / nr
-                    rays[d, 1] = r[1] / nr
-            return False
-        for q in range(4):
-            y[q] = x5[q]
+        if start == COLD:
+            _phase1_start(B, E, c, M5, g5, x5, state, True)
+            st = _phase1_run(B, M5, g5, x5, W5, cost5, state)
+            status[d] = st
+            if st == RAY:  # its steps are counted where it is resumed
+                for q in range(5):
+                    S1[d, q] = x5[q]
+                    S1[d, 5 + q] = state[q]
+                return False
+            steps[d] += np.int64(state[1])
+            if st != OK:
+                return False
+            for q in range(4):
+                y[q] = x5[q]
+        status[d] = OK
         t = 1.0
     _fill_g(E, c, g)
     have_lo = False
@@ -586,7 +664,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
             Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
     while True:
         t = min(t, t_final)
-        cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1
+        cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1_run
         it, _, conv = _centre(B, g, b, y, 4, t, cap, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
         steps[d] += it
         if restart and not conv and it >= cap:
@@ -596,7 +674,7 @@ def _solve_one(B, E, b, off, c, y, warm, t_final, t_warm, ws, d, status, outer, 
             t = t_final * WARM_RESTART
             continue
         restart = False
-        if _dot4(b, y) < -RUNAWAY:
+        if b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] < -RUNAWAY:
             # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
             # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
             status[d] = EMPTY
@@ -669,40 +747,90 @@ def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
                          np.array([t_warm], dtype=float))
 
 
-@njit(cache=True, error_model="numpy")
 def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
     """:func:`support_batch` for the directions of many stances with the same number of contacts
     in one call: ``B`` ``(S, k, 3, 4)``, ``E`` ``(S, k, 3, 2)``, ``b`` ``(S, 4)``, ``off`` ``(S, 2)``,
     ``t_final`` and ``t_warm`` ``(S,)`` per stance, ``sid`` ``(D,)`` the stance of each direction.
     Each direction is solved exactly as :func:`support_batch` solves it (same steps, same
-    checks), so a batch gives the single calls' answers."""
+    checks), so a batch gives the single calls' answers.
+
+    The compiled batch (:func:`_support_kernel`) has no ray certificates: directions whose phase
+    I stops where one may apply (RAY, only unbounded sections and the edges of their recession
+    cone's polar) are resumed by :func:`_phase1_rays` and, when that finds a strictly feasible
+    dual, solved by the batch from it. Each kernel compiles on its first call, so processes
+    that never meet an unbounded direction never compile the ray code."""
+    res = _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, False)
+    status, outer, P, Wf, Y, rays, steps, S1 = res
+    pend = np.flatnonzero(status == RAY)
+    if len(pend):
+        st, Ys, s1, r1 = _phase1_rays(B, E, sid[pend], C[pend], np.ascontiguousarray(S1[pend, :5]),
+                                      np.ascontiguousarray(S1[pend, 5:]))
+        status[pend], steps[pend], rays[pend] = st, steps[pend] + s1, r1
+        go = pend[st == OK]
+        if len(go):
+            cold = np.zeros(len(go), dtype=np.bool_)
+            res = _support_kernel(B, E, b, off, sid[go], C[go], Ys[st == OK], cold, t_final, t_warm, True)
+            status[go], outer[go], P[go], Y[go] = res[0], res[1], res[2], res[4]
+            # forces are written with a certified point only (a failed warm attempt's stay, as
+            # when the cold solve runs on in the same row)
+            cert = np.isfinite(res[2][:, 0])
+            Wf[go[cert]] = res[3][cert]
+            steps[go] += res[6]
+    return status, outer, P, Wf, Y, rays, steps
+
+
+@njit(cache=True, error_model="numpy")
+def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
+    """:func:`support_multi` without the ray certificates (RAY rows: phase I stopped, its
+    ``x5`` and state in ``S1``); ``started``: every ``Y0`` comes from a resumed phase I (t = 1,
+    no retry)."""
     D = C.shape[0]
     k = B.shape[1]
-    status = np.full(D, OK, dtype=np.int64)
-    outer = np.full(D, np.inf)
-    P = np.full((D, 2), np.nan)
-    Wf = np.zeros((D, k, 3))
-    Y = np.zeros((D, 4))
-    rays = np.full((D, 2), np.nan)
-    steps = np.zeros(D, dtype=np.int64)
+    # np.empty only, filled here: each of numba's np.zeros / np.full / dtype variants is one more
+    # implementation compiled on a first call
+    status = np.empty(D, dtype=np.int64)
+    steps = np.empty(D, dtype=np.int64)
+    outer = np.empty(D)
+    P = np.empty((D, 2))
+    rays = np.empty((D, 2))
+    Y = np.empty((D, 4))
+    Wf = np.empty((D, k, 3))
+    S1 = np.empty((D, 10))
+    for d in range(D):
+        status[d] = OK
+        steps[d] = 0
+        outer[d] = np.inf
+        for j in range(2):
+            P[d, j] = np.nan
+            rays[d, j] = np.nan
+        for q in range(4):
+            Y[d, q] = 0.0
+        for i in range(k):
+            for r in range(3):
+                Wf[d, i, r] = 0.0
+    cost5 = np.empty(5)
+    for q in range(4):
+        cost5[q] = 0.0
+    cost5[4] = -1.0
     ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5),
           _work(k + 1, np.int64(5)), _work(k, np.int64(4)), np.empty((k, 3)), np.empty((k, 3)),
-          np.empty((k, 3)), np.empty((k + 1, 3)))
+          np.empty((k, 3)), cost5, np.empty(5))
     y = np.empty(4)
+    first = STARTED if started else COLD
     for d in range(D):
         s = sid[d]
         for q in range(4):
             y[q] = Y0[d, q]
-        done = _solve_one(B[s], E[s], b[s], off[s], C[d], y, warm[d], t_final[s], t_warm[s], ws, d, status,
-                          outer, P, Wf, Y, rays, steps)
-        if warm[d] and not done:
+        start = WARM if warm[d] else first
+        done = _solve_one(B[s], E[s], b[s], off[s], C[d], y, start, t_final[s], t_warm[s], ws, d, status,
+                          outer, P, Wf, Y, S1, steps)
+        if start == WARM and not done:
             outer[d] = np.inf
             P[d, 0] = np.nan
             P[d, 1] = np.nan
-            # cold: ``not warm[d]`` (False here) keeps the flag's type that of the first call
-            _solve_one(B[s], E[s], b[s], off[s], C[d], y, not warm[d], t_final[s], t_warm[s], ws, d, status,
-                       outer, P, Wf, Y, rays, steps)
-    return status, outer, P, Wf, Y, rays, steps
+            _solve_one(B[s], E[s], b[s], off[s], C[d], y, first, t_final[s], t_warm[s], ws, d, status,
+                       outer, P, Wf, Y, S1, steps)
+    return status, outer, P, Wf, Y, rays, steps, S1
 
 
 def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray | None, int]:
@@ -713,8 +841,10 @@ def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
     k = B.shape[0]
     M5, g5, x5 = np.empty((k + 1, 3, 5)), np.empty((k + 1, 3)), np.empty(5)
     W5, ray_w = _work(k + 1, np.int64(5)), np.empty((k + 1, 3))
+    cost5 = np.zeros(5)
+    cost5[4] = -1.0
     st, steps = _phase1(np.ascontiguousarray(B, dtype=float), np.ascontiguousarray(E, dtype=float),
-                        np.ascontiguousarray(c, dtype=float), M5, g5, x5, W5, ray_w)
+                        np.ascontiguousarray(c, dtype=float), M5, g5, x5, W5, ray_w, cost5, np.empty(5), True)
     return (x5[:4].copy() if st == OK else None), int(steps)
 
 

@@ -46,7 +46,9 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
     for i in range(f):
         neg[i] = -dist[i]
     order = argsort(neg)
-    used = np.zeros(n, dtype=np.bool_)
+    used = np.empty(n, dtype=np.bool_)
+    for j in range(n):
+        used[j] = False
     cap = 0
     pick_lo = np.empty(f, dtype=np.int64)
     pick_v = np.empty(f, dtype=np.int64)
@@ -149,8 +151,12 @@ def warm_starts(C_old, Y_old, ok_old, C_new):
     apart (strictly feasible when theirs are, as ``u`` is linear in ``(y, c)``); returns
     ``(Y0, warm)``, zeros and ``False`` where there is no such pair."""
     m, r = C_new.shape[0], Y_old.shape[1]
-    Y0 = np.zeros((m, r))
-    warm = np.zeros(m, dtype=np.bool_)
+    Y0 = np.empty((m, r))
+    warm = np.empty(m, dtype=np.bool_)
+    for d in range(m):
+        warm[d] = False
+        for q in range(r):
+            Y0[d, q] = 0.0
     nok = 0
     for i in range(ok_old.shape[0]):
         if ok_old[i]:

@@ -59,8 +59,12 @@ def clip(V, C, h):
 
 @njit(cache=True, error_model="numpy")
 def box(centre, radius):
-    return np.array([[centre[0] - radius, centre[1] - radius], [centre[0] + radius, centre[1] - radius],
-                     [centre[0] + radius, centre[1] + radius], [centre[0] - radius, centre[1] + radius]])
+    V = np.empty((4, 2))  # not np.array of nested lists: numba compiles list and array code for it
+    V[0, 0], V[0, 1] = centre[0] - radius, centre[1] - radius
+    V[1, 0], V[1, 1] = centre[0] + radius, centre[1] - radius
+    V[2, 0], V[2, 1] = centre[0] + radius, centre[1] + radius
+    V[3, 0], V[3, 1] = centre[0] - radius, centre[1] + radius
+    return V
 
 
 @njit(cache=True, error_model="numpy")
@@ -100,8 +104,10 @@ def _lex_order(P):
     entry by entry, the shape-mismatch error message of a slice assignment), which together
     cost seconds of a fresh first call."""
     n = P.shape[0]
-    idx = np.arange(n)
+    idx = np.empty(n, dtype=np.int64)
     tmp = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        idx[i] = i
     width = 1
     while width < n:
         for lo in range(0, n, 2 * width):
@@ -239,6 +245,19 @@ def _nearest(v0, v1, cx, cy, H, e):
 
 
 @njit(cache=True, error_model="numpy")
+def _zeros(nv):
+    """Zero distances ``(nv,)`` and directions ``(nv, 2)``: np.empty filled here, as np.zeros
+    compiles one more implementation per shape on a first call."""
+    dist = np.empty(nv)
+    dirs = np.empty((nv, 2))
+    for a in range(nv):
+        dist[a] = 0.0
+        dirs[a, 0] = 0.0
+        dirs[a, 1] = 0.0
+    return dist, dirs
+
+
+@njit(cache=True, error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -250,10 +269,10 @@ def distance(V, H):
     stopped early errs on the safe side (more refinement, never a smaller certified gap)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist = np.zeros(nv)
-    dirs = np.zeros((nv, 2))
+    dist, dirs = _zeros(nv)
     if nh == 0:
-        dist[:] = np.inf
+        for a in range(nv):
+            dist[a] = np.inf
         return dist, dirs
     e = np.int64(0)  # not a literal, whose _to_edge call numba would compile separately
     best = np.inf
@@ -295,8 +314,7 @@ def distance_scan(V, H):
     points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist = np.zeros(nv)
-    dirs = np.zeros((nv, 2))
+    dist, dirs = _zeros(nv)
     for a in range(nv):
         if nh == 0:
             dist[a] = np.inf
@@ -321,7 +339,9 @@ def support(V, C):
     cost is O(n + m log m) rather than the O(n m) of a product; each maximum is confirmed against
     its two neighbours, and rows are scanned in full when the polygon has fewer than 3 vertices."""
     n, m = V.shape[0], C.shape[0]
-    out = np.full(m, -np.inf)
+    out = np.empty(m)
+    for j in range(m):
+        out[j] = -np.inf
     if n == 0 or m == 0:
         return out
     if n < 3:
@@ -365,12 +385,14 @@ def ring(P, same):
     n = H.shape[0]
     if n < 2:
         return H
-    keep = np.ones(n, dtype=np.bool_)
+    keep = np.empty(n, dtype=np.bool_)
+    keep[0] = True
     last = 0
     for a in range(1, n):
         if abs(H[a, 0] - H[last, 0]) <= same and abs(H[a, 1] - H[last, 1]) <= same:
             keep[a] = False
         else:
+            keep[a] = True
             last = a
     # the ring closes: the last kept vertex may duplicate the first
     a = n - 1
@@ -378,7 +400,18 @@ def ring(P, same):
         a -= 1
     if a > 0 and abs(H[a, 0] - H[0, 0]) <= same and abs(H[a, 1] - H[0, 1]) <= same:
         keep[a] = False
-    return H[keep].copy()
+    m = 0
+    for a in range(n):
+        if keep[a]:
+            m += 1
+    out = np.empty((m, 2))  # not H[keep]: a boolean mask compiles numba's fancy indexing
+    m = 0
+    for a in range(n):
+        if keep[a]:
+            out[m, 0] = H[a, 0]
+            out[m, 1] = H[a, 1]
+            m += 1
+    return out
 
 
 @njit(cache=True, error_model="numpy")
