@@ -43,7 +43,7 @@ OK, UNBOUNDED, UNDECIDED, EMPTY = 0, 1, 2, 3
 # internal: phase I stopped where a primal ray may certify the direction unbounded; the batch's
 # wrapper resumes it in a kernel of its own (_phase1_rays) and never returns it
 RAY = 4
-# how a direction's solve starts (_solve_one): phase I, a warm dual start at t_warm, or a
+# how a direction's solve starts (_support_kernel): phase I, a warm dual start at t_warm, or a
 # strictly feasible dual from a resumed phase I at t = 1
 COLD, WARM, STARTED = 0, 1, 2
 # m: a dual objective this far below zero means it is unbounded (no forces balance the wrench);
@@ -54,7 +54,7 @@ RUNAWAY = 1e6
 # off-centre the gap grows by ~sqrt(2k) lambda / t only
 FINAL_DECREMENT = 1e-4
 # Newton steps a warm start gets at the final t before it is restarted staged from
-# WARM_RESTART * t_final (see _solve_one)
+# WARM_RESTART * t_final (see _support_kernel)
 WARM_STEPS = 25
 WARM_RESTART = 1e-4
 
@@ -625,108 +625,6 @@ def point_of(E, off, w):
     return p
 
 
-@njit(cache=True, error_model="numpy")
-def _solve_one(B, E, b, off, c, y, start, t_final, t_warm, ws, d, status, outer, P, Wf, Y, S1, steps):
-    """One support direction into row ``d`` of the outputs, started as ``start`` says (COLD,
-    WARM or STARTED); returns whether both sides were certified. A cold start whose phase I
-    stops with RAY leaves its phase-I point and state in ``S1[d]`` (``x5``, then the state)."""
-    g, g5, M5, x5, W5, W4, w, wlo, wm, cost5, state = ws
-    k = B.shape[0]
-    warm = start == WARM
-    if warm:
-        t = t_warm
-    else:
-        if start == COLD:
-            _phase1_start(B, E, c, M5, g5, x5, state, True)
-            st = _phase1_run(B, M5, g5, x5, W5, cost5, state)
-            status[d] = st
-            if st == RAY:  # its steps are counted where it is resumed
-                for q in range(5):
-                    S1[d, q] = x5[q]
-                    S1[d, 5 + q] = state[q]
-                return False
-            steps[d] += np.int64(state[1])
-            if st != OK:
-                return False
-            for q in range(4):
-                y[q] = x5[q]
-        status[d] = OK
-        t = 1.0
-    _fill_g(E, c, g)
-    have_lo = False
-    # a warm start far from the final central point (a wide bracketing pair, a corner between
-    # them) can take 80 damped steps at t_final and fail; after WARM_STEPS it is restarted from
-    # the same point at t_final * WARM_RESTART and staged up instead (14% fewer steps in all on
-    # bench_3d_exact's k = 4 stances at 1e-6)
-    restart = warm and t_warm >= t_final
-    if restart:
-        for q in range(4):
-            Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
-    while True:
-        t = min(t, t_final)
-        cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1_run
-        it, _, conv = _centre(B, g, b, y, 4, t, cap, FINAL_DECREMENT if t >= t_final else 1e-2, W4)
-        steps[d] += it
-        if restart and not conv and it >= cap:
-            restart = False
-            for q in range(4):
-                y[q] = Y[d, q]
-            t = t_final * WARM_RESTART
-            continue
-        restart = False
-        if b[0] * y[0] + b[1] * y[1] + b[2] * y[2] + b[3] * y[3] < -RUNAWAY:
-            # b.y -> -inf along strictly feasible duals: no forces balance the wrench. The
-            # half-plane is still a certificate, and opposite ones below -RUNAWAY leave nothing.
-            status[d] = EMPTY
-            for q in range(4):
-                Y[d, q] = y[q]
-            if dual_margin(B, E, c, y) > DUAL_MARGIN:
-                outer[d] = certified_value(b, off, c, y)
-                return True
-            return False  # rounding let y run off the cones: not a proof (redone cold if warm)
-        if t >= t_final:
-            break
-        if t * 1000.0 >= t_final and not have_lo:
-            _newton_primal(B, g, b, y, 4, t, W4, wlo)
-            project(B, b, wlo)
-            have_lo = cone_violation(B, wlo) <= 0.0
-        t *= 100.0
-    status[d] = OK
-    if dual_margin(B, E, c, y) > DUAL_MARGIN:
-        outer[d] = certified_value(b, off, c, y)
-    for q in range(4):
-        Y[d, q] = y[q]
-    _newton_primal(B, g, b, y, 4, t, W4, w)
-    res = project(B, b, w)
-    v = cone_violation(B, w)
-    if v > PRIMAL_TOL and have_lo:
-        # pull towards the more interior primal of a lower t (both satisfy the equations)
-        th = 1e-6
-        while th <= 1.0:
-            for i in range(k):
-                for r in range(3):
-                    wm[i, r] = (1.0 - th) * w[i, r] + th * wlo[i, r]
-            if cone_violation(B, wm) <= PRIMAL_TOL:
-                for i in range(k):
-                    for r in range(3):
-                        w[i, r] = wm[i, r]
-                v = cone_violation(B, w)
-                break
-            th *= 10.0
-    if v <= PRIMAL_TOL and res <= EQUATION_TOL:
-        for i in range(k):
-            for r in range(3):
-                Wf[d, i, r] = w[i, r]
-        p = point_of(E, off, w)
-        P[d, 0] = p[0]
-        P[d, 1] = p[1]
-    if not (np.isfinite(outer[d]) and v <= PRIMAL_TOL and res <= EQUATION_TOL):
-        return False
-    # a warm start that stalled off the central path leaves valid but loose bounds: ask for the
-    # gap the path would give (10 x 2k / t_final), else the caller redoes it cold
-    return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * k / t_final
-
-
 def support_batch(B, E, b, off, C, Y0, warm, t_final, t_warm):
     """Certified support data of the section for directions ``C`` ``(D, 2)`` (unit).
 
@@ -781,9 +679,12 @@ def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
 
 @njit(cache=True, error_model="numpy")
 def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
-    """:func:`support_multi` without the ray certificates (RAY rows: phase I stopped, its
-    ``x5`` and state in ``S1``); ``started``: every ``Y0`` comes from a resumed phase I (t = 1,
-    no retry)."""
+    """:func:`support_multi` without the ray certificates: a cold start whose phase I stops with
+    RAY leaves its phase-I point and loop state in ``S1[d]`` (``x5``, then the state);
+    ``started``: every ``Y0`` comes from a resumed phase I (t = 1, no retry).
+
+    The solve of one direction is written out in the loop (not a function of its own): numba
+    optimises and emits a callee's code once more in every caller, seconds of a first call."""
     D = C.shape[0]
     k = B.shape[1]
     # np.empty only, filled here: each of numba's np.zeros / np.full / dtype variants is one more
@@ -812,24 +713,129 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
     for q in range(4):
         cost5[q] = 0.0
     cost5[4] = -1.0
-    ws = (np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5)), np.empty(5),
-          _work(k + 1, np.int64(5)), _work(k, np.int64(4)), np.empty((k, 3)), np.empty((k, 3)),
-          np.empty((k, 3)), cost5, np.empty(5))
+    g, g5, M5 = np.empty((k, 3)), np.empty((k + 1, 3)), np.empty((k + 1, 3, 5))
+    x5, state = np.empty(5), np.empty(5)
+    W5, W4 = _work(k + 1, np.int64(5)), _work(k, np.int64(4))
+    w, wlo, wm = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
     y = np.empty(4)
     first = STARTED if started else COLD
     for d in range(D):
         s = sid[d]
+        Bs, Es, bs, offs, c, t_fin = B[s], E[s], b[s], off[s], C[d], t_final[s]
         for q in range(4):
             y[q] = Y0[d, q]
         start = WARM if warm[d] else first
-        done = _solve_one(B[s], E[s], b[s], off[s], C[d], y, start, t_final[s], t_warm[s], ws, d, status,
-                          outer, P, Wf, Y, S1, steps)
-        if start == WARM and not done:
-            outer[d] = np.inf
-            P[d, 0] = np.nan
-            P[d, 1] = np.nan
-            _solve_one(B[s], E[s], b[s], off[s], C[d], y, first, t_final[s], t_warm[s], ws, d, status,
-                       outer, P, Wf, Y, S1, steps)
+        while True:  # at most twice: a warm start that does not certify both sides is redone cold
+            done = False
+            ready = True  # a strictly feasible dual y to start from
+            warm_d = start == WARM
+            t = t_warm[s]
+            if not warm_d:
+                if start == COLD:
+                    _phase1_start(Bs, Es, c, M5, g5, x5, state, True)
+                    st = _phase1_run(Bs, M5, g5, x5, W5, cost5, state)
+                    status[d] = st
+                    if st == RAY:  # its steps are counted where it is resumed
+                        for q in range(5):
+                            S1[d, q] = x5[q]
+                            S1[d, 5 + q] = state[q]
+                    else:
+                        steps[d] += np.int64(state[1])
+                    ready = st == OK
+                    if ready:
+                        for q in range(4):
+                            y[q] = x5[q]
+                if ready:
+                    status[d] = OK
+                t = 1.0
+            if ready:
+                _fill_g(Es, c, g)
+                have_lo = False
+                # a warm start far from the final central point (a wide bracketing pair, a corner
+                # between them) can take 80 damped steps at t_final and fail; after WARM_STEPS it
+                # is restarted from the same point at t_final * WARM_RESTART and staged up instead
+                # (14% fewer steps in all on bench_3d_exact's k = 4 stances at 1e-6)
+                restart = warm_d and t_warm[s] >= t_fin
+                if restart:
+                    for q in range(4):
+                        Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
+                empty = False
+                while True:
+                    t = min(t, t_fin)
+                    cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1_run
+                    tol = FINAL_DECREMENT if t >= t_fin else 1e-2
+                    it, _, conv = _centre(Bs, g, bs, y, 4, t, cap, tol, W4)
+                    steps[d] += it
+                    if restart and not conv and it >= cap:
+                        restart = False
+                        for q in range(4):
+                            y[q] = Y[d, q]
+                        t = t_fin * WARM_RESTART
+                        continue
+                    restart = False
+                    if bs[0] * y[0] + bs[1] * y[1] + bs[2] * y[2] + bs[3] * y[3] < -RUNAWAY:
+                        # b.y -> -inf along strictly feasible duals: no forces balance the wrench.
+                        # The half-plane is still a certificate, and opposite ones below -RUNAWAY
+                        # leave nothing; if rounding let y run off the cones, it is not a proof
+                        # (redone cold if warm)
+                        status[d] = EMPTY
+                        empty = True
+                        for q in range(4):
+                            Y[d, q] = y[q]
+                        if dual_margin(Bs, Es, c, y) > DUAL_MARGIN:
+                            outer[d] = certified_value(bs, offs, c, y)
+                            done = True
+                        break
+                    if t >= t_fin:
+                        break
+                    if t * 1000.0 >= t_fin and not have_lo:
+                        _newton_primal(Bs, g, bs, y, 4, t, W4, wlo)
+                        project(Bs, bs, wlo)
+                        have_lo = cone_violation(Bs, wlo) <= 0.0
+                    t *= 100.0
+                if not empty:
+                    status[d] = OK
+                    if dual_margin(Bs, Es, c, y) > DUAL_MARGIN:
+                        outer[d] = certified_value(bs, offs, c, y)
+                    for q in range(4):
+                        Y[d, q] = y[q]
+                    _newton_primal(Bs, g, bs, y, 4, t, W4, w)
+                    res = project(Bs, bs, w)
+                    v = cone_violation(Bs, w)
+                    if v > PRIMAL_TOL and have_lo:
+                        # pull towards the more interior primal of a lower t (both satisfy the
+                        # equations)
+                        th = 1e-6
+                        while th <= 1.0:
+                            for i in range(k):
+                                for r in range(3):
+                                    wm[i, r] = (1.0 - th) * w[i, r] + th * wlo[i, r]
+                            if cone_violation(Bs, wm) <= PRIMAL_TOL:
+                                for i in range(k):
+                                    for r in range(3):
+                                        w[i, r] = wm[i, r]
+                                v = cone_violation(Bs, w)
+                                break
+                            th *= 10.0
+                    if v <= PRIMAL_TOL and res <= EQUATION_TOL:
+                        for i in range(k):
+                            for r in range(3):
+                                Wf[d, i, r] = w[i, r]
+                        p = point_of(Es, offs, w)
+                        P[d, 0] = p[0]
+                        P[d, 1] = p[1]
+                        # a warm start that stalled off the central path leaves valid but loose
+                        # bounds: ask for the gap the path would give (10 x 2k / t_final), else
+                        # it is redone cold
+                        done = (np.isfinite(outer[d])
+                                and outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * k / t_fin)
+            if warm_d and not done:
+                outer[d] = np.inf
+                P[d, 0] = np.nan
+                P[d, 1] = np.nan
+                start = first
+                continue
+            break
     return status, outer, P, Wf, Y, rays, steps, S1
 
 
