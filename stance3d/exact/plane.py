@@ -149,17 +149,6 @@ def argsort(x):
 
 
 @njit(cache=True, error_model="numpy")
-def argsort_angles(C):
-    """:func:`argsort` of the angles ``atan2(C[:, 1], C[:, 0])`` of the rows of ``C`` ``(m, 2)``."""
-    m = C.shape[0]
-    P = np.empty((m, 2))
-    for j in range(m):
-        P[j, 0] = math.atan2(C[j, 1], C[j, 0])
-        P[j, 1] = 0.0
-    return _lex_order(P)
-
-
-@njit(cache=True, error_model="numpy")
 def search_left(a, x):
     """``np.searchsorted(a, x)`` (side "left") for sorted ``a`` ``(n,)``, NaN last: the first
     index ``i`` with ``not a[i] < x`` in that order, by bisection."""
@@ -349,7 +338,10 @@ def support(V, C):
             for a in range(n):
                 out[j] = max(out[j], C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1])
         return out
-    order = argsort_angles(C)
+    ang = np.empty(m)
+    for j in range(m):
+        ang[j] = math.atan2(C[j, 1], C[j, 0])
+    order = argsort(ang)
     j0 = order[0]
     e = 0
     best = -np.inf

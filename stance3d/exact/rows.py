@@ -230,7 +230,8 @@ def _phase1(M, E, c, M5, g5, x5, W5, u):
     stalled = 0
     size = 0.0
     while steps < 800 and t <= 1e14:
-        _, lam2, conv = centre(M5, g5, cost, x5, n + 1, t, 1, 1e-10, W5)
+        # the cap as np.int64, as in the solve below: one compiled centre, not one per literal cap
+        _, lam2, conv = centre(M5, g5, cost, x5, n + 1, t, np.int64(1), 1e-10, W5)
         steps += 1
         at_t += 1
         if x5[n] > 0.0 and margins(M, g5, x5, n, u) > START_MARGIN:
@@ -277,7 +278,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
     have_lo = False
     while True:
         t = min(t, t_final)
-        it, _, _ = centre(M, g, cost, x, n, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W)
+        it, _, _ = centre(M, g, cost, x, n, t, np.int64(80), FINAL_DECREMENT if t >= t_final else 1e-2, W)
         steps[d] += it
         lin = 0.0
         for q in range(n):
@@ -362,13 +363,26 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
         cost[q] = b[q]
     for j in range(r):
         cost[4 + j] = hr[j]
-    status = np.full(D, OK, dtype=np.int64)
-    outer = np.full(D, np.inf)
-    P = np.full((D, 2), np.nan)
-    Wf = np.zeros((D, k, 3))
-    X = np.zeros((D, n))
-    rays = np.full((D, 2), np.nan)
-    steps = np.zeros(D, dtype=np.int64)
+    # np.empty filled here (each np.zeros / np.full variant is one more implementation compiled)
+    status = np.empty(D, dtype=np.int64)
+    steps = np.empty(D, dtype=np.int64)
+    outer = np.empty(D)
+    P = np.empty((D, 2))
+    rays = np.empty((D, 2))
+    X = np.empty((D, n))
+    Wf = np.empty((D, k, 3))
+    for d in range(D):
+        status[d] = OK
+        steps[d] = 0
+        outer[d] = np.inf
+        for j in range(2):
+            P[d, j] = np.nan
+            rays[d, j] = np.nan
+        for q in range(n):
+            X[d, q] = 0.0
+        for i in range(k):
+            for a in range(3):
+                Wf[d, i, a] = 0.0
     ws = (np.zeros((K, 3)), np.zeros((K + 1, 3)), np.zeros((K + 1, 3, n + 1)), np.empty(n + 1),
           work_arrays(K + 1, n + 1), work_arrays(K, n), np.zeros((K, 3)), np.zeros((K, 3)), np.zeros((k, 3)),
           np.zeros((k, 3)), np.zeros((k, 3)), np.zeros((K, 3)))
@@ -382,8 +396,10 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
             outer[d] = np.inf
             P[d, 0] = np.nan
             P[d, 1] = np.nan
-            _solve_one(B, E, R, M, b, hr, cost, off, C[d], x, False, t_final, ws, d, status, outer, P, Wf, X,
-                       steps)
+            # cold: ``not warm[d]`` (False here) keeps the flag's type that of the first call (a
+            # literal False would compile _solve_one a second time)
+            _solve_one(B, E, R, M, b, hr, cost, off, C[d], x, not warm[d], t_final, ws, d, status, outer, P,
+                       Wf, X, steps)
     return status, outer, P, Wf, X, rays, steps
 
 
