@@ -827,7 +827,7 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
                         # a warm start that stalled off the central path leaves valid but loose
                         # bounds: ask for the gap the path would give (10 x 2k / t_final), else
                         # it is redone cold
-                        done = (np.isfinite(outer[d])
+                        done = (math.isfinite(outer[d])
                                 and outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * k / t_fin)
             if warm_d and not done:
                 outer[d] = np.inf

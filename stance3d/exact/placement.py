@@ -67,13 +67,13 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         if m0 < 3:
             continue
         pred = min(ex[lo], ex[hi])
-        ok = np.isfinite(pred) and pred > 0.0 and abs(math.log(dist[i] / pred)) < math.log(held)
+        ok = math.isfinite(pred) and pred > 0.0 and abs(math.log(dist[i] / pred)) < math.log(held)
         if not ok:
             Rm = R[lo]
             Rp, Rn = R[(lo - 1) % n], R[hi]
             near = (0.5 * Rm <= Rp <= 2.0 * Rm) or (0.5 * Rm <= Rn <= 2.0 * Rm)
             circ = Rm * width * width / 4.0
-            ok = near and circ > 0.0 and np.isfinite(circ) and abs(math.log(dist[i] / circ)) < math.log(2.0)
+            ok = near and circ > 0.0 and math.isfinite(circ) and abs(math.log(dist[i] / circ)) < math.log(2.0)
         if not ok:
             continue
         used[lo] = True

@@ -26,7 +26,7 @@ def clip(V, C, h):
     for j in range(C.shape[0]):
         if n == 0:
             break
-        if not np.isfinite(h[j]):
+        if not math.isfinite(h[j]):
             continue
         c0, c1, hj = C[j, 0], C[j, 1], h[j]
         cuts = False
@@ -428,7 +428,7 @@ def clip_arc(V, C, h):
     for j in range(C.shape[0]):
         if n == 0:
             break
-        if not np.isfinite(h[j]):
+        if not math.isfinite(h[j]):
             continue
         c0, c1, hj = C[j, 0], C[j, 1], h[j]
         if e >= n:

@@ -336,7 +336,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         p = point_of(E, off, w)
         P[d, 0] = p[0]
         P[d, 1] = p[1]
-    if not (np.isfinite(outer[d]) and v <= 1.0 and res <= EQUATION_TOL):
+    if not (math.isfinite(outer[d]) and v <= 1.0 and res <= EQUATION_TOL):
         return False
     return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * K / t_final
 
