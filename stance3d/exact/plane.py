@@ -234,19 +234,6 @@ def _nearest(v0, v1, cx, cy, H, e):
 
 
 @njit(cache=True, error_model="numpy")
-def _zeros(nv):
-    """Zero distances ``(nv,)`` and directions ``(nv, 2)``: np.empty filled here, as np.zeros
-    compiles one more implementation per shape on a first call."""
-    dist = np.empty(nv)
-    dirs = np.empty((nv, 2))
-    for a in range(nv):
-        dist[a] = 0.0
-        dirs[a, 0] = 0.0
-        dirs[a, 1] = 0.0
-    return dist, dirs
-
-
-@njit(cache=True, error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -258,10 +245,14 @@ def distance(V, H):
     stopped early errs on the safe side (more refinement, never a smaller certified gap)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist, dirs = _zeros(nv)
+    # np.empty, each row written below (np.zeros compiles one more implementation per shape)
+    dist = np.empty(nv)
+    dirs = np.empty((nv, 2))
+    for a in range(nv):
+        dist[a] = np.inf if nh == 0 else 0.0
+        dirs[a, 0] = 0.0
+        dirs[a, 1] = 0.0
     if nh == 0:
-        for a in range(nv):
-            dist[a] = np.inf
         return dist, dirs
     e = np.int64(0)  # not a literal, whose _to_edge call numba would compile separately
     best = np.inf
@@ -303,8 +294,12 @@ def distance_scan(V, H):
     points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist, dirs = _zeros(nv)
+    dist = np.empty(nv)
+    dirs = np.empty((nv, 2))
     for a in range(nv):
+        dist[a] = 0.0
+        dirs[a, 0] = 0.0
+        dirs[a, 1] = 0.0
         if nh == 0:
             dist[a] = np.inf
             continue
