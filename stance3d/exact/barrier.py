@@ -40,6 +40,9 @@ PRIMAL_TOL = 1e-12
 EQUATION_TOL = 1e-12
 
 OK, UNBOUNDED, UNDECIDED, EMPTY = 0, 1, 2, 3
+# (the kernels write min/max of two floats as conditional expressions, with the builtins' result
+# -- min(a, b) is b if b < a else a -- but without compiling numba's builtin min/max implementation
+# for each tuple type on a first call)
 # internal: phase I stopped where a primal ray may certify the direction unbounded; the batch's
 # wrapper resumes it in a kernel of its own (_phase1_rays) and never returns it
 RAY = 4
@@ -237,7 +240,8 @@ def _phase1_start(B, E, c, M5, g, x5, state, fresh):
                 M5[i, r, q] = B[i, r, q]
             M5[i, r, 4] = 0.0
         M5[i, 0, 4] = -1.0
-        s0 = min(s0, -g[i, 0] - math.hypot(g[i, 1], g[i, 2]))
+        m = -g[i, 0] - math.hypot(g[i, 1], g[i, 2])
+        s0 = m if m < s0 else s0
     # one more "cone" u0 = 1 - s caps s: without it, directions along which every u_i grows
     # (a contact with no lever arm) make the margin unbounded and Newton runs off to 1e13
     for r in range(3):
@@ -250,7 +254,7 @@ def _phase1_start(B, E, c, M5, g, x5, state, fresh):
         return
     for q in range(4):
         x5[q] = 0.0
-    x5[4] = min(s0, 1.0) - 1.0
+    x5[4] = (1.0 if 1.0 < s0 else s0) - 1.0
     state[0] = 1.0  # t
     for q in range(1, 5):
         state[q] = 0.0  # steps, steps at this t, stalled steps, size of y
@@ -287,7 +291,8 @@ def _phase1_run(B, M5, g, x5, W5, cost5, state):
             break
         grown = 0.0
         for q in range(4):
-            grown = max(grown, abs(x5[q]))
+            v = abs(x5[q])
+            grown = v if v > grown else grown
         stalled = stalled + 1 if (lam2 >= 0.25 and grown > 1.5 * size) else 0
         size = grown
         if conv or at_t >= 40:
@@ -467,7 +472,8 @@ def project(B, b, w):
                     r[p] -= B[i, j, p] * w[i, j]
         res = 0.0
         for p in range(4):
-            res = max(res, abs(r[p]))
+            v = abs(r[p])
+            res = v if v > res else res
         # the residual is itself computed with rounding ~1e-16 of the terms' magnitude: forces
         # 1e10 times the wrench (a point 1e10 m away, from a solver's near-unbounded answer)
         # make a small computed residual meaningless, so they do not count as balanced
@@ -498,7 +504,8 @@ def cone_violation(B, w):
     k = w.shape[0]
     scale = 1e-300
     for i in range(k):
-        scale = max(scale, abs(w[i, 0]))
+        v = abs(w[i, 0])
+        scale = v if v > scale else scale
     worst = -np.inf
     for i in range(k):
         act = 0.0
@@ -508,7 +515,7 @@ def cone_violation(B, w):
         v = (wt - w[i, 0]) / scale
         if v != v:
             return np.inf
-        worst = max(worst, v)
+        worst = v if v > worst else worst
     return worst
 
 
@@ -586,13 +593,14 @@ def dual_margin(B, E, c, y):
         d, dl = _dd_add(d, dl, -bl2)
         # each u is within ~16 * 2^-104 of its terms' magnitude; the squares and sums add
         # relative 2^-100 of u's size
-        mag = max(m0, m1, m2)
+        mag = m1 if m1 > m0 else m0
+        mag = m2 if m2 > mag else mag
         size = abs(h0) + abs(h1) + abs(h2)
         err = 2.0 * size * (1e-29 * mag) + 1e-29 * size * size + 1e-300
         m = (d + dl - err) / (size * size + 1e-300)
         if not (m > -np.inf):
             return -np.inf
-        worst = min(worst, m)
+        worst = m if m < worst else worst
     return worst
 
 
@@ -761,7 +769,7 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
                         Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
                 empty = False
                 while True:
-                    t = min(t, t_fin)
+                    t = t_fin if t_fin < t else t
                     cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1_run
                     tol = FINAL_DECREMENT if t >= t_fin else 1e-2
                     it, _, conv = _centre(Bs, g, bs, y, 4, t, cap, tol, W4)
