@@ -206,7 +206,10 @@ def _to_edge(v0, v1, H, e):
     ex, ey = q[0] - p[0], q[1] - p[1]
     l2 = ex * ex + ey * ey
     s = 0.0 if l2 == 0.0 else ((v0 - p[0]) * ex + (v1 - p[1]) * ey) / l2
-    s = min(1.0, max(0.0, s))
+    # min(1, max(0, s)) written out (with the builtins' result): numba compiles its builtin
+    # min/max once per tuple type and top-level kernel on a first call
+    s = s if s > 0.0 else 0.0
+    s = s if s < 1.0 else 1.0
     cx, cy = p[0] + s * ex, p[1] + s * ey
     return math.hypot(v0 - cx, v1 - cy), cx, cy
 
@@ -331,7 +334,8 @@ def support(V, C):
     if n < 3:
         for j in range(m):
             for a in range(n):
-                out[j] = max(out[j], C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1])
+                sa = C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1]
+                out[j] = sa if sa > out[j] else out[j]
         return out
     ang = np.empty(m)
     for j in range(m):
@@ -358,7 +362,8 @@ def support(V, C):
             else:
                 break
         b = e - 1 if e > 0 else n - 1
-        cur = max(cur, c0 * V[b, 0] + c1 * V[b, 1])
+        sb = c0 * V[b, 0] + c1 * V[b, 1]
+        cur = sb if sb > cur else cur
         out[j] = cur
     return out
 
