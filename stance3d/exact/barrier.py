@@ -686,6 +686,34 @@ def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
 
 
 @njit(cache=True, error_model="numpy")
+def _outputs(D, k, n):
+    """The support batches' outputs for ``D`` directions, ``k`` contacts and ``n`` dual
+    components, as nothing solved yet: status OK, ``outer`` inf, ``P`` and ``rays`` NaN, ``Wf``
+    ``(D, k, 3)`` and ``Y`` ``(D, n)`` zero, ``steps`` 0. np.empty filled here: each of numba's
+    np.zeros / np.full / dtype variants is one more implementation compiled on a first call."""
+    status = np.empty(D, dtype=np.int64)
+    steps = np.empty(D, dtype=np.int64)
+    outer = np.empty(D)
+    P = np.empty((D, 2))
+    rays = np.empty((D, 2))
+    Y = np.empty((D, n))
+    Wf = np.empty((D, k, 3))
+    for d in range(D):
+        status[d] = OK
+        steps[d] = 0
+        outer[d] = np.inf
+        for j in range(2):
+            P[d, j] = np.nan
+            rays[d, j] = np.nan
+        for q in range(n):
+            Y[d, q] = 0.0
+        for i in range(k):
+            for r in range(3):
+                Wf[d, i, r] = 0.0
+    return status, outer, P, Wf, Y, rays, steps
+
+
+@njit(cache=True, error_model="numpy")
 def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
     """:func:`support_multi` without the ray certificates: a cold start whose phase I stops with
     RAY leaves its phase-I point and loop state in ``S1[d]`` (``x5``, then the state);
@@ -695,28 +723,8 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
     optimises and emits a callee's code once more in every caller, seconds of a first call."""
     D = C.shape[0]
     k = B.shape[1]
-    # np.empty only, filled here: each of numba's np.zeros / np.full / dtype variants is one more
-    # implementation compiled on a first call
-    status = np.empty(D, dtype=np.int64)
-    steps = np.empty(D, dtype=np.int64)
-    outer = np.empty(D)
-    P = np.empty((D, 2))
-    rays = np.empty((D, 2))
-    Y = np.empty((D, 4))
-    Wf = np.empty((D, k, 3))
+    status, outer, P, Wf, Y, rays, steps = _outputs(D, k, np.int64(4))
     S1 = np.empty((D, 10))
-    for d in range(D):
-        status[d] = OK
-        steps[d] = 0
-        outer[d] = np.inf
-        for j in range(2):
-            P[d, j] = np.nan
-            rays[d, j] = np.nan
-        for q in range(4):
-            Y[d, q] = 0.0
-        for i in range(k):
-            for r in range(3):
-                Wf[d, i, r] = 0.0
     cost5 = np.empty(5)
     for q in range(4):
         cost5[q] = 0.0
@@ -865,4 +873,5 @@ def strict_dual(B: np.ndarray, E: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
 # Public names of the Newton and double-double kernels for the support solver with force-limit
 # rows (stance3d.exact.rows), which stacks each row as a degenerate cone and reuses them as they are.
 centre, newton_primal, margins, fill_g, work_arrays = _centre, _newton_primal, _margins, _fill_g, _work
+batch_outputs = _outputs
 two_prod, dd_add, dd_mul = _two_prod, _dd_add, _dd_mul

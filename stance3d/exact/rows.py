@@ -50,6 +50,7 @@ from .barrier import (
     RUNAWAY,
     START_MARGIN,
     UNDECIDED,
+    batch_outputs,
     centre,
     cone_violation,
     dd_add,
@@ -363,26 +364,7 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
         cost[q] = b[q]
     for j in range(r):
         cost[4 + j] = hr[j]
-    # np.empty filled here (each np.zeros / np.full variant is one more implementation compiled)
-    status = np.empty(D, dtype=np.int64)
-    steps = np.empty(D, dtype=np.int64)
-    outer = np.empty(D)
-    P = np.empty((D, 2))
-    rays = np.empty((D, 2))
-    X = np.empty((D, n))
-    Wf = np.empty((D, k, 3))
-    for d in range(D):
-        status[d] = OK
-        steps[d] = 0
-        outer[d] = np.inf
-        for j in range(2):
-            P[d, j] = np.nan
-            rays[d, j] = np.nan
-        for q in range(n):
-            X[d, q] = 0.0
-        for i in range(k):
-            for a in range(3):
-                Wf[d, i, a] = 0.0
+    status, outer, P, Wf, X, rays, steps = batch_outputs(D, k, n)
     ws = (np.zeros((K, 3)), np.zeros((K + 1, 3)), np.zeros((K + 1, 3, n + 1)), np.empty(n + 1),
           work_arrays(K + 1, n + 1), work_arrays(K, n), np.zeros((K, 3)), np.zeros((K, 3)), np.zeros((k, 3)),
           np.zeros((k, 3)), np.zeros((k, 3)), np.zeros((K, 3)))
