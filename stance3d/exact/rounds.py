@@ -42,7 +42,7 @@ def _merge_angles(C, ang, idx, n, m):
     new = np.empty(m)
     for q in range(m):
         new[q] = math.atan2(C[n + q, 1], C[n + q, 0])
-    order = np.argsort(new, kind="mergesort")
+    order = _plane.argsort(new)  # np.argsort(kind="mergesort")'s order, without numba's generic sort
     i, j, o = n - 1, m - 1, n + m - 1  # merge from the back: the old ones move up
     while j >= 0:
         if i >= 0 and ang[i] > new[order[j]]:
@@ -104,7 +104,7 @@ def _clip(V, C, h, lo, hi):
                 break
             t, cnt = q, cnt + 1
         if cnt >= live:
-            return np.zeros((0, 2))
+            return np.empty((0, 2))
         sp, tn = prv[s], nxt[t]
         fsp = c0 * X[sp, 0] + c1 * X[sp, 1] - hj
         fs = c0 * X[s, 0] + c1 * X[s, 1] - hj
@@ -193,10 +193,10 @@ def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, hal
     (:func:`_excess`); ``FALLBACK`` (module docstring) with nothing changed but ``ang`` /
     ``idx``."""
     nm = n + m
-    none2 = np.zeros((0, 2))
-    none1 = np.zeros(0)
-    nowarm = np.zeros(0, dtype=np.bool_)
-    noY = np.zeros((0, Y.shape[1]))
+    none2 = np.empty((0, 2))  # np.empty only: each np.zeros/np.full variant compiles on a first call
+    none1 = np.empty(0)
+    nowarm = np.empty(0, dtype=np.bool_)
+    noY = np.empty((0, Y.shape[1]))
     giveup = (FALLBACK, outer, hull, np.inf, best, best_round, 0.0, none2, none1, noY, nowarm)
     for d in range(n, nm):
         if status[d] != OK:
