@@ -201,16 +201,16 @@ def hull(P):
 @njit(cache=True, error_model="numpy")
 def _to_edge(v0, v1, H, e):
     nh = H.shape[0]
-    p = H[e]
-    q = H[(e + 1) % nh]
-    ex, ey = q[0] - p[0], q[1] - p[1]
+    f = e + 1 if e + 1 < nh else 0  # (e + 1) % nh without the modulo, entries without row views
+    px, py = H[e, 0], H[e, 1]
+    ex, ey = H[f, 0] - px, H[f, 1] - py
     l2 = ex * ex + ey * ey
-    s = 0.0 if l2 == 0.0 else ((v0 - p[0]) * ex + (v1 - p[1]) * ey) / l2
+    s = 0.0 if l2 == 0.0 else ((v0 - px) * ex + (v1 - py) * ey) / l2
     # min(1, max(0, s)) written out (with the builtins' result): numba compiles its builtin
     # min/max once per tuple type and top-level kernel on a first call
     s = s if s > 0.0 else 0.0
     s = s if s < 1.0 else 1.0
-    cx, cy = p[0] + s * ex, p[1] + s * ey
+    cx, cy = px + s * ex, py + s * ey
     return math.hypot(v0 - cx, v1 - cy), cx, cy
 
 
@@ -221,19 +221,20 @@ def _nearest(v0, v1, cx, cy, H, e):
     (the outward normal of the edge inside it, the cone of the two edges at a vertex), which
     for a convex polygon certifies the global minimum."""
     nh = H.shape[0]
-    p, q = H[e], H[(e + 1) % nh]
+    f = e + 1 if e + 1 < nh else 0  # the modulo by wrap tests, entries without row views
+    px, py, qx, qy = H[e, 0], H[e, 1], H[f, 0], H[f, 1]
     dx, dy = v0 - cx, v1 - cy
-    tx, ty = q[0] - p[0], q[1] - p[1]
+    tx, ty = qx - px, qy - py
     l2 = tx * tx + ty * ty
-    u = ((v0 - p[0]) * tx + (v1 - p[1]) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
+    u = ((v0 - px) * tx + (v1 - py) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
     at_p, at_q = u <= 0.0, u >= 1.0
     if not (at_p or at_q):
         return dx * ty - dy * tx > 0.0  # along the outward normal (ty, -tx) of the edge
     if at_p:
-        r = H[(e - 1) % nh]
-        return dx * tx + dy * ty <= 0.0 and dx * (p[0] - r[0]) + dy * (p[1] - r[1]) >= 0.0
-    w = H[(e + 2) % nh]
-    return dx * tx + dy * ty >= 0.0 and dx * (w[0] - q[0]) + dy * (w[1] - q[1]) <= 0.0
+        r = e - 1 if e > 0 else nh - 1
+        return dx * tx + dy * ty <= 0.0 and dx * (px - H[r, 0]) + dy * (py - H[r, 1]) >= 0.0
+    w = f + 1 if f + 1 < nh else 0
+    return dx * tx + dy * ty >= 0.0 and dx * (H[w, 0] - qx) + dy * (H[w, 1] - qy) <= 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -268,7 +269,8 @@ def distance(V, H):
         best, bx, by = _to_edge(v0, v1, H, e)
         for step in (1, -1):
             while True:
-                f = (e + step) % nh
+                f = e + step  # (e + step) % nh by wrap tests, without the modulo
+                f = 0 if f == nh else (nh - 1 if f < 0 else f)
                 dd, cx, cy = _to_edge(v0, v1, H, f)
                 if dd < best:
                     best, bx, by, e = dd, cx, cy, f
