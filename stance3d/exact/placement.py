@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .plane import argsort, search_left
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -40,8 +42,13 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         w[j] = (a[j2] - a[j]) % TWO_PI
         chord = math.hypot(P[j2, 0] - P[j, 0], P[j2, 1] - P[j, 1])
         R[j] = chord / w[j] if w[j] > 0.0 else np.inf
-    order = np.argsort(-dist, kind="mergesort")
-    used = np.zeros(n, dtype=np.bool_)
+    neg = np.empty(f)
+    for i in range(f):
+        neg[i] = -dist[i]
+    order = argsort(neg)
+    used = np.empty(n, dtype=np.bool_)
+    for j in range(n):
+        used[j] = False
     cap = 0
     pick_lo = np.empty(f, dtype=np.int64)
     pick_v = np.empty(f, dtype=np.int64)
@@ -51,7 +58,7 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         i = order[oi]
         if not (dist[i] > 0.0):
             continue
-        hi = np.searchsorted(a, ap[i]) % n
+        hi = search_left(a, ap[i]) % n
         lo = (hi - 1) % n
         width = w[lo]
         if used[lo] or not (0.0 < width < math.pi):
@@ -60,13 +67,13 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
         if m0 < 3:
             continue
         pred = min(ex[lo], ex[hi])
-        ok = np.isfinite(pred) and pred > 0.0 and abs(math.log(dist[i] / pred)) < math.log(held)
+        ok = math.isfinite(pred) and pred > 0.0 and abs(math.log(dist[i] / pred)) < math.log(held)
         if not ok:
             Rm = R[lo]
             Rp, Rn = R[(lo - 1) % n], R[hi]
             near = (0.5 * Rm <= Rp <= 2.0 * Rm) or (0.5 * Rm <= Rn <= 2.0 * Rm)
             circ = Rm * width * width / 4.0
-            ok = near and circ > 0.0 and np.isfinite(circ) and abs(math.log(dist[i] / circ)) < math.log(2.0)
+            ok = near and circ > 0.0 and math.isfinite(circ) and abs(math.log(dist[i] / circ)) < math.log(2.0)
         if not ok:
             continue
         used[lo] = True
@@ -103,7 +110,7 @@ def _gap_to(old, x):
     n = old.shape[0]
     if n == 0:
         return np.inf
-    pos = np.searchsorted(old, x)
+    pos = search_left(old, x)
     d_lo = abs(x - old[(pos - 1) % n])
     d_hi = abs(old[pos % n] - x)
     return min(min(d_lo, d_hi), TWO_PI - max(d_lo, d_hi))
@@ -118,7 +125,7 @@ def fresh(C, old, angle_tol):
     ang = np.empty(m)
     for i in range(m):
         ang[i] = math.atan2(C[i, 1], C[i, 0])
-    order = np.argsort(ang, kind="mergesort")
+    order = argsort(ang)
     keep = np.empty(m, dtype=np.int64)
     out = np.empty(m)
     c = 0
@@ -144,8 +151,12 @@ def warm_starts(C_old, Y_old, ok_old, C_new):
     apart (strictly feasible when theirs are, as ``u`` is linear in ``(y, c)``); returns
     ``(Y0, warm)``, zeros and ``False`` where there is no such pair."""
     m, r = C_new.shape[0], Y_old.shape[1]
-    Y0 = np.zeros((m, r))
-    warm = np.zeros(m, dtype=np.bool_)
+    Y0 = np.empty((m, r))
+    warm = np.empty(m, dtype=np.bool_)
+    for d in range(m):
+        warm[d] = False
+        for q in range(r):
+            Y0[d, q] = 0.0
     nok = 0
     for i in range(ok_old.shape[0]):
         if ok_old[i]:
@@ -160,11 +171,14 @@ def warm_starts(C_old, Y_old, ok_old, C_new):
             idx[c] = i
             ang[c] = math.atan2(C_old[i, 1], C_old[i, 0])
             c += 1
-    o = np.argsort(ang, kind="mergesort")
-    a_sorted = ang[o]
-    srt = idx[o]
+    o = argsort(ang)
+    a_sorted = np.empty(nok)
+    srt = np.empty(nok, dtype=np.int64)
+    for c in range(nok):  # entry by entry: fancy indexing compiles more of numba's array code
+        a_sorted[c] = ang[o[c]]
+        srt[c] = idx[o[c]]
     for d in range(m):
-        pos = np.searchsorted(a_sorted, math.atan2(C_new[d, 1], C_new[d, 0]))
+        pos = search_left(a_sorted, math.atan2(C_new[d, 1], C_new[d, 0]))
         i = srt[(pos - 1) % nok]
         j = srt[pos % nok]
         det = C_old[i, 0] * C_old[j, 1] - C_old[i, 1] * C_old[j, 0]

@@ -26,7 +26,7 @@ def clip(V, C, h):
     for j in range(C.shape[0]):
         if n == 0:
             break
-        if not np.isfinite(h[j]):
+        if not math.isfinite(h[j]):
             continue
         c0, c1, hj = C[j, 0], C[j, 1], h[j]
         cuts = False
@@ -59,8 +59,12 @@ def clip(V, C, h):
 
 @njit(cache=True, error_model="numpy")
 def box(centre, radius):
-    return np.array([[centre[0] - radius, centre[1] - radius], [centre[0] + radius, centre[1] - radius],
-                     [centre[0] + radius, centre[1] + radius], [centre[0] - radius, centre[1] + radius]])
+    V = np.empty((4, 2))  # not np.array of nested lists: numba compiles list and array code for it
+    V[0, 0], V[0, 1] = centre[0] - radius, centre[1] - radius
+    V[1, 0], V[1, 1] = centre[0] + radius, centre[1] - radius
+    V[2, 0], V[2, 1] = centre[0] + radius, centre[1] + radius
+    V[3, 0], V[3, 1] = centre[0] - radius, centre[1] + radius
+    return V
 
 
 @njit(cache=True, error_model="numpy")
@@ -100,8 +104,10 @@ def _lex_order(P):
     entry by entry, the shape-mismatch error message of a slice assignment), which together
     cost seconds of a fresh first call."""
     n = P.shape[0]
-    idx = np.arange(n)
+    idx = np.empty(n, dtype=np.int64)
     tmp = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        idx[i] = i
     width = 1
     while width < n:
         for lo in range(0, n, 2 * width):
@@ -127,6 +133,34 @@ def _lex_order(P):
         idx, tmp = tmp, idx
         width *= 2
     return idx
+
+
+@njit(cache=True, error_model="numpy")
+def argsort(x):
+    """The stable ascending order of ``x`` ``(n,)``, NaN last (``np.argsort(x, kind="mergesort")``)
+    by :func:`_lex_order` of the rows ``(x_i, 0)``: one compiled sort for every kernel here and in
+    :mod:`stance3d.exact.placement` instead of numba's generic sorts (seconds of a first call)."""
+    n = x.shape[0]
+    P = np.empty((n, 2))
+    for i in range(n):
+        P[i, 0] = x[i]
+        P[i, 1] = 0.0
+    return _lex_order(P)
+
+
+@njit(cache=True, error_model="numpy")
+def search_left(a, x):
+    """``np.searchsorted(a, x)`` (side "left") for sorted ``a`` ``(n,)``, NaN last: the first
+    index ``i`` with ``not a[i] < x`` in that order, by bisection."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        v = a[mid]
+        if v < x or (x != x and v == v):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 @njit(cache=True, error_model="numpy")
@@ -167,13 +201,16 @@ def hull(P):
 @njit(cache=True, error_model="numpy")
 def _to_edge(v0, v1, H, e):
     nh = H.shape[0]
-    p = H[e]
-    q = H[(e + 1) % nh]
-    ex, ey = q[0] - p[0], q[1] - p[1]
+    f = e + 1 if e + 1 < nh else 0  # (e + 1) % nh without the modulo, entries without row views
+    px, py = H[e, 0], H[e, 1]
+    ex, ey = H[f, 0] - px, H[f, 1] - py
     l2 = ex * ex + ey * ey
-    s = 0.0 if l2 == 0.0 else ((v0 - p[0]) * ex + (v1 - p[1]) * ey) / l2
-    s = min(1.0, max(0.0, s))
-    cx, cy = p[0] + s * ex, p[1] + s * ey
+    s = 0.0 if l2 == 0.0 else ((v0 - px) * ex + (v1 - py) * ey) / l2
+    # min(1, max(0, s)) written out (with the builtins' result): numba compiles its builtin
+    # min/max once per tuple type and top-level kernel on a first call
+    s = s if s > 0.0 else 0.0
+    s = s if s < 1.0 else 1.0
+    cx, cy = px + s * ex, py + s * ey
     return math.hypot(v0 - cx, v1 - cy), cx, cy
 
 
@@ -184,19 +221,20 @@ def _nearest(v0, v1, cx, cy, H, e):
     (the outward normal of the edge inside it, the cone of the two edges at a vertex), which
     for a convex polygon certifies the global minimum."""
     nh = H.shape[0]
-    p, q = H[e], H[(e + 1) % nh]
+    f = e + 1 if e + 1 < nh else 0  # the modulo by wrap tests, entries without row views
+    px, py, qx, qy = H[e, 0], H[e, 1], H[f, 0], H[f, 1]
     dx, dy = v0 - cx, v1 - cy
-    tx, ty = q[0] - p[0], q[1] - p[1]
+    tx, ty = qx - px, qy - py
     l2 = tx * tx + ty * ty
-    u = ((v0 - p[0]) * tx + (v1 - p[1]) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
+    u = ((v0 - px) * tx + (v1 - py) * ty) / l2 if l2 > 0.0 else 0.0  # as in _to_edge
     at_p, at_q = u <= 0.0, u >= 1.0
     if not (at_p or at_q):
         return dx * ty - dy * tx > 0.0  # along the outward normal (ty, -tx) of the edge
     if at_p:
-        r = H[(e - 1) % nh]
-        return dx * tx + dy * ty <= 0.0 and dx * (p[0] - r[0]) + dy * (p[1] - r[1]) >= 0.0
-    w = H[(e + 2) % nh]
-    return dx * tx + dy * ty >= 0.0 and dx * (w[0] - q[0]) + dy * (w[1] - q[1]) <= 0.0
+        r = e - 1 if e > 0 else nh - 1
+        return dx * tx + dy * ty <= 0.0 and dx * (px - H[r, 0]) + dy * (py - H[r, 1]) >= 0.0
+    w = f + 1 if f + 1 < nh else 0
+    return dx * tx + dy * ty >= 0.0 and dx * (H[w, 0] - qx) + dy * (H[w, 1] - qy) <= 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -211,10 +249,14 @@ def distance(V, H):
     stopped early errs on the safe side (more refinement, never a smaller certified gap)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist = np.zeros(nv)
-    dirs = np.zeros((nv, 2))
+    # np.empty, each row written below (np.zeros compiles one more implementation per shape)
+    dist = np.empty(nv)
+    dirs = np.empty((nv, 2))
+    for a in range(nv):
+        dist[a] = np.inf if nh == 0 else 0.0
+        dirs[a, 0] = 0.0
+        dirs[a, 1] = 0.0
     if nh == 0:
-        dist[:] = np.inf
         return dist, dirs
     e = np.int64(0)  # not a literal, whose _to_edge call numba would compile separately
     best = np.inf
@@ -227,7 +269,8 @@ def distance(V, H):
         best, bx, by = _to_edge(v0, v1, H, e)
         for step in (1, -1):
             while True:
-                f = (e + step) % nh
+                f = e + step  # (e + step) % nh by wrap tests, without the modulo
+                f = 0 if f == nh else (nh - 1 if f < 0 else f)
                 dd, cx, cy = _to_edge(v0, v1, H, f)
                 if dd < best:
                     best, bx, by, e = dd, cx, cy, f
@@ -256,9 +299,12 @@ def distance_scan(V, H):
     points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
     nv = V.shape[0]
     nh = H.shape[0]
-    dist = np.zeros(nv)
-    dirs = np.zeros((nv, 2))
+    dist = np.empty(nv)
+    dirs = np.empty((nv, 2))
     for a in range(nv):
+        dist[a] = 0.0
+        dirs[a, 0] = 0.0
+        dirs[a, 1] = 0.0
         if nh == 0:
             dist[a] = np.inf
             continue
@@ -282,15 +328,21 @@ def support(V, C):
     cost is O(n + m log m) rather than the O(n m) of a product; each maximum is confirmed against
     its two neighbours, and rows are scanned in full when the polygon has fewer than 3 vertices."""
     n, m = V.shape[0], C.shape[0]
-    out = np.full(m, -np.inf)
+    out = np.empty(m)
+    for j in range(m):
+        out[j] = -np.inf
     if n == 0 or m == 0:
         return out
     if n < 3:
         for j in range(m):
             for a in range(n):
-                out[j] = max(out[j], C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1])
+                sa = C[j, 0] * V[a, 0] + C[j, 1] * V[a, 1]
+                out[j] = sa if sa > out[j] else out[j]
         return out
-    order = np.argsort(np.arctan2(C[:, 1], C[:, 0]))
+    ang = np.empty(m)
+    for j in range(m):
+        ang[j] = math.atan2(C[j, 1], C[j, 0])
+    order = argsort(ang)
     j0 = order[0]
     e = 0
     best = -np.inf
@@ -312,7 +364,8 @@ def support(V, C):
             else:
                 break
         b = e - 1 if e > 0 else n - 1
-        cur = max(cur, c0 * V[b, 0] + c1 * V[b, 1])
+        sb = c0 * V[b, 0] + c1 * V[b, 1]
+        cur = sb if sb > cur else cur
         out[j] = cur
     return out
 
@@ -326,12 +379,14 @@ def ring(P, same):
     n = H.shape[0]
     if n < 2:
         return H
-    keep = np.ones(n, dtype=np.bool_)
+    keep = np.empty(n, dtype=np.bool_)
+    keep[0] = True
     last = 0
     for a in range(1, n):
         if abs(H[a, 0] - H[last, 0]) <= same and abs(H[a, 1] - H[last, 1]) <= same:
             keep[a] = False
         else:
+            keep[a] = True
             last = a
     # the ring closes: the last kept vertex may duplicate the first
     a = n - 1
@@ -339,7 +394,18 @@ def ring(P, same):
         a -= 1
     if a > 0 and abs(H[a, 0] - H[0, 0]) <= same and abs(H[a, 1] - H[0, 1]) <= same:
         keep[a] = False
-    return H[keep].copy()
+    m = 0
+    for a in range(n):
+        if keep[a]:
+            m += 1
+    out = np.empty((m, 2))  # not H[keep]: a boolean mask compiles numba's fancy indexing
+    m = 0
+    for a in range(n):
+        if keep[a]:
+            out[m, 0] = H[a, 0]
+            out[m, 1] = H[a, 1]
+            m += 1
+    return out
 
 
 @njit(cache=True, error_model="numpy")
@@ -357,12 +423,14 @@ def clip_arc(V, C, h):
     cap = n + 2 * C.shape[0] + 1
     A = np.empty((cap, 2))
     Bf = np.empty((cap, 2))
-    A[:n] = V
+    for q in range(n):  # entry by entry: see _lex_order on compile time
+        A[q, 0] = V[q, 0]
+        A[q, 1] = V[q, 1]
     e = 0
     for j in range(C.shape[0]):
         if n == 0:
             break
-        if not np.isfinite(h[j]):
+        if not math.isfinite(h[j]):
             continue
         c0, c1, hj = C[j, 0], C[j, 1], h[j]
         if e >= n:

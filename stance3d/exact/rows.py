@@ -50,6 +50,7 @@ from .barrier import (
     RUNAWAY,
     START_MARGIN,
     UNDECIDED,
+    batch_outputs,
     centre,
     cone_violation,
     dd_add,
@@ -230,7 +231,8 @@ def _phase1(M, E, c, M5, g5, x5, W5, u):
     stalled = 0
     size = 0.0
     while steps < 800 and t <= 1e14:
-        _, lam2, conv = centre(M5, g5, cost, x5, n + 1, t, 1, 1e-10, W5)
+        # the cap as np.int64, as in the solve below: one compiled centre, not one per literal cap
+        _, lam2, conv = centre(M5, g5, cost, x5, n + 1, t, np.int64(1), 1e-10, W5)
         steps += 1
         at_t += 1
         if x5[n] > 0.0 and margins(M, g5, x5, n, u) > START_MARGIN:
@@ -277,7 +279,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
     have_lo = False
     while True:
         t = min(t, t_final)
-        it, _, _ = centre(M, g, cost, x, n, t, 80, FINAL_DECREMENT if t >= t_final else 1e-2, W)
+        it, _, _ = centre(M, g, cost, x, n, t, np.int64(80), FINAL_DECREMENT if t >= t_final else 1e-2, W)
         steps[d] += it
         lin = 0.0
         for q in range(n):
@@ -335,7 +337,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         p = point_of(E, off, w)
         P[d, 0] = p[0]
         P[d, 1] = p[1]
-    if not (np.isfinite(outer[d]) and v <= 1.0 and res <= EQUATION_TOL):
+    if not (math.isfinite(outer[d]) and v <= 1.0 and res <= EQUATION_TOL):
         return False
     return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * K / t_final
 
@@ -362,13 +364,7 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
         cost[q] = b[q]
     for j in range(r):
         cost[4 + j] = hr[j]
-    status = np.full(D, OK, dtype=np.int64)
-    outer = np.full(D, np.inf)
-    P = np.full((D, 2), np.nan)
-    Wf = np.zeros((D, k, 3))
-    X = np.zeros((D, n))
-    rays = np.full((D, 2), np.nan)
-    steps = np.zeros(D, dtype=np.int64)
+    status, outer, P, Wf, X, rays, steps = batch_outputs(D, k, n)
     ws = (np.zeros((K, 3)), np.zeros((K + 1, 3)), np.zeros((K + 1, 3, n + 1)), np.empty(n + 1),
           work_arrays(K + 1, n + 1), work_arrays(K, n), np.zeros((K, 3)), np.zeros((K, 3)), np.zeros((k, 3)),
           np.zeros((k, 3)), np.zeros((k, 3)), np.zeros((K, 3)))
@@ -382,8 +378,10 @@ def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
             outer[d] = np.inf
             P[d, 0] = np.nan
             P[d, 1] = np.nan
-            _solve_one(B, E, R, M, b, hr, cost, off, C[d], x, False, t_final, ws, d, status, outer, P, Wf, X,
-                       steps)
+            # cold: ``not warm[d]`` (False here) keeps the flag's type that of the first call (a
+            # literal False would compile _solve_one a second time)
+            _solve_one(B, E, R, M, b, hr, cost, off, C[d], x, not warm[d], t_final, ws, d, status, outer, P,
+                       Wf, X, steps)
     return status, outer, P, Wf, X, rays, steps
 
 
