@@ -240,14 +240,15 @@ def _boundaries(V, starts, offsets):
     numpy calls each, and two compiled functions rather than one per step (each costs a first
     call seconds of compiling)."""
     S = offsets.shape[0]
-    Vo = np.zeros((V.shape[0], 2))
-    No = np.zeros((V.shape[0], 2))
-    oo = np.zeros(V.shape[0])
+    total = starts[S]  # the rows of V in use (the pipeline passes its whole history array)
+    Vo = np.zeros((total, 2))
+    No = np.zeros((total, 2))
+    oo = np.zeros(total)
     at = np.zeros(S + 1, dtype=np.int64)
     lost = np.zeros(S)
     size = np.zeros(S)
-    idx = np.zeros(V.shape[0], dtype=np.int64)
-    keep = np.zeros(V.shape[0], dtype=np.int64)  # 0/1 flags: no bool np.zeros to compile
+    idx = np.zeros(total, dtype=np.int64)
+    keep = np.zeros(total, dtype=np.int64)  # 0/1 flags: no bool np.zeros to compile
     pos = 0
     for s in range(S):
         lo, hi = starts[s], starts[s + 1]
