@@ -22,6 +22,7 @@ import stance3d as s3
 from stance2d import ConvexPolygon, StanceError
 from stance3d.exact import refine as refine_mod
 from stance3d.exact.data import exact_data
+from stance3d.exact.membership import is_feasible_exact
 
 EXACT = pathlib.Path(s3.__file__).parent / "exact"
 TRIPOD = s3.Stance.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1]] * 3, 0.5)
@@ -324,3 +325,28 @@ def test_the_descent_distance_is_the_exact_distance_past_micro_edges():
         d, _ = plane.distance(V, H)
         e, _ = plane.distance_scan(V, H)
         np.testing.assert_allclose(d, e, rtol=1e-9, atol=1e-15)
+
+
+def test_a_squeeze_between_coincident_contacts_is_not_a_ray():
+    """Two contacts at one point whose cones oppose each other can squeeze with no net force and
+    no torque about any CoM: a primal direction with exactly zero gain, which rounding in its
+    projection made ~1e-10 positive and the ray test (gain above 1e-12 of its terms) took for a
+    recession direction, so the section became unbounded in every direction. It is a point:
+    inside the inscribed 8-gon section (which contains it, its cones being larger), as every
+    polyhedral method finds, and the exact membership oracle holds at it."""
+    P = [[0.302, 0.027, -0.0552], [0.302, 0.027, -0.0552], [0.2733, 0.5, 0.247], [0.4079, -0.5, -0.094]]
+    N = [[0.6425006865450612, 0.7391124914192472, 0.20225131103940538],
+         [-0.18536957578422822, -0.7547144928928124, 0.6293203910498375],
+         [0.5721792329799458, 0.0400106696225707, 0.8191520442889918],
+         [-0.5838180817877833, -0.7437484952462049, 0.32556815445715676]]
+    mu = np.array([1.0, 1.0688778291858916, 0.1, 0.8036234301969712])
+    inscribed = [s3.cross_section(s3.Stance.from_arrays(P, N, mu), edges=8, method=m)
+                 for m in ("shadow", "vertex-enumeration", "projection")]
+    assert all(p.dimension == 0 for p in inscribed)
+    stance = s3.Stance.from_arrays(P, N, mu * math.cos(math.pi / 8))
+    ex = s3.cross_section(stance, friction="exact", tol=1e-7)
+    assert ex.status != "unbounded" and not np.isfinite(ex.rays).any()
+    assert not ex.inner.is_empty
+    assert_subset(ex.inner, inscribed[1], "exact inner in the inscribed section")
+    for p in ex.inner.vertices:
+        assert is_feasible_exact(stance, np.append(p, 0.0))

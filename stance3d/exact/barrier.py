@@ -438,7 +438,11 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
         for r in range(3):
             gain += g[i, r] * ray_w[i, r]
             scale += abs(g[i, r] * ray_w[i, r])
-    return gain > 1e-12 * scale and gain > 0.0
+    # a margin of 1e-9 of the gain's terms, not 1e-12: a squeeze between coincident contacts
+    # (opposed cones at one point: no net force, no torque about any CoM) has exactly zero gain,
+    # which rounding in the projection (residual EQUATION_TOL absolute, on forces of any size)
+    # made ~1e-10 positive, a false recession direction (tests/test_stance3d_exact_regressions.py)
+    return gain > 1e-9 * scale and gain > 0.0
 
 
 @njit(cache=True, error_model="numpy")
