@@ -205,26 +205,6 @@ def _rows(points, g, frame, tau):
 
 
 @njit(cache=True)
-def _rows_batch(positions, normals, mu, edges, scale, phase, frame, tau):
-    """:func:`projection`'s rows for ``S`` stances of ``k`` polyhedral contacts each, by the same
-    compiled arithmetic (so batch and single results agree to the last bit)."""
-    S, k, _ = positions.shape
-    m = k * edges
-    A = np.empty((S, 4, m))
-    b = np.empty((S, 4))
-    L = np.empty((S, 2, m))
-    off = np.empty((S, 2))
-    points = np.empty((m, 3))
-    for s in range(S):
-        g = _polyhedral(normals[s], mu[s], edges, scale, phase)
-        for j in range(m):
-            for q in range(3):
-                points[j, q] = positions[s, j // edges, q]
-        A[s], b[s], L[s], off[s] = _rows(points, g, frame, tau)
-    return A, b, L, off
-
-
-@njit(cache=True)
 def _frame_of(f):
     """:func:`section_frame` compiled, by the same arithmetic (same bits)."""
     fx, fy, fz = f[0], f[1], f[2]
@@ -290,21 +270,6 @@ def unit_generators(stance: Stance, edges: int, cone: str) -> tuple[np.ndarray, 
         arr.setflags(write=False)
     cache[key] = (g, owner)
     return g, owner
-
-
-@njit(cache=True)
-def _rows_stack(points, g, frame, tau):
-    """:func:`projection`'s rows for ``S`` stances given by their generators ``g`` ``(S, m, 3)``
-    at ``points`` ``(S, m, 3)`` (explicit cones, grouped by generator count), by the compiled
-    arithmetic of the single path (same bits)."""
-    S, m, _ = g.shape
-    A = np.empty((S, 4, m))
-    b = np.empty((S, 4))
-    L = np.empty((S, 2, m))
-    off = np.empty((S, 2))
-    for s in range(S):
-        A[s], b[s], L[s], off[s] = _rows(points[s], g[s], frame, tau)
-    return A, b, L, off
 
 
 def projection(stance: Stance, wrench: Wrench3 | None = None, edges: int = 8,
