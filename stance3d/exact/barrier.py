@@ -109,9 +109,19 @@ def _value(M, g, cost, x, n, t, u):
 
 
 @njit(cache=True, error_model="numpy")
-def _derivatives(M, g, cost, x, n, t, u, grad, H):
-    """Gradient and Hessian of the barrier objective at x (u already filled)."""
+def _derivatives(M, g, cost, x, n, t, u, grad, H, G, jb, build):
+    """Gradient and Hessian of the barrier objective at x (u already filled). The Hessian of
+    cone i is ``M_i^T (-2 R / d + 4 (Ru)(Ru)^T / d^2) M_i``: ``G_i = M_i^T R M_i`` ``(k, n, n)``
+    (upper triangle) does not depend on x and is built when ``build`` (once per
+    :func:`_centre`), and ``jb`` ``(n,)`` holds ``M_i^T R u`` -- the same products and sums as
+    forming every entry from M (the same rounding), in a third of the work."""
     k = M.shape[0]
+    if build:
+        for i in range(k):
+            for p in range(n):
+                a0, a1, a2 = M[i, 0, p], M[i, 1, p], M[i, 2, p]
+                for q in range(p, n):
+                    G[i, p, q] = a0 * M[i, 0, q] - a1 * M[i, 1, q] - a2 * M[i, 2, q]
     for p in range(n):
         grad[p] = t * cost[p]
         for q in range(n):
@@ -122,12 +132,12 @@ def _derivatives(M, g, cost, x, n, t, u, grad, H):
         s2 = 2.0 / d
         s4 = 4.0 / (d * d)
         for p in range(n):
-            a0, a1, a2 = M[i, 0, p], M[i, 1, p], M[i, 2, p]
-            grad[p] -= s2 * (a0 * j0 + a1 * j1 + a2 * j2)
-            ap = a0 * j0 + a1 * j1 + a2 * j2
+            ap = M[i, 0, p] * j0 + M[i, 1, p] * j1 + M[i, 2, p] * j2
+            jb[p] = ap
+            grad[p] -= s2 * ap
+        for p in range(n):
             for q in range(p, n):
-                b0, b1, b2 = M[i, 0, q], M[i, 1, q], M[i, 2, q]
-                H[p, q] += -s2 * (a0 * b0 - a1 * b1 - a2 * b2) + s4 * ap * (b0 * j0 + b1 * j1 + b2 * j2)
+                H[p, q] += -s2 * G[i, p, q] + s4 * jb[p] * jb[q]
     for p in range(n):
         for q in range(p):
             H[p, q] = H[q, p]
@@ -183,10 +193,10 @@ def _solve_spd(H, rhs, n, L, out):
 def _centre(M, g, cost, x, n, t, maxit, tol, W):
     """Damped Newton on the barrier objective from a strictly feasible x (updated in place).
     ``W`` is the work tuple. Returns (steps, lambda^2, converged)."""
-    u, un, grad, H, L, dx, xn = W
+    u, un, grad, H, L, dx, xn, G = W
     f0 = _value(M, g, cost, x, n, t, u)
     for it in range(1, maxit + 1):
-        _derivatives(M, g, cost, x, n, t, u, grad, H)
+        _derivatives(M, g, cost, x, n, t, u, grad, H, G, xn, it == 1)  # xn: scratch until the line search
         for p in range(n):
             grad[p] = -grad[p]
         if not _solve_spd(H, grad, n, L, dx):
@@ -223,7 +233,7 @@ def _centre(M, g, cost, x, n, t, maxit, tol, W):
 @njit(cache=True, error_model="numpy")
 def _work(k, n):
     return (np.empty((k, 3)), np.empty((k, 3)), np.empty(n), np.empty((n, n)), np.empty((n, n)),
-            np.empty(n), np.empty(n))
+            np.empty(n), np.empty(n), np.empty((k, n, n)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -395,17 +405,20 @@ def _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w):
 
 
 @njit(cache=True, error_model="numpy")
-def _newton_primal(M, g, cost, x, n, t, W, out):
+def _newton_primal(M, g, cost, x, n, t, W, out, current):
     """Primal of one Newton step at x: ``w_i = -(grad_i + H_i M_i dx) / t`` per cone. The Newton
     equation makes ``sum M_i^T w_i = cost`` to rounding, and ``w_i`` lies inside Q when the
-    decrement is below 1 (Dikin ellipsoid), so only a rounding-level projection remains."""
-    u, _, grad, H, L, dx, _ = W
+    decrement is below 1 (Dikin ellipsoid), so only a rounding-level projection remains.
+    ``current``: ``W`` holds ``u`` and the Newton step ``dx`` at x already (a :func:`_centre`
+    that returned converged at x computed them last), which are then used as they are."""
+    u, _, grad, H, L, dx, xn, G = W
     k = M.shape[0]
-    _margins(M, g, x, n, u)
-    _derivatives(M, g, cost, x, n, t, u, grad, H)
-    for p in range(n):
-        grad[p] = -grad[p]
-    _solve_spd(H, grad, n, L, dx)
+    if not current:
+        _margins(M, g, x, n, u)
+        _derivatives(M, g, cost, x, n, t, u, grad, H, G, xn, True)
+        for p in range(n):
+            grad[p] = -grad[p]
+        _solve_spd(H, grad, n, L, dx)
     for i in range(k):
         d = u[i, 0] * u[i, 0] - u[i, 1] * u[i, 1] - u[i, 2] * u[i, 2]
         j0, j1, j2 = u[i, 0], -u[i, 1], -u[i, 2]
@@ -427,7 +440,7 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     ``sum B_i^T w_i = 0``, checked inside the cones and increasing along c."""
     cost = np.zeros(5)
     cost[4] = -1.0
-    _newton_primal(M5, g, cost, x5, 5, t, W5, ray_w)
+    _newton_primal(M5, g, cost, x5, 5, t, W5, ray_w, False)
     zero = np.zeros(4)
     rw = ray_w[:B.shape[0]]
     if project(B, zero, rw) > EQUATION_TOL or cone_violation(B, rw) > PRIMAL_TOL:
@@ -780,6 +793,7 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
                     for q in range(4):
                         Y[d, q] = y[q]  # the start, kept in the output row until the restart or the end
                 empty = False
+                conv = False  # whether the last _centre converged (W4 then holds its last step)
                 while True:
                     t = t_fin if t_fin < t else t
                     cap = np.int64(WARM_STEPS if restart else 80)  # not a literal: see _phase1_run
@@ -809,7 +823,7 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
                     if t >= t_fin:
                         break
                     if t * 1000.0 >= t_fin and not have_lo:
-                        _newton_primal(Bs, g, bs, y, 4, t, W4, wlo)
+                        _newton_primal(Bs, g, bs, y, 4, t, W4, wlo, conv)
                         project(Bs, bs, wlo)
                         have_lo = cone_violation(Bs, wlo) <= 0.0
                     t *= 100.0
@@ -819,7 +833,7 @@ def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
                         outer[d] = certified_value(bs, offs, c, y)
                     for q in range(4):
                         Y[d, q] = y[q]
-                    _newton_primal(Bs, g, bs, y, 4, t, W4, w)
+                    _newton_primal(Bs, g, bs, y, 4, t, W4, w, conv)
                     res = project(Bs, bs, w)
                     v = cone_violation(Bs, w)
                     if v > PRIMAL_TOL and have_lo:

@@ -297,7 +297,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         if t >= t_final:
             break
         if t * 1000.0 >= t_final and not have_lo:
-            newton_primal(M, g, cost, x, n, t, W, outlo)
+            newton_primal(M, g, cost, x, n, t, W, outlo, False)
             for i in range(k):
                 for a in range(3):
                     wlo[i, a] = outlo[i, a]
@@ -309,7 +309,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
         outer[d] = row_value(b, hr, off, c, x)
     for q in range(n):
         X[d, q] = x[q]
-    newton_primal(M, g, cost, x, n, t, W, out)
+    newton_primal(M, g, cost, x, n, t, W, out, False)
     for i in range(k):
         for a in range(3):
             w[i, a] = out[i, a]
