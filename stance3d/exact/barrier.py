@@ -591,11 +591,45 @@ def _dd_u(B, E, c, y, i, r):
 
 @njit(cache=True, error_model="numpy")
 def dual_margin(B, E, c, y):
-    """Certified cone margin of the dual point ``y`` for direction ``c``: ``min_i`` of
-    ``(u0^2 - |u_t|^2 - error bound) / |u|^2`` with u in double-double; a certificate when
-    positive (> DUAL_MARGIN), NaN-safe (NaN gives -inf)."""
+    """Certified cone margin of the dual point ``y`` for direction ``c``: ``min_i`` of a lower
+    bound of ``(u0^2 - |u_t|^2) / |u|^2`` (``|u|`` the 1-norm) from u in plain double with a
+    rounding bound where that decides it clearly, else from u in double-double less an error
+    bound; a certificate when positive (> DUAL_MARGIN), NaN-safe (NaN gives -inf)."""
     worst = np.inf
     for i in range(B.shape[0]):
+        # first in plain double, with a bound on its rounding: each u_r is a sum of 6 products,
+        # within gamma_6 < 6.7e-16 of the sum of their magnitudes (1e-300: underflow). Where u0's
+        # lower bound clearly exceeds |u_t|'s upper one (and that bound is under 1e-3 of u0), u
+        # is strictly inside Q and the double-double test below would pass too (its error bound
+        # is ~1e-29 of the terms): a positive lower bound of the cone's margin is taken instead
+        # (callers only compare the margin with DUAL_MARGIN = 0). Anything closer is decided in
+        # double-double, as are NaNs (every comparison below fails on them).
+        f0 = f1 = f2 = 0.0
+        a0 = a1 = a2 = 0.0
+        for q in range(4):
+            p0, p1, p2 = B[i, 0, q] * y[q], B[i, 1, q] * y[q], B[i, 2, q] * y[q]
+            f0 += p0
+            f1 += p1
+            f2 += p2
+            a0 += abs(p0)
+            a1 += abs(p1)
+            a2 += abs(p2)
+        for j in range(2):
+            p0, p1, p2 = E[i, 0, j] * c[j], E[i, 1, j] * c[j], E[i, 2, j] * c[j]
+            f0 -= p0
+            f1 -= p1
+            f2 -= p2
+            a0 += abs(p0)
+            a1 += abs(p1)
+            a2 += abs(p2)
+        e0 = 1e-15 * a0 + 1e-300
+        lo = (f0 - e0) * (1.0 - 1e-15)
+        hi = math.hypot(abs(f1) + 1e-15 * a1 + 1e-300, abs(f2) + 1e-15 * a2 + 1e-300) * (1.0 + 1e-15)
+        if e0 <= 1e-3 * f0 and lo > 1e-100 and lo > hi * (1.0 + 1e-9):
+            size = abs(f0) + abs(f1) + abs(f2)
+            m = (lo - hi) * (lo + hi) * (1.0 - 1e-12) / (size * size * (1.0 + 1e-12))
+            worst = m if m < worst else worst
+            continue
         h0, l0, m0 = _dd_u(B, E, c, y, i, np.int64(0))
         h1, l1, m1 = _dd_u(B, E, c, y, i, np.int64(1))
         h2, l2, m2 = _dd_u(B, E, c, y, i, np.int64(2))
