@@ -476,7 +476,7 @@ def project(B, b, w):
             G[p, q] = 0.0
     for i in range(k):
         for p in range(4):
-            for q in range(4):
+            for q in range(p + 1):  # the lower triangle: all that _solve_spd reads
                 for j in range(3):
                     G[p, q] += B[i, j, p] * B[i, j, q]
     res = np.inf
