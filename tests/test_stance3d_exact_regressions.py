@@ -350,3 +350,83 @@ def test_a_squeeze_between_coincident_contacts_is_not_a_ray():
     assert_subset(ex.inner, inscribed[1], "exact inner in the inscribed section")
     for p in ex.inner.vertices:
         assert is_feasible_exact(stance, np.append(p, 0.0))
+
+
+def test_the_dual_margin_certifies_exactly_the_duals_inside_the_cones():
+    """``barrier.dual_margin`` decides most cones in plain double with a rounding bound and the
+    close ones in double-double (issue 17): against exact rational arithmetic, a positive margin
+    must mean every ``u_i = B_i y - E_i c`` strictly inside its cone, and every dual whose cones
+    all have a relative margin above 1e-9 must be certified. The duals are the solver's own
+    (central-path points near the cones' boundaries, where the support solves end) moved along
+    random directions by 1e-17 .. 1e-3 of their size, and the floats around where such a line
+    leaves the cones (found by bisection on the exact margin), so that they straddle the
+    boundary down to rounding."""
+    from fractions import Fraction
+
+    from stance3d.exact import barrier as kb
+
+    feet = [[0.35, 0.25, 0.2], [0.35, -0.25, 0.1], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.05]]
+    normals = [[-0.47, -0.17, 0.87], [-0.43, 0.25, 0.87], [0.22, -0.13, 0.97], [0.09, 0.15, 0.98]]
+    data = exact_data(s3.Stance.from_arrays(feet, normals, 0.4))
+    rng = np.random.default_rng(17)
+    C = refine_mod.uniform(12)
+    t = 20.0 * 4 / 1e-7
+    status, _, _, _, Y, _, _ = kb.support_batch(data.B, data.E, data.b, data.offset, C, np.zeros((12, 4)),
+                                                np.zeros(12, np.bool_), t, t)
+    assert (status == kb.OK).all()
+
+    def dyadic(x):
+        """A float as an exact (integer, exponent) pair."""
+        m, e = math.frexp(float(x))
+        return int(m * 2.0**53), e - 53
+
+    def exact_sum(terms):
+        """The exact sum of dyadic (integer, exponent) terms."""
+        low = min(e for _, e in terms)
+        return sum(m << (e - low) for m, e in terms), low
+
+    Bd = [[[dyadic(v) for v in row] for row in Bi] for Bi in data.B]
+    Ed = [[[dyadic(-v) for v in row] for row in Ei] for Ei in data.E]
+
+    def exact(c, y):
+        """The smallest relative cone margin d / |u|_1^2 of y in exact arithmetic (signed; -1
+        where u0 <= 0)."""
+        cd, yd = [dyadic(v) for v in c], [dyadic(v) for v in y]
+        worst = np.inf
+        for Bi, Ei in zip(Bd, Ed, strict=True):
+            u = [exact_sum([(Bi[r][q][0] * yd[q][0], Bi[r][q][1] + yd[q][1]) for q in range(4)]
+                           + [(Ei[r][j][0] * cd[j][0], Ei[r][j][1] + cd[j][1]) for j in range(2)])
+                 for r in range(3)]
+            d, e = exact_sum([(u[0][0] ** 2, 2 * u[0][1]), (-u[1][0] ** 2, 2 * u[1][1]),
+                              (-u[2][0] ** 2, 2 * u[2][1])])
+            size = sum(Fraction(abs(m)) * Fraction(2) ** e1 for m, e1 in u)
+            worst = min(worst, float(Fraction(d) * Fraction(2) ** e / size**2) if u[0][0] > 0 else -1.0)
+        return worst
+
+    seen = {"certified": 0, "refused": 0, "required": 0, "outside within 1e-12": 0}
+    for c, y0 in zip(C, Y, strict=True):
+        c = np.ascontiguousarray(c)
+        duals = [y0 + s * np.abs(y0).max() * rng.standard_normal(4) for s in 10.0 ** rng.uniform(-17, -3, 20)]
+        for _ in range(2):  # the floats around the exit of a line from the cones
+            v = rng.standard_normal(4) * np.abs(y0).max()
+            lo, hi = 0.0, 1.0
+            while exact(c, y0 + hi * v) > 0.0 and hi < 1e6:
+                hi *= 2.0
+            if not hi < 1e6:  # a line inside the cones' recession cone: none to cross
+                continue
+            for _ in range(64):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if exact(c, y0 + mid * v) > 0.0 else (lo, mid)
+            duals += [y0 + s * v for s in np.linspace(lo - 4e-15 * lo, hi + 4e-15 * hi, 12)]
+        for y in duals:
+            rel = exact(c, y)
+            certified = kb.dual_margin(data.B, data.E, c, y) > kb.DUAL_MARGIN
+            if certified:
+                assert rel > 0.0, (c, y, rel)  # sound: never a dual outside a cone
+            if rel > 1e-9:
+                seen["required"] += 1
+                assert certified, (c, y, rel)  # and not needlessly strict
+            seen["certified" if certified else "refused"] += 1
+            seen["outside within 1e-12"] += -1e-12 < rel <= 0.0
+    # the sample does reach both sides of the boundary, down to rounding
+    assert min(seen.values()) >= 20, seen
