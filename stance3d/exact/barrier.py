@@ -419,7 +419,9 @@ def _newton_primal(M, g, cost, x, n, t, W, out, current):
     k = M.shape[0]
     if not current:
         _margins(M, g, x, n, u)
-        _derivatives(M, g, cost, x, n, t, u, grad, H, G, xn, True)
+        # (not current: a bool variable, so that this call shares _centre's compiled _derivatives;
+        # a literal True would compile another)
+        _derivatives(M, g, cost, x, n, t, u, grad, H, G, xn, not current)
         for p in range(n):
             grad[p] = -grad[p]
         _solve_spd(H, grad, n, L, dx)
