@@ -24,6 +24,31 @@ def stance3():
     )
 
 
+# ------------------------------------------------------------------ packaging
+def test_every_package_directory_is_installed():
+    """A wheel (``pip install .``, not ``-e``) holds only the packages pyproject declares: an
+    explicit list once left out stance3d.robust, so an installed stance3d could not import."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    from setuptools import find_packages
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    if "packages" in config and isinstance(config["packages"], list):
+        declared = set(config["packages"])
+    else:
+        found = config["packages"]["find"]
+        declared = set(find_packages(str(ROOT), include=found["include"], exclude=found.get("exclude", ())))
+    on_disk = {
+        ".".join(p.parent.relative_to(ROOT).parts)
+        for pkg in PACKAGES
+        for p in (ROOT / pkg).rglob("__init__.py")
+    }
+    assert len(on_disk) >= 8
+    assert on_disk <= declared, f"not installed: {sorted(on_disk - declared)}"
+
+
 # ------------------------------------------------------------------ no private names across packages
 def test_no_package_imports_another_packages_private_names():
     own = re.compile(
