@@ -215,6 +215,36 @@ class ConvexPolygon(Value):
         return cls._bounded(v)
 
     @classmethod
+    def from_ring(cls, normals: object, offsets: object, vertices: object) -> ConvexPolygon:
+        """The bounded polygon with counter-clockwise ``vertices`` ``(n, 2)`` and the half-planes
+        ``normals @ x <= offsets`` (``(m, 2)`` unit outward normals, ``(m,)`` offsets; anchors: the
+        vertices), checked exactly as direct construction checks it (:func:`check_polygon`).
+
+        A solver's own output in the form it computes it, built with the least Python: arrays
+        already read-only, C-contiguous and float64 go to the compiled check as they are (any
+        other input takes the direct constructor, with its conversions and messages)."""
+        N, c, V = normals, offsets, vertices
+        if (type(N) is np.ndarray and type(c) is np.ndarray and type(V) is np.ndarray
+                and N.dtype.char == "d" and c.dtype.char == "d" and V.dtype.char == "d"
+                and N.ndim == 2 and c.ndim == 1 and V.ndim == 2 and N.shape[1] == 2 and V.shape[1] == 2
+                and 0 < len(c) == len(N) and len(V) > 0 and not (N.flags.writeable or c.flags.writeable
+                                                               or V.flags.writeable)
+                and N.flags.c_contiguous and c.flags.c_contiguous and V.flags.c_contiguous
+                and "numba" in sys.modules):
+            n, m = len(V), len(N)
+            # (_check_numbers' steps for arrays of the kernels' one type, without re-checking it)
+            pairs = n * m <= CHECK_PAIRS
+            if pairs and n >= 3 and n * m > FIT_PAIRS:
+                pairs = not _fits_kernel()(N, c, V)
+            code, i, v = _kernel()(N, c, V, _EMPTY2, V, True, pairs)
+            if code:
+                _check_numbers(N, c, V, _EMPTY2, True, A=V)  # raises, with its message
+            self = object.__new__(cls)
+            self.__dict__.update(normals=N, offsets=c, vertices=V, rays=_EMPTY2, is_empty=False, anchors=V)
+            return self
+        return cls(normals, offsets, vertices, _EMPTY2, False, vertices)
+
+    @classmethod
     def _bounded(cls, v: np.ndarray) -> ConvexPolygon:
         """A bounded set from its checked counter-clockwise vertices (1, 2 or more)."""
         v = np.asarray(v, dtype=float)

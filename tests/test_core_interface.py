@@ -89,6 +89,42 @@ def test_direct_construction_refuses_what_is_not_a_polygon():
     assert Q == P
 
 
+def test_from_ring_checks_what_direct_construction_checks():
+    """ConvexPolygon.from_ring (the shadow pipeline's constructor) takes read-only float arrays
+    straight to the compiled check: it must refuse every bounded fault the direct constructor
+    refuses, with the constructor's message, on that fast route and on the converting one."""
+    P = ConvexPolygon.from_points([[0, 0], [2, 0], [2, 1], [0, 1]])
+    bad = {
+        "a vertex off the boundary": (P.normals, P.offsets, P.vertices * 0.5),
+        "a vertex outside": (P.normals, P.offsets, P.vertices + np.array([3.0, 0.0])),
+        "non-unit normals": (2 * P.normals, 2 * P.offsets, P.vertices),
+        "clockwise vertices": (P.normals, P.offsets, P.vertices[::-1].copy()),
+        "NaN": (P.normals, P.offsets, np.where(P.vertices == 0, np.nan, P.vertices)),
+        "mismatched offsets": (P.normals, P.offsets[:2].copy(), P.vertices),
+        "wrong shape": (P.normals, P.offsets, P.vertices.ravel()),
+        "no vertices": (P.normals, P.offsets, np.zeros((0, 2))),
+    }
+    none = np.zeros((0, 2))
+    fast = 0
+    for what, args in bad.items():
+        with pytest.raises(StanceError) as direct:
+            ConvexPolygon(*args, none, False, args[2])
+        for frozen in (False, True):
+            arrs = [np.array(a, dtype=float) for a in args]
+            if frozen:
+                for a in arrs:
+                    a.setflags(write=False)
+                fast += arrs[2].ndim == 2 and len(arrs[2]) > 0
+            with pytest.raises(StanceError) as ring:
+                ConvexPolygon.from_ring(*arrs)
+                pytest.fail(f"accepted {what}")
+            assert str(ring.value) == str(direct.value), what
+    assert fast >= 6  # most faults met the fast route
+    Q = ConvexPolygon.from_ring(P.normals, P.offsets, P.vertices)  # (P's arrays are read-only)
+    assert Q == P and Q.anchors is Q.vertices and not Q.is_empty and Q.rays.shape == (0, 2)
+    assert ConvexPolygon.from_ring(P.normals.tolist(), P.offsets.tolist(), P.vertices.tolist()) == P
+
+
 def test_from_vertices_takes_a_counter_clockwise_convex_list_only():
     rng = np.random.default_rng(3)
     for _ in range(20):

@@ -42,8 +42,6 @@ from .simplex import certify_batch, solve_batch
 
 _NONE3 = np.zeros((0, 0, 3))  # no explicit generators / no normals (a fixed type: one signature)
 _NONE2 = np.zeros((0, 0))
-_NO_RAYS = np.zeros((0, 2))
-_NO_RAYS.setflags(write=False)
 
 
 @njit(cache=True)
@@ -173,10 +171,13 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         cap = 8 * mm + 16
         if fb.shape[1] != cap or fb.shape[2] != rows:
             fb = np.empty((1, cap, rows), dtype=np.int64)
-            bb = np.empty((1, cap, rows), dtype=np.int64)
-            fa, ba = np.empty((1, cap)), np.empty((1, cap))
-            fv, bv = np.empty((1, cap, 2)), np.empty((1, cap, 2))
-            fk, bk = np.empty((1, cap), dtype=np.bool_), np.empty((1, cap), dtype=np.bool_)
+            fa, fv = np.empty((1, cap)), np.empty((1, cap, 2))
+            fk = np.empty((1, cap), dtype=np.bool_)
+            # the backward sweep (an unbounded section, left to the general path) needs no room:
+            # with one entry it stops at its first pivot, and the section goes there either way
+            bb = np.empty((1, 1, rows), dtype=np.int64)
+            ba, bv = np.empty((1, 1)), np.empty((1, 1, 2))
+            bk = np.empty((1, 1), dtype=np.bool_)
         for q in range(5):
             info[0, q] = 0
         for q in range(7):
@@ -320,8 +321,7 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
         code, pivots, kept, _ = rows[0]
         if code:
             return [None]
-        poly = (ConvexPolygon(N, off, V, _NO_RAYS, False, V) if T >= 3  # checked
-                else ConvexPolygon.from_vertices(V))
+        poly = ConvexPolygon.from_ring(N, off, V) if T >= 3 else ConvexPolygon.from_vertices(V)
         stats = {"force_limits": kept, "pivots": pivots} if limited else {"pivots": pivots}
         return [_cross_section(poly, frame, edges, cone, flat[9].item(), stats)]
     cert = flat[9:base].tolist()
@@ -335,7 +335,7 @@ def shadow_sections(stances: Sequence[Stance], w: Wrench3, edges: int, cone: str
         if b - a < 3:
             poly = ConvexPolygon.from_vertices(V[a:b])
         else:
-            poly = ConvexPolygon(N[a:b], off[a:b], V[a:b], _NO_RAYS, False, V[a:b])  # checked
+            poly = ConvexPolygon.from_ring(N[a:b], off[a:b], V[a:b])  # checked
         a = b
         stats = {"force_limits": kept, "pivots": pivots} if limited else {"pivots": pivots}
         out.append(_cross_section(poly, frame, edges, cone, cert[s], stats))

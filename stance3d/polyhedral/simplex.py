@@ -25,27 +25,69 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 
 
 @njit(cache=True)
-def _pivot(T, X, D, basis, inb, r, j):
+def _pivot(T, X, D, basis, inb, r, j, idx):
     rows, n = T.shape
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
     # (the certificate solves from A afresh), so updating them would be a third of the work
     n = n - rows
     piv = T[r, j]
-    for q in range(n):
-        T[r, q] /= piv
-    X[r] /= piv
-    for i in range(rows):
-        if i != r:
-            f = T[i, j]
+    if 2 * rows <= n:  # (fixed by the shapes, so for the whole problem)
+        for q in range(n):
+            T[r, q] /= piv
+        X[r] /= piv
+        for i in range(rows):
+            if i != r:
+                f = T[i, j]
+                if f != 0.0:
+                    for q in range(n):
+                        T[i, q] -= f * T[r, q]
+                    X[i] -= f * X[r]
+        for i in range(D.shape[0]):
+            f = D[i, j]
             if f != 0.0:
                 for q in range(n):
-                    T[i, q] -= f * T[r, q]
-                X[i] -= f * X[r]
-    for i in range(D.shape[0]):
-        f = D[i, j]
-        if f != 0.0:
-            for q in range(n):
-                D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * T[r, q]
+    else:
+        # most columns basic (a quadruped's lifted problem: 28 of 40): only the non-basic ones
+        # and the one leaving are updated, a condensed tableau. A basic column is the unit
+        # vector of its row, exactly (x / x = 1 and y - y * 1 = 0 in floating point), and never
+        # read while basic, so it is not kept; the leaving column, e_r until now, gets the values
+        # the full elimination would give it: 1 / piv on row r, 0 - f (1 / piv) on the others
+        # (the same roundings), and likewise in the cost rows, whose entries are zero there
+        leave = basis[r]
+        lv = leave < n  # (a leaving artificial's column is never read)
+        nn = 0  # the non-basic columns but j, into the work array idx
+        for q in range(n):
+            if not inb[q] and q != j:
+                idx[nn] = q
+                nn += 1
+        for e in range(nn):
+            T[r, idx[e]] /= piv
+        X[r] /= piv
+        if lv:
+            T[r, leave] = 1.0 / piv
+        for i in range(rows):
+            if i != r:
+                f = T[i, j]
+                if f != 0.0:
+                    for e in range(nn):
+                        q = idx[e]
+                        T[i, q] -= f * T[r, q]
+                    X[i] -= f * X[r]
+                    if lv:
+                        T[i, leave] = 0.0 - f * T[r, leave]
+                elif lv:
+                    T[i, leave] = 0.0
+        for i in range(D.shape[0]):
+            f = D[i, j]
+            if f != 0.0:
+                for e in range(nn):
+                    q = idx[e]
+                    D[i, q] -= f * T[r, q]
+                if lv:
+                    D[i, leave] = 0.0 - f * T[r, leave]
+            elif lv:
+                D[i, leave] = 0.0
     inb[basis[r]] = False
     inb[j] = True
     basis[r] = j
@@ -72,7 +114,7 @@ def _ratio(T, X, j, basis, bland):
 
 
 @njit(cache=True)
-def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
+def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
     cap = bases.shape[0]
@@ -132,7 +174,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
             d2 = sgn * D[2, jbest]
             nrm = np.hypot(d1, d2)
             return count, at, d1 / nrm, d2 / nrm, pivots, True
-        _pivot(T, X, D, basis, inb, r, jbest)
+        _pivot(T, X, D, basis, inb, r, jbest, idx)
         pivots += 1
         theta = at
         c0, c1 = np.cos(at), np.sin(at)
@@ -282,7 +324,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
 
 
 @njit(cache=True)
-def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
+def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
     """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
     structural columns by Dantzig's rule (the most improving column), then by Bland's (the
     first one) once degenerate pivots may be cycling. A column whose ratio test finds no
@@ -308,7 +350,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
                 D[row, jbest] = 0.0
                 continue
             return 1, pivots
-        _pivot(T, X, D, basis, inb, r, jbest)
+        _pivot(T, X, D, basis, inb, r, jbest, idx)
         pivots += 1
     return 2, pivots
 
@@ -337,6 +379,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
     # compile (the sweeps' bases are int64 arrays anyway)
     inb = np.zeros(n, dtype=np.int64)
+    idx = np.zeros(n, dtype=np.int64)  # _pivot's work array
     for s in range(S):
         pivots = 0
         for sweep in range(2):  # forward (counter-clockwise); backward (clockwise) when unbounded
@@ -345,7 +388,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise
             # (and _ratio, _pivot) serves both phases: numba compiles a function again for every
             # literal argument value, seconds each on a fresh first call
-            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True))
+            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -370,9 +413,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         big = abs(T[r, j])
                         jbest = j
                 if jbest >= 0:
-                    _pivot(T, X, D, basis, inb, r, jbest)
+                    _pivot(T, X, D, basis, inb, r, jbest, idx)
             # phase 2 at theta = 0: maximise the first row of L
-            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
+            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -385,7 +428,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 hb, ha, sgn = fb[s], fa[s], 1.0
             else:
                 hb, ha, sgn = bb[s], ba[s], -1.0
-            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha)
+            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx)
             pivots += piv
             info[s, 1 + sweep] = count
             bounded = np.isnan(end)
@@ -428,7 +471,6 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     S, rows, m = A.shape
     # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
     # np.full signature is one more numba implementation to compile on a first call)
-    B = np.zeros((rows, rows))
     rhs = np.zeros(rows)
     sA = np.zeros((rows, m))
     lu = np.zeros((rows, rows))
@@ -448,6 +490,12 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     Mw = np.zeros((rows, rows))
     vr = np.zeros(rows)
     xr = np.zeros(rows)
+    acc_r = np.zeros(rows)  # per-row sums of the sparse column passes
+    rowpos = np.zeros(rows, dtype=np.int64)  # an uncovered row's place in the block, else -1
+    # sA by compressed columns: column j's non-zero rows are nzrow[colptr[j]:colptr[j + 1]], in
+    # row order (a quadruped's torque row touches one leg's forces: 10 of a column's 28 rows)
+    colptr = np.zeros(m + 1, dtype=np.int64)
+    nzrow = np.zeros(rows * m, dtype=np.int64)
     for s in range(S):
         status = info[s, 0]
         if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
@@ -469,6 +517,14 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
         for j in range(m):
             unit_at[j] = _unit_row(sA, j)
+        nnz = 0
+        for j in range(m):
+            colptr[j] = nnz
+            for i in range(rows):
+                if sA[i, j] != 0.0:  # (NaN too: kept, as a dense product would keep it)
+                    nzrow[nnz] = i
+                    nnz += 1
+        colptr[m] = nnz
         for i in range(rows):
             unit_at[m + i] = i
         for sweep in range(2 if status == 3 else 1):
@@ -503,44 +559,55 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     else:
                         covered[u] = True
                         ucol[u] = q
-                # B's other columns (structural: an artificial is a unit column); its unit columns
-                # are never stored, only their rows: a quadruped's 28 x 28 basis is mostly slacks
-                for c in range(nc):
-                    q = cidx[c]
-                    j = bases[k, q]
-                    for i in range(rows):
-                        B[i, q] = sA[i, j]
+                # the basis's other columns (structural: an artificial is a unit column) are read
+                # from sA, its unit columns never stored, only their rows: a quadruped's 28 x 28
+                # basis is mostly slacks. Every sum below runs over a column's non-zero rows only,
+                # in the dense loop's order: a skipped term is an exact zero (the operands are
+                # finite, checked), which leaves a sum's value as it was
                 nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
                 for i in range(rows):
-                    if not covered[i]:
+                    if covered[i]:
+                        rowpos[i] = -1
+                    else:
                         ridx[nr] = i
+                        rowpos[i] = nr
                         nr += 1
                 if not singular and nr == nc:
                     for a in range(nr):
                         for c in range(nc):
-                            Mw[a, c] = B[ridx[a], cidx[c]]
+                            Mw[a, c] = sA[ridx[a], bases[k, cidx[c]]]
                     singular = nr > 0 and not _lu(Mw, lu, piv, nr)
                 else:
                     singular = True
+                if not singular:
+                    for a in range(nr):
+                        vr[a] = rhs[ridx[a]]
+                    if nr > 0:
+                        _lu_solve(lu, piv, vr, xr, nr)
+                    for c in range(nc):
+                        if not np.isfinite(xr[c]):
+                            singular = True  # (an overflowed solve certifies nothing)
                 if singular:
                     verts[k, 0] = np.inf
                     verts[k, 1] = np.inf
                     worst = np.inf
                     continue
-                # primal: the block for the other columns, then each unit column from its own row
-                for a in range(nr):
-                    vr[a] = rhs[ridx[a]]
-                if nr > 0:
-                    _lu_solve(lu, piv, vr, xr, nr)
+                # primal: the block for the other columns (solved above), then each unit column
+                # from its own row
                 for c in range(nc):
                     x[cidx[c]] = xr[c]
+                for i in range(rows):
+                    acc_r[i] = rhs[i]
+                for c in range(nc):
+                    j = bases[k, cidx[c]]
+                    for e in range(colptr[j], colptr[j + 1]):
+                        i = nzrow[e]
+                        if covered[i]:
+                            acc_r[i] -= sA[i, j] * xr[c]
                 for q in range(rows):
                     u = unit_at[bases[k, q]]
                     if u >= 0:
-                        acc = rhs[u]
-                        for c in range(nc):
-                            acc -= B[u, cidx[c]] * xr[c]
-                        x[q] = acc
+                        x[q] = acc_r[u]
                 v0 = 0.0
                 v1 = 0.0
                 for q in range(rows):
@@ -552,20 +619,21 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 verts[k, 1] = v1
                 for q in range(rows):
                     worst = max(worst, -x[q])
+                # B x - rhs in the order of the basis positions, as a dense product would sum it
+                # (a unit column adds its x on its own row and an exact zero elsewhere)
                 for i in range(rows):
-                    # B x - rhs in the order of the basis positions, as a dense product would sum
-                    # it (a unit column adds its x on its own row and an exact zero elsewhere)
-                    acc = -rhs[i]
-                    uq = ucol[i] if covered[i] else rows
-                    for c in range(nc):
-                        q = cidx[c]
-                        if uq < q:
-                            acc += x[uq]
-                            uq = rows
-                        acc += B[i, q] * x[q]
-                    if uq < rows:
-                        acc += x[uq]
-                    worst = max(worst, abs(acc))
+                    acc_r[i] = -rhs[i]
+                for q in range(rows):
+                    j = bases[k, q]
+                    u = unit_at[j]
+                    if u >= 0:
+                        acc_r[u] += x[q]
+                    else:
+                        for e in range(colptr[j], colptr[j + 1]):
+                            i = nzrow[e]
+                            acc_r[i] += sA[i, j] * x[q]
+                for i in range(rows):
+                    worst = max(worst, abs(acc_r[i]))
                 for q in range(rows):
                     j = bases[k, q]
                     cb0[q] = Lp[0, j] if j < m else 0.0
@@ -581,9 +649,11 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     y = y0 if w == 0 else y1
                     for c in range(nc):
                         acc = cb[cidx[c]]
-                        for i in range(rows):
+                        j = bases[k, cidx[c]]
+                        for e in range(colptr[j], colptr[j + 1]):
+                            i = nzrow[e]
                             if covered[i]:
-                                acc -= B[i, cidx[c]] * y[i]
+                                acc -= sA[i, j] * y[i]
                         vr[c] = acc
                     if nr > 0:
                         _lu_solve_t(lu, piv, vr, xr, nr)
