@@ -236,8 +236,7 @@ class ConvexPolygon(Value):
             pairs = n * m <= CHECK_PAIRS
             if pairs and n >= 3 and n * m > FIT_PAIRS:
                 pairs = not _fits_kernel()(N, c, V)
-            code, i, v = _kernel()(N, c, V, _EMPTY2, V, True, pairs)
-            if code:
+            if _kernel()(N, c, V, _EMPTY2, V, True, pairs)[0]:
                 _check_numbers(N, c, V, _EMPTY2, True, A=V)  # raises, with its message
             self = object.__new__(cls)
             self.__dict__.update(normals=N, offsets=c, vertices=V, rays=_EMPTY2, is_empty=False, anchors=V)
