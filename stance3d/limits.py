@@ -29,6 +29,9 @@ from .contact import Stance
 from .problem import Projection, as_stance
 
 ZERO_ROW = 1e-12  # a row of G_lambda this small (relative to the row of G) bounds nothing
+# ... and neither does a row with no positive weight and a positive bound: every lambda >= 0 keeps
+# G_lambda lambda <= 0 < h / |F|, so the row is never tight (a torque that the cones' forces
+# can only push one way, e.g. a quadruped's knee: half of its two rows)
 
 
 @functools.lru_cache(maxsize=64)
@@ -66,7 +69,7 @@ class ForceLimits:
                               f"got {ha.shape}")
         # (ndarray methods, and one test each: numpy's function wrappers cost more than the
         # arithmetic of a quadruped's 24 rows, and a trajectory builds one limit per configuration)
-        if not np.isfinite(Ga).all():
+        if not math.isfinite(Ga.sum()) and not np.isfinite(Ga).all():  # (a finite sum: all finite)
             bad = int(np.flatnonzero(~np.all(np.isfinite(Ga), axis=1))[0])
             raise StanceError(f"force_limits: G must be finite (row {bad} is not)")
         if not ha.min(initial=math.inf) > -math.inf:  # (NaN propagates through min and fails, as -inf)
@@ -129,7 +132,8 @@ def as_limits(limits: object, stance: Stance, where: str = "cross_section") -> F
 class Lifted:
     """The section problem with limits: ``problem`` the lifted :class:`Projection` (its last
     ``len(rows)`` columns are slacks; their ``generators`` rows are zero and ``owner`` -1),
-    ``rows`` the indices of the limits kept (finite ``h`` and a non-zero row), ``G`` ``(r, m)``
+    ``rows`` the indices of the limits kept (finite ``h``, a non-zero row, and a positive weight
+    or ``h <= 0``: the others are never tight, :data:`ZERO_ROW`), ``G`` ``(r, m)``
     and ``h`` ``(r,)`` those rows in weights (scaled to unit max entry), and ``blocked`` the
     index of a limit with a zero row and a negative bound (it alone makes the region empty),
     or -1; ``size`` ``(r,)`` the factor each kept row was divided by (so a slack ``s_i`` is
@@ -157,8 +161,9 @@ def lift_rows(g: np.ndarray, owner: np.ndarray, G: np.ndarray, h: np.ndarray,
     so a batch and a single section share the arithmetic): generators ``g`` ``(S, m, 3)`` of
     contacts ``owner`` ``(m,)`` (shared), limits ``G`` ``(S, r, 3k)``, ``h`` ``(S, r)``. Returns
     ``G_lambda`` ``(S, r, m)``, ``h / |F|`` ``(S, r)``, each row's size ``(S, r)`` (its largest
-    entry), ``zero`` ``(S, r)`` (a row that bounds nothing) and ``keep`` ``(S, r)`` (finite bound
-    and a non-zero row)."""
+    entry), ``zero`` ``(S, r)`` (a row that bounds nothing) and ``keep`` ``(S, r)`` (finite bound,
+    a non-zero row, and not a row without positive weights under a positive bound, which no
+    lambda >= 0 makes tight)."""
     S, r = G.shape[:2]
     blocks = G.reshape(S, r, -1, 3)[:, :, owner, :]  # (S, r, m, 3)
     gs = g[:, None]
@@ -169,7 +174,8 @@ def lift_rows(g: np.ndarray, owner: np.ndarray, G: np.ndarray, h: np.ndarray,
     size = np.abs(Gl).max(axis=2, initial=0.0)
     ref = np.abs(G).max(axis=2, initial=0.0)
     zero = size <= ZERO_ROW * np.maximum(ref, 1e-300)
-    keep = ~zero & np.isfinite(hl)
+    slack = (Gl.max(axis=2, initial=0.0) <= 0.0) & (hl > 0.0)
+    keep = ~zero & ~slack & np.isfinite(hl)
     return Gl, hl, size, zero, keep
 
 

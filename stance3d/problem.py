@@ -57,7 +57,10 @@ def _vector3(value: object, field: str) -> np.ndarray:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         arr = None
-    if arr is None or arr.shape != (3,) or not np.isfinite(arr).all():
+    if arr is None or arr.shape != (3,):
+        vector(value, 3, field, "wrench")  # raises, naming the field
+    x, y, z = arr.tolist()  # type: ignore[union-attr]  # (Python floats: cheaper than np.isfinite)
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         vector(value, 3, field, "wrench")  # raises, naming the field
     arr.setflags(write=False)  # type: ignore[union-attr]
     return arr  # type: ignore[return-value]

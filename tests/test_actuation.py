@@ -102,9 +102,15 @@ def test_infinite_limits_give_the_friction_region(hyq):
         r = stance3d.cross_section(hyq.stance, wrench=_wrench(hyq), force_limits=limits)
         assert r.stats["force_limits"] == 0
         assert r.hausdorff(free) <= 1e-12
-    # limits far beyond what the posture needs give the same region by another route (rows kept)
+    # limits far beyond what the posture needs give the same region by another route (rows kept,
+    # but those that no force of the cones makes tight: no positive weight on any cone edge)
     r = _section(hyq, 1e6)
-    assert r.stats["force_limits"] == 24 and r.hausdorff(free) <= LP_TOL
+    lim = torque_limits(hyq, 1e6)
+    g, owner = hyq.stance.generators(8, "inscribed")
+    weights = np.einsum("rjc,jc->rj", lim.G.reshape(len(lim.h), -1, 3)[:, owner], g)
+    never = int(np.sum((weights.max(axis=1) <= 0) & (lim.h > 0)))
+    assert 0 < never < 12  # (HyQ's knees: one of each pair)
+    assert r.stats["force_limits"] == 24 - never and r.hausdorff(free) <= LP_TOL
 
 
 @pytest.mark.parametrize("name,limit", [("hyq", 40.0), ("hyq", None), ("anymal", 20.0)])

@@ -123,3 +123,27 @@ def test_the_quick_checks_still_refuse_bad_input():
             s3.cross_section(st, **kw)
     with pytest.raises(s3.StanceError, match="stance"):
         s3.cross_section([[0, 0, 0]])
+
+
+def test_a_row_no_force_makes_tight_is_dropped_on_both_paths():
+    """A limit row without a positive weight on any cone edge, under a positive bound (here
+    ``-n_0 . f_0 <= 1``: a contact's normal force is never negative), is never tight: both paths
+    drop it (stance3d.limits.lift_rows' keep), so the section is the one without it, bit for
+    bit, by every method."""
+    rng = np.random.default_rng(5)
+    st = _stances(11, 1)[0]
+    base = _limits(st, rng)
+    row = np.zeros(3 * len(st))
+    row[:3] = -st.normals[0]
+    lim = s3.ForceLimits(np.vstack([base.G, row]), np.append(base.h, 1.0))
+    w = WRENCHES[0]
+    fast = pipeline.shadow_sections([st], w, 8, "inscribed", *_cone(8), [lim])[0]
+    assert fast is not None  # the pipeline took it
+    without = _general_section(st, w, 8, "inscribed", "shadow", None, base)
+    _same(fast, _general_section(st, w, 8, "inscribed", "shadow", None, lim))
+    _same(fast, without)
+    kept = fast.stats["force_limits"]
+    assert kept == without.stats["force_limits"] <= len(base.h)
+    for method in ("vertex-enumeration", "projection"):
+        r = s3.cross_section(st, method=method, wrench=w, force_limits=lim)
+        assert r.hausdorff(fast) <= 1e-9 and r.stats["force_limits"] == kept

@@ -1,7 +1,8 @@
 """The shadow certificate's one-factorisation solves (``stance3d.polyhedral.simplex``): the LU with
-partial pivoting serves ``B x = v`` and ``B^T y = v``, checked against numpy's LAPACK solve on
-random bases of the certificate's sizes (4 rows friction only, up to 28 with torque limits) with
-the unit columns a basis of slacks has, and a singular basis is refused."""
+partial pivoting serves ``B x = v`` and ``B^T y = v`` (two right-hand sides at once), checked
+against numpy's LAPACK solve on random bases of the certificate's sizes (4 rows friction only,
+up to 28 with torque limits) with the unit columns a basis of slacks has, and a singular basis
+is refused."""
 
 from __future__ import annotations
 
@@ -33,11 +34,15 @@ def test_lu_solves_match_lapack(n):
         a, piv = np.zeros((n, n)), np.zeros(n, dtype=np.int64)
         assert simplex._lu(B, a, piv, n)
         x = simplex._lu_solve(a, piv, v, np.zeros(n), n)
-        y = simplex._lu_solve_t(a, piv, v, np.zeros(n), n)
+        w = rng.normal(size=n)
+        y, z = simplex._lu_solve_t(a, piv, v, w, np.zeros(n), np.zeros(n), n)
+        y1, _ = simplex._lu_solve_t(a, piv, v, v, np.zeros(n), np.zeros(n), n)
+        assert np.array_equal(y1, y)  # each right-hand side solved as if alone
         # backward-stable solves: relative error below cond(B) * eps, with margin
         tol = 1e-12 * np.linalg.cond(B)
         assert np.linalg.norm(x - np.linalg.solve(B, v)) <= tol * np.linalg.norm(x)
         assert np.linalg.norm(y - np.linalg.solve(B.T, v)) <= tol * np.linalg.norm(y)
+        assert np.linalg.norm(z - np.linalg.solve(B.T, w)) <= tol * np.linalg.norm(z)
         checked += 1
     assert checked >= 5  # the comparison ran
 
@@ -58,7 +63,9 @@ def test_lu_factors_the_leading_block():
     assert simplex._lu(M, a, piv, n)
     v = np.append(rng.normal(size=n), np.full(rows - n, np.nan))
     x = simplex._lu_solve(a, piv, v, np.full(rows, np.nan), n)
-    y = simplex._lu_solve_t(a, piv, v, np.full(rows, np.nan), n)
+    y, z = simplex._lu_solve_t(a, piv, v, -v, np.full(rows, np.nan), np.full(rows, np.nan), n)
     assert np.allclose(M[:n, :n] @ x[:n], v[:n], rtol=0, atol=1e-12)
     assert np.allclose(M[:n, :n].T @ y[:n], v[:n], rtol=0, atol=1e-12)
-    assert np.isnan(x[n:]).all() and np.isnan(y[n:]).all()  # beyond the block: untouched
+    assert np.array_equal(z[:n], -y[:n])
+    # beyond the block: untouched
+    assert np.isnan(x[n:]).all() and np.isnan(y[n:]).all() and np.isnan(z[n:]).all()

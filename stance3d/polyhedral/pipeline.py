@@ -35,13 +35,14 @@ from stance2d import ConvexPolygon
 
 from ..contact import Stance
 from ..limits import ZERO_ROW, ForceLimits
-from ..problem import Wrench3, _frame_of, _polyhedral, _rows
+from ..problem import _ZERO_TORQUE, Wrench3, _frame_of, _polyhedral, _rows
 from . import section as _section
 from .shadow import CERT_TOL
 from .simplex import certify_batch, solve_batch
 
 _NONE3 = np.zeros((0, 0, 3))  # no explicit generators / no normals (a fixed type: one signature)
 _NONE2 = np.zeros((0, 0))
+_ZERO3 = np.zeros(3)  # the torque over the force's norm of a wrench without torque (never written)
 
 
 @njit(cache=True)
@@ -118,7 +119,7 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
                 points[j, q] = pos[s, j // per, q]
         A, b, L, o = _rows(points, g, frame, tau)
         # the limit rows in weights (stance3d.limits.lift_rows, its sum order) and the kept ones
-        # (lifted_arrays: each divided by its largest entry, a slack column each)
+        # (lift_rows' keep; lifted_arrays: each divided by its largest entry, a slack column each)
         nk = 0
         blocked = False
         for q in range(r):
@@ -127,18 +128,21 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
                 d = abs(G[s, q, c])
                 ref = d if d > ref else ref
             size = 0.0
+            top = 0.0
             for j in range(m):
                 c = 3 * (j // per)
                 v = (G[s, q, c] * g[j, 0] + G[s, q, c + 2] * g[j, 2]) + G[s, q, c + 1] * g[j, 1]
                 Gl[q, j] = v
                 d = abs(v)
                 size = d if d > size else size
+                top = v if v > top else top
             sizes[q] = size
             zero = size <= ZERO_ROW * (1e-300 if 1e-300 > ref else ref)
-            if zero and h[s, q] / fnorm < 0:
+            hq = h[s, q] / fnorm
+            if zero and hq < 0:
                 blocked = True  # the general path names the limit
-            elif not zero and math.isfinite(h[s, q] / fnorm):
-                kept[nk] = q
+            elif not zero and math.isfinite(hq) and not (top <= 0.0 and hq > 0.0):
+                kept[nk] = q  # (a row without positive weights under a positive bound: never tight)
                 nk += 1
         if blocked:
             continue
@@ -272,9 +276,9 @@ def _wrench(w: Wrench3, limited: bool) -> tuple[np.ndarray, np.ndarray, float]:
     if hit is None:
         f = w.force
         # np.linalg.norm's own arithmetic for a float vector (ravel, dot, sqrt), the same bits
-        # without its ~2 us of wrapper
-        hit = w.__dict__["_kernel_inputs"] = (np.array(f), w.torque / math.hypot(*f.tolist()),
-                                              math.sqrt(f.dot(f)))
+        # without its ~2 us of wrapper; no torque (the default) divides to zeros, _ZERO3's bits
+        tau = _ZERO3 if w.torque is _ZERO_TORQUE else w.torque / math.hypot(*f.tolist())
+        hit = w.__dict__["_kernel_inputs"] = (np.array(f), tau, math.sqrt(f.dot(f)))
     return hit if limited else (hit[0], hit[1], 1.0)
 
 

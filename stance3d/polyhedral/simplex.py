@@ -243,25 +243,34 @@ def _lu_solve(a, piv, v, x, n):
 
 
 @njit(cache=True)
-def _lu_solve_t(a, piv, v, y, n):
-    """``M^T y = v`` (the first ``n`` entries) from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so
-    a forward solve with ``U^T``, a backward one with ``L^T``, then the row swaps undone in
-    reverse; ``y`` returned."""
+def _lu_solve_t(a, piv, v, w, y, z, n):
+    """``M^T y = v`` and ``M^T z = w`` (the first ``n`` entries) from :func:`_lu`'s factors:
+    ``M^T = U^T L^T P``, so a forward solve with ``U^T``, a backward one with ``L^T``, then the
+    row swaps undone in reverse; each solution sees exactly the operations a solve of its own
+    would (two right-hand sides in one pass: the certificate's two dual solves, whose chains of
+    dependent subtractions interleave). ``y`` and ``z`` returned."""
     for i in range(n):
         acc = v[i]
+        acd = w[i]
         for q in range(i):
             acc -= a[q, i] * y[q]
+            acd -= a[q, i] * z[q]
         y[i] = acc / a[i, i]
+        z[i] = acd / a[i, i]
     for i in range(n - 1, -1, -1):
         acc = y[i]
+        acd = z[i]
         for q in range(i + 1, n):
             acc -= a[q, i] * y[q]
+            acd -= a[q, i] * z[q]
         y[i] = acc
+        z[i] = acd
     for c in range(n - 1, -1, -1):
         p = piv[c]
         if p != c:
             y[c], y[p] = y[p], y[c]
-    return y
+            z[c], z[p] = z[p], z[c]
+    return y, z
 
 
 @njit(cache=True)
@@ -378,8 +387,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     basis = np.zeros(rows, dtype=np.int64)
     # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
     # compile (the sweeps' bases are int64 arrays anyway)
-    inb = np.zeros(n, dtype=np.int64)
-    idx = np.zeros(n, dtype=np.int64)  # _pivot's work array
+    # (and _pivot's work array idx beside them: one allocation, rows of a C array are C vectors)
+    flags = np.zeros((2, n), dtype=np.int64)
+    inb, idx = flags[0], flags[1]
     for s in range(S):
         pivots = 0
         for sweep in range(2):  # forward (counter-clockwise); backward (clockwise) when unbounded
@@ -470,30 +480,29 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     and this is half of the simplex's code."""
     S, rows, m = A.shape
     # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
-    # np.full signature is one more numba implementation to compile on a first call)
-    rhs = np.zeros(rows)
+    # np.full signature is one more numba implementation to compile on a first call); the
+    # vectors are rows of three arrays (a row of a C array is a C vector, the same type), since
+    # each allocation costs about as much as a small basis's solve
+    fw = np.zeros((11, rows))
+    rhs, cb0, cb1, x, y0, y1 = fw[0], fw[1], fw[2], fw[3], fw[4], fw[5]
+    vr, xr, vr1, xr1 = fw[6], fw[7], fw[8], fw[9]
+    acc_r = fw[10]  # per-row sums of the sparse column passes
+    iw = np.zeros((6, rows), dtype=np.int64)
+    piv = iw[0]
+    covered = iw[1]  # 0/1 flags (see solve_batch's inb)
+    ucol = iw[2]  # the basis position of the unit column on a covered row
+    ridx = iw[3]  # the uncovered rows
+    cidx = iw[4]  # the basis positions of the other columns
+    rowpos = iw[5]  # an uncovered row's place in the block, else -1
+    mw = np.zeros((2, m))
+    r0, r1 = mw[0], mw[1]
     sA = np.zeros((rows, m))
     lu = np.zeros((rows, rows))
-    piv = np.zeros(rows, dtype=np.int64)
-    cb0 = np.zeros(rows)
-    cb1 = np.zeros(rows)
-    x = np.zeros(rows)
-    y0 = np.zeros(rows)
-    y1 = np.zeros(rows)
-    r0 = np.zeros(m)
-    r1 = np.zeros(m)
-    unit_at = np.zeros(m + rows, dtype=np.int64)
-    covered = np.zeros(rows, dtype=np.int64)  # 0/1 flags (see solve_batch's inb)
-    ucol = np.zeros(rows, dtype=np.int64)  # the basis position of the unit column on a covered row
-    ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
-    cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
     Mw = np.zeros((rows, rows))
-    vr = np.zeros(rows)
-    xr = np.zeros(rows)
-    acc_r = np.zeros(rows)  # per-row sums of the sparse column passes
-    rowpos = np.zeros(rows, dtype=np.int64)  # an uncovered row's place in the block, else -1
-    # sA by compressed columns: column j's non-zero rows are nzrow[colptr[j]:colptr[j + 1]], in
-    # row order (a quadruped's torque row touches one leg's forces: 10 of a column's 28 rows)
+    # the row of each unit column (see below), and sA by compressed columns: column j's non-zero
+    # rows are nzrow[colptr[j]:colptr[j + 1]], in row order (a quadruped's torque row touches
+    # one leg's forces: 10 of a column's 28 rows)
+    unit_at = np.zeros(m + rows, dtype=np.int64)
     colptr = np.zeros(m + 1, dtype=np.int64)
     nzrow = np.zeros(rows * m, dtype=np.int64)
     for s in range(S):
@@ -503,20 +512,17 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         Ap, bp, Lp = A[s], b[s], L[s]
         scale = 1.0  # as _tableau's
         for i in range(rows):
-            for j in range(m):
-                scale = max(scale, abs(Ap[i, j]))
-        for j in range(m):
-            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
-        for i in range(rows):
             sg = -1.0 if bp[i] < 0 else 1.0
             rhs[i] = abs(bp[i])
             for j in range(m):
+                scale = max(scale, abs(Ap[i, j]))
                 sA[i, j] = sg * Ap[i, j]
-        # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
-        # basis's unit columns solve for themselves, so only the square block of its other columns
-        # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
         for j in range(m):
-            unit_at[j] = _unit_row(sA, j)
+            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
+        # sA by compressed columns, and the row of each unit column of [sA | I] (a force limit's
+        # slack, an artificial; one entry, exactly 1), else -1: a basis's unit columns solve for
+        # themselves, so only the square block of its other columns and uncovered rows is
+        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28)
         nnz = 0
         for j in range(m):
             colptr[j] = nnz
@@ -524,6 +530,8 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 if sA[i, j] != 0.0:  # (NaN too: kept, as a dense product would keep it)
                     nzrow[nnz] = i
                     nnz += 1
+            one = nnz - colptr[j] == 1 and sA[nzrow[nnz - 1], j] == 1.0
+            unit_at[j] = nzrow[nnz - 1] if one else -1
         colptr[m] = nnz
         for i in range(rows):
             unit_at[m + i] = i
@@ -644,21 +652,22 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     if u >= 0:
                         y0[u] = cb0[q]
                         y1[u] = cb1[q]
-                for w in range(2):
-                    cb = cb0 if w == 0 else cb1
-                    y = y0 if w == 0 else y1
-                    for c in range(nc):
-                        acc = cb[cidx[c]]
-                        j = bases[k, cidx[c]]
-                        for e in range(colptr[j], colptr[j + 1]):
-                            i = nzrow[e]
-                            if covered[i]:
-                                acc -= sA[i, j] * y[i]
-                        vr[c] = acc
-                    if nr > 0:
-                        _lu_solve_t(lu, piv, vr, xr, nr)
-                    for a in range(nr):
-                        y[ridx[a]] = xr[a]
+                for c in range(nc):  # (both objectives' duals in one pass)
+                    acc = cb0[cidx[c]]
+                    acd = cb1[cidx[c]]
+                    j = bases[k, cidx[c]]
+                    for e in range(colptr[j], colptr[j + 1]):
+                        i = nzrow[e]
+                        if covered[i]:
+                            acc -= sA[i, j] * y0[i]
+                            acd -= sA[i, j] * y1[i]
+                    vr[c] = acc
+                    vr1[c] = acd
+                if nr > 0:
+                    _lu_solve_t(lu, piv, vr, vr1, xr, xr1, nr)
+                for a in range(nr):
+                    y0[ridx[a]] = xr[a]
+                    y1[ridx[a]] = xr1[a]
                 nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
                 for i in range(rows):
                     if y0[i] != 0.0 or y1[i] != 0.0:
