@@ -668,6 +668,8 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 for a in range(nr):
                     y0[ridx[a]] = xr[a]
                     y1[ridx[a]] = xr1[a]
+                    if not (np.isfinite(xr[a]) and np.isfinite(xr1[a])):
+                        worst = np.inf  # (max() would pass over a NaN reduced cost)
                 nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
                 for i in range(rows):
                     if y0[i] != 0.0 or y1[i] != 0.0:
