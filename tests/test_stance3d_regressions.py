@@ -168,3 +168,19 @@ def test_frictionless_squeeze_is_a_ray_not_a_line():
         assert R.status == "unbounded" and np.allclose(R.rays, [[0.0, 1.0]], atol=1e-12), (method, R.rays)
         assert R.contains([0.01, 5.0]) and not R.contains([0.01, -1e-3]), method
     assert s3.is_feasible(stance, [0.01, 5.0], edges=4) and not s3.is_feasible(stance, [0.01, -1e-3], edges=4)
+
+
+def test_corners_of_a_one_vertex_list_write_inside_their_work_space():
+    """A point section's vertex list has one row, so ``_corners``' index work space has one slot:
+    it once wrote the second extreme past it (compiled code does not check, so it wrote into
+    whatever followed; the kernel run by CPython raised IndexError). The kernel's Python function
+    is run here, where an index past the end is an error."""
+    from stance3d.polyhedral import section
+
+    V = np.array([[0.25, -0.5]])
+    idx, keep = np.full(1, -1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+    assert section._corners.py_func(V, 0, 1, keep, idx) == 1
+    assert idx[0] == 0
+    V2 = np.array([[0.25, -0.5], [0.25, -0.5]])  # two coincident vertices: one corner as well
+    idx2, keep2 = np.full(2, -1, dtype=np.int64), np.zeros(2, dtype=np.int64)
+    assert section._corners.py_func(V2, 0, 2, keep2, idx2) == 1 and idx2[0] == 0

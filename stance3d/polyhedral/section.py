@@ -224,9 +224,11 @@ def _corners(V, lo, hi, keep, idx):
             first, tlo = q, t
         if t > thi:
             second, thi = q, t
-    idx[0] = lo if first == second or best <= 0.0 else first
-    idx[1] = second
-    return 1 if first == second or best <= 0.0 else 2
+    if first == second or best <= 0.0:
+        idx[0] = lo  # one point: idx may hold one slot only (a one-vertex list), so none past it
+        return 1
+    idx[0], idx[1] = first, second
+    return 2
 
 
 @njit(cache=True)
