@@ -35,8 +35,10 @@ def test_lu_solves_match_lapack(n):
         assert simplex._lu(B, a, piv, n)
         x = simplex._lu_solve(a, piv, v, np.zeros(n), n)
         w = rng.normal(size=n)
-        y, z = simplex._lu_solve_t(a, piv, v, w, np.zeros(n), np.zeros(n), n)
-        y1, _ = simplex._lu_solve_t(a, piv, v, v, np.zeros(n), np.zeros(n), n)
+        y, z, y1, z1 = (np.zeros(n) for _ in range(4))
+        simplex._lu_solve_t(a, piv, v, w, y, z, n)  # (into y and z)
+        simplex._lu_solve_t(a, piv, v, v, y1, z1, n)
+        assert np.array_equal(z1, y1)
         assert np.array_equal(y1, y)  # each right-hand side solved as if alone
         # backward-stable solves: relative error below cond(B) * eps, with margin
         tol = 1e-12 * np.linalg.cond(B)
@@ -63,7 +65,8 @@ def test_lu_factors_the_leading_block():
     assert simplex._lu(M, a, piv, n)
     v = np.append(rng.normal(size=n), np.full(rows - n, np.nan))
     x = simplex._lu_solve(a, piv, v, np.full(rows, np.nan), n)
-    y, z = simplex._lu_solve_t(a, piv, v, -v, np.full(rows, np.nan), np.full(rows, np.nan), n)
+    y, z = np.full(rows, np.nan), np.full(rows, np.nan)
+    simplex._lu_solve_t(a, piv, v, -v, y, z, n)
     assert np.allclose(M[:n, :n] @ x[:n], v[:n], rtol=0, atol=1e-12)
     assert np.allclose(M[:n, :n].T @ y[:n], v[:n], rtol=0, atol=1e-12)
     assert np.array_equal(z[:n], -y[:n])

@@ -248,7 +248,9 @@ def _lu_solve_t(a, piv, v, w, y, z, n):
     ``M^T = U^T L^T P``, so a forward solve with ``U^T``, a backward one with ``L^T``, then the
     row swaps undone in reverse; each solution sees exactly the operations a solve of its own
     would (two right-hand sides in one pass: the certificate's two dual solves, whose chains of
-    dependent subtractions interleave). ``y`` and ``z`` returned."""
+    dependent subtractions interleave), into ``y`` and ``z`` (nothing returned: a tuple of two
+    argument arrays boxed back to Python met a numba fault, 'descr is NULL', in a process that had
+    loaded the certificate's kernels from the cache first)."""
     for i in range(n):
         acc = v[i]
         acd = w[i]
@@ -270,7 +272,6 @@ def _lu_solve_t(a, piv, v, w, y, z, n):
         if p != c:
             y[c], y[p] = y[p], y[c]
             z[c], z[p] = z[p], z[c]
-    return y, z
 
 
 @njit(cache=True)
