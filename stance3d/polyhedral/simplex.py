@@ -25,27 +25,69 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 
 
 @njit(cache=True)
-def _pivot(T, X, D, basis, inb, r, j):
+def _pivot(T, X, D, basis, inb, r, j, idx):
     rows, n = T.shape
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
     # (the certificate solves from A afresh), so updating them would be a third of the work
     n = n - rows
     piv = T[r, j]
-    for q in range(n):
-        T[r, q] /= piv
-    X[r] /= piv
-    for i in range(rows):
-        if i != r:
-            f = T[i, j]
+    if 2 * rows <= n:  # (fixed by the shapes, so for the whole problem)
+        for q in range(n):
+            T[r, q] /= piv
+        X[r] /= piv
+        for i in range(rows):
+            if i != r:
+                f = T[i, j]
+                if f != 0.0:
+                    for q in range(n):
+                        T[i, q] -= f * T[r, q]
+                    X[i] -= f * X[r]
+        for i in range(D.shape[0]):
+            f = D[i, j]
             if f != 0.0:
                 for q in range(n):
-                    T[i, q] -= f * T[r, q]
-                X[i] -= f * X[r]
-    for i in range(D.shape[0]):
-        f = D[i, j]
-        if f != 0.0:
-            for q in range(n):
-                D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * T[r, q]
+    else:
+        # most columns basic (a quadruped's lifted problem: 28 of 40): only the non-basic ones
+        # and the one leaving are updated, a condensed tableau. A basic column is the unit
+        # vector of its row, exactly (x / x = 1 and y - y * 1 = 0 in floating point), and never
+        # read while basic, so it is not kept; the leaving column, e_r until now, gets the values
+        # the full elimination would give it: 1 / piv on row r, 0 - f (1 / piv) on the others
+        # (the same roundings), and likewise in the cost rows, whose entries are zero there
+        leave = basis[r]
+        lv = leave < n  # (a leaving artificial's column is never read)
+        nn = 0  # the non-basic columns but j, into the work array idx
+        for q in range(n):
+            if not inb[q] and q != j:
+                idx[nn] = q
+                nn += 1
+        for e in range(nn):
+            T[r, idx[e]] /= piv
+        X[r] /= piv
+        if lv:
+            T[r, leave] = 1.0 / piv
+        for i in range(rows):
+            if i != r:
+                f = T[i, j]
+                if f != 0.0:
+                    for e in range(nn):
+                        q = idx[e]
+                        T[i, q] -= f * T[r, q]
+                    X[i] -= f * X[r]
+                    if lv:
+                        T[i, leave] = 0.0 - f * T[r, leave]
+                elif lv:
+                    T[i, leave] = 0.0
+        for i in range(D.shape[0]):
+            f = D[i, j]
+            if f != 0.0:
+                for e in range(nn):
+                    q = idx[e]
+                    D[i, q] -= f * T[r, q]
+                if lv:
+                    D[i, leave] = 0.0 - f * T[r, leave]
+            elif lv:
+                D[i, leave] = 0.0
     inb[basis[r]] = False
     inb[j] = True
     basis[r] = j
@@ -72,7 +114,7 @@ def _ratio(T, X, j, basis, bland):
 
 
 @njit(cache=True)
-def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
+def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
     cap = bases.shape[0]
@@ -132,7 +174,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
             d2 = sgn * D[2, jbest]
             nrm = np.hypot(d1, d2)
             return count, at, d1 / nrm, d2 / nrm, pivots, True
-        _pivot(T, X, D, basis, inb, r, jbest)
+        _pivot(T, X, D, basis, inb, r, jbest, idx)
         pivots += 1
         theta = at
         c0, c1 = np.cos(at), np.sin(at)
@@ -201,25 +243,35 @@ def _lu_solve(a, piv, v, x, n):
 
 
 @njit(cache=True)
-def _lu_solve_t(a, piv, v, y, n):
-    """``M^T y = v`` (the first ``n`` entries) from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so
-    a forward solve with ``U^T``, a backward one with ``L^T``, then the row swaps undone in
-    reverse; ``y`` returned."""
+def _lu_solve_t(a, piv, v, w, y, z, n):
+    """``M^T y = v`` and ``M^T z = w`` (the first ``n`` entries) from :func:`_lu`'s factors:
+    ``M^T = U^T L^T P``, so a forward solve with ``U^T``, a backward one with ``L^T``, then the
+    row swaps undone in reverse; each solution sees exactly the operations a solve of its own
+    would (two right-hand sides in one pass: the certificate's two dual solves, whose chains of
+    dependent subtractions interleave), into ``y`` and ``z`` (nothing returned: a tuple of two
+    argument arrays boxed back to Python met a numba fault, 'descr is NULL', in a process that had
+    loaded the certificate's kernels from the cache first)."""
     for i in range(n):
         acc = v[i]
+        acd = w[i]
         for q in range(i):
             acc -= a[q, i] * y[q]
+            acd -= a[q, i] * z[q]
         y[i] = acc / a[i, i]
+        z[i] = acd / a[i, i]
     for i in range(n - 1, -1, -1):
         acc = y[i]
+        acd = z[i]
         for q in range(i + 1, n):
             acc -= a[q, i] * y[q]
+            acd -= a[q, i] * z[q]
         y[i] = acc
+        z[i] = acd
     for c in range(n - 1, -1, -1):
         p = piv[c]
         if p != c:
             y[c], y[p] = y[p], y[c]
-    return y
+            z[c], z[p] = z[p], z[c]
 
 
 @njit(cache=True)
@@ -282,7 +334,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
 
 
 @njit(cache=True)
-def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
+def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
     """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
     structural columns by Dantzig's rule (the most improving column), then by Bland's (the
     first one) once degenerate pivots may be cycling. A column whose ratio test finds no
@@ -308,7 +360,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
                 D[row, jbest] = 0.0
                 continue
             return 1, pivots
-        _pivot(T, X, D, basis, inb, r, jbest)
+        _pivot(T, X, D, basis, inb, r, jbest, idx)
         pivots += 1
     return 2, pivots
 
@@ -336,7 +388,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     basis = np.zeros(rows, dtype=np.int64)
     # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
     # compile (the sweeps' bases are int64 arrays anyway)
-    inb = np.zeros(n, dtype=np.int64)
+    # (and _pivot's work array idx beside them: one allocation, rows of a C array are C vectors)
+    flags = np.zeros((2, n), dtype=np.int64)
+    inb, idx = flags[0], flags[1]
     for s in range(S):
         pivots = 0
         for sweep in range(2):  # forward (counter-clockwise); backward (clockwise) when unbounded
@@ -345,7 +399,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise
             # (and _ratio, _pivot) serves both phases: numba compiles a function again for every
             # literal argument value, seconds each on a fresh first call
-            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True))
+            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -370,9 +424,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         big = abs(T[r, j])
                         jbest = j
                 if jbest >= 0:
-                    _pivot(T, X, D, basis, inb, r, jbest)
+                    _pivot(T, X, D, basis, inb, r, jbest, idx)
             # phase 2 at theta = 0: maximise the first row of L
-            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False))
+            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -385,7 +439,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 hb, ha, sgn = fb[s], fa[s], 1.0
             else:
                 hb, ha, sgn = bb[s], ba[s], -1.0
-            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha)
+            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx)
             pivots += piv
             info[s, 1 + sweep] = count
             bounded = np.isnan(end)
@@ -427,27 +481,31 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     and this is half of the simplex's code."""
     S, rows, m = A.shape
     # work arrays of the four array types the simplex allocates anyway (each np.zeros/np.empty/
-    # np.full signature is one more numba implementation to compile on a first call)
-    B = np.zeros((rows, rows))
-    rhs = np.zeros(rows)
+    # np.full signature is one more numba implementation to compile on a first call); the
+    # vectors are rows of three arrays (a row of a C array is a C vector, the same type), since
+    # each allocation costs about as much as a small basis's solve
+    fw = np.zeros((11, rows))
+    rhs, cb0, cb1, x, y0, y1 = fw[0], fw[1], fw[2], fw[3], fw[4], fw[5]
+    vr, xr, vr1, xr1 = fw[6], fw[7], fw[8], fw[9]
+    acc_r = fw[10]  # per-row sums of the sparse column passes
+    iw = np.zeros((6, rows), dtype=np.int64)
+    piv = iw[0]
+    covered = iw[1]  # 0/1 flags (see solve_batch's inb)
+    ucol = iw[2]  # the basis position of the unit column on a covered row
+    ridx = iw[3]  # the uncovered rows
+    cidx = iw[4]  # the basis positions of the other columns
+    rowpos = iw[5]  # an uncovered row's place in the block, else -1
+    mw = np.zeros((2, m))
+    r0, r1 = mw[0], mw[1]
     sA = np.zeros((rows, m))
     lu = np.zeros((rows, rows))
-    piv = np.zeros(rows, dtype=np.int64)
-    cb0 = np.zeros(rows)
-    cb1 = np.zeros(rows)
-    x = np.zeros(rows)
-    y0 = np.zeros(rows)
-    y1 = np.zeros(rows)
-    r0 = np.zeros(m)
-    r1 = np.zeros(m)
-    unit_at = np.zeros(m + rows, dtype=np.int64)
-    covered = np.zeros(rows, dtype=np.int64)  # 0/1 flags (see solve_batch's inb)
-    ucol = np.zeros(rows, dtype=np.int64)  # the basis position of the unit column on a covered row
-    ridx = np.zeros(rows, dtype=np.int64)  # the uncovered rows
-    cidx = np.zeros(rows, dtype=np.int64)  # the basis positions of the other columns
     Mw = np.zeros((rows, rows))
-    vr = np.zeros(rows)
-    xr = np.zeros(rows)
+    # the row of each unit column (see below), and sA by compressed columns: column j's non-zero
+    # rows are nzrow[colptr[j]:colptr[j + 1]], in row order (a quadruped's torque row touches
+    # one leg's forces: 10 of a column's 28 rows)
+    unit_at = np.zeros(m + rows, dtype=np.int64)
+    colptr = np.zeros(m + 1, dtype=np.int64)
+    nzrow = np.zeros(rows * m, dtype=np.int64)
     for s in range(S):
         status = info[s, 0]
         if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
@@ -455,20 +513,27 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         Ap, bp, Lp = A[s], b[s], L[s]
         scale = 1.0  # as _tableau's
         for i in range(rows):
-            for j in range(m):
-                scale = max(scale, abs(Ap[i, j]))
-        for j in range(m):
-            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
-        for i in range(rows):
             sg = -1.0 if bp[i] < 0 else 1.0
             rhs[i] = abs(bp[i])
             for j in range(m):
+                scale = max(scale, abs(Ap[i, j]))
                 sA[i, j] = sg * Ap[i, j]
-        # the row of each unit column of [sA | I] (a force limit's slack, an artificial), else -1: a
-        # basis's unit columns solve for themselves, so only the square block of its other columns
-        # and uncovered rows is factorised (a quadruped with 24 torque rows: ~8 x 8, not 28 x 28)
         for j in range(m):
-            unit_at[j] = _unit_row(sA, j)
+            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
+        # sA by compressed columns, and the row of each unit column of [sA | I] (a force limit's
+        # slack, an artificial; one entry, exactly 1), else -1: a basis's unit columns solve for
+        # themselves, so only the square block of its other columns and uncovered rows is
+        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28)
+        nnz = 0
+        for j in range(m):
+            colptr[j] = nnz
+            for i in range(rows):
+                if sA[i, j] != 0.0:  # (NaN too: kept, as a dense product would keep it)
+                    nzrow[nnz] = i
+                    nnz += 1
+            one = nnz - colptr[j] == 1 and sA[nzrow[nnz - 1], j] == 1.0
+            unit_at[j] = nzrow[nnz - 1] if one else -1
+        colptr[m] = nnz
         for i in range(rows):
             unit_at[m + i] = i
         for sweep in range(2 if status == 3 else 1):
@@ -503,44 +568,55 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     else:
                         covered[u] = True
                         ucol[u] = q
-                # B's other columns (structural: an artificial is a unit column); its unit columns
-                # are never stored, only their rows: a quadruped's 28 x 28 basis is mostly slacks
-                for c in range(nc):
-                    q = cidx[c]
-                    j = bases[k, q]
-                    for i in range(rows):
-                        B[i, q] = sA[i, j]
+                # the basis's other columns (structural: an artificial is a unit column) are read
+                # from sA, its unit columns never stored, only their rows: a quadruped's 28 x 28
+                # basis is mostly slacks. Every sum below runs over a column's non-zero rows only,
+                # in the dense loop's order: a skipped term is an exact zero (the operands are
+                # finite, checked), which leaves a sum's value as it was
                 nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
                 for i in range(rows):
-                    if not covered[i]:
+                    if covered[i]:
+                        rowpos[i] = -1
+                    else:
                         ridx[nr] = i
+                        rowpos[i] = nr
                         nr += 1
                 if not singular and nr == nc:
                     for a in range(nr):
                         for c in range(nc):
-                            Mw[a, c] = B[ridx[a], cidx[c]]
+                            Mw[a, c] = sA[ridx[a], bases[k, cidx[c]]]
                     singular = nr > 0 and not _lu(Mw, lu, piv, nr)
                 else:
                     singular = True
+                if not singular:
+                    for a in range(nr):
+                        vr[a] = rhs[ridx[a]]
+                    if nr > 0:
+                        _lu_solve(lu, piv, vr, xr, nr)
+                    for c in range(nc):
+                        if not np.isfinite(xr[c]):
+                            singular = True  # (an overflowed solve certifies nothing)
                 if singular:
                     verts[k, 0] = np.inf
                     verts[k, 1] = np.inf
                     worst = np.inf
                     continue
-                # primal: the block for the other columns, then each unit column from its own row
-                for a in range(nr):
-                    vr[a] = rhs[ridx[a]]
-                if nr > 0:
-                    _lu_solve(lu, piv, vr, xr, nr)
+                # primal: the block for the other columns (solved above), then each unit column
+                # from its own row
                 for c in range(nc):
                     x[cidx[c]] = xr[c]
+                for i in range(rows):
+                    acc_r[i] = rhs[i]
+                for c in range(nc):
+                    j = bases[k, cidx[c]]
+                    for e in range(colptr[j], colptr[j + 1]):
+                        i = nzrow[e]
+                        if covered[i]:
+                            acc_r[i] -= sA[i, j] * xr[c]
                 for q in range(rows):
                     u = unit_at[bases[k, q]]
                     if u >= 0:
-                        acc = rhs[u]
-                        for c in range(nc):
-                            acc -= B[u, cidx[c]] * xr[c]
-                        x[q] = acc
+                        x[q] = acc_r[u]
                 v0 = 0.0
                 v1 = 0.0
                 for q in range(rows):
@@ -552,20 +628,21 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 verts[k, 1] = v1
                 for q in range(rows):
                     worst = max(worst, -x[q])
+                # B x - rhs in the order of the basis positions, as a dense product would sum it
+                # (a unit column adds its x on its own row and an exact zero elsewhere)
                 for i in range(rows):
-                    # B x - rhs in the order of the basis positions, as a dense product would sum
-                    # it (a unit column adds its x on its own row and an exact zero elsewhere)
-                    acc = -rhs[i]
-                    uq = ucol[i] if covered[i] else rows
-                    for c in range(nc):
-                        q = cidx[c]
-                        if uq < q:
-                            acc += x[uq]
-                            uq = rows
-                        acc += B[i, q] * x[q]
-                    if uq < rows:
-                        acc += x[uq]
-                    worst = max(worst, abs(acc))
+                    acc_r[i] = -rhs[i]
+                for q in range(rows):
+                    j = bases[k, q]
+                    u = unit_at[j]
+                    if u >= 0:
+                        acc_r[u] += x[q]
+                    else:
+                        for e in range(colptr[j], colptr[j + 1]):
+                            i = nzrow[e]
+                            acc_r[i] += sA[i, j] * x[q]
+                for i in range(rows):
+                    worst = max(worst, abs(acc_r[i]))
                 for q in range(rows):
                     j = bases[k, q]
                     cb0[q] = Lp[0, j] if j < m else 0.0
@@ -576,19 +653,24 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     if u >= 0:
                         y0[u] = cb0[q]
                         y1[u] = cb1[q]
-                for w in range(2):
-                    cb = cb0 if w == 0 else cb1
-                    y = y0 if w == 0 else y1
-                    for c in range(nc):
-                        acc = cb[cidx[c]]
-                        for i in range(rows):
-                            if covered[i]:
-                                acc -= B[i, cidx[c]] * y[i]
-                        vr[c] = acc
-                    if nr > 0:
-                        _lu_solve_t(lu, piv, vr, xr, nr)
-                    for a in range(nr):
-                        y[ridx[a]] = xr[a]
+                for c in range(nc):  # (both objectives' duals in one pass)
+                    acc = cb0[cidx[c]]
+                    acd = cb1[cidx[c]]
+                    j = bases[k, cidx[c]]
+                    for e in range(colptr[j], colptr[j + 1]):
+                        i = nzrow[e]
+                        if covered[i]:
+                            acc -= sA[i, j] * y0[i]
+                            acd -= sA[i, j] * y1[i]
+                    vr[c] = acc
+                    vr1[c] = acd
+                if nr > 0:
+                    _lu_solve_t(lu, piv, vr, vr1, xr, xr1, nr)
+                for a in range(nr):
+                    y0[ridx[a]] = xr[a]
+                    y1[ridx[a]] = xr1[a]
+                    if not (np.isfinite(xr[a]) and np.isfinite(xr1[a])):
+                        worst = np.inf  # (max() would pass over a NaN reduced cost)
                 nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
                 for i in range(rows):
                     if y0[i] != 0.0 or y1[i] != 0.0:
