@@ -369,6 +369,11 @@ def _scaled(R: ConvexPolygon, c: float) -> ConvexPolygon:
 _LINE = np.array([[0.0, 0.0, 0.0], [0.3, 0.1, 0.0], [-0.6, -0.2, 0.0]])
 _SPREAD = _LINE + np.array([[0.0, 0.0, 0.0], [0.0, 0.3, 0.1], [0.2, -0.4, 0.0]])
 _TILTED = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (30.0, 120.0), (60.0, -120.0))])
+# a line section 1 km away, whose normals the rays' rounding left 1e-13 rad off perpendicular: the
+# shadow once found both unbounded and called the line the plane (the suite's draw, rebuilt)
+_FAR_LINE = np.array([-0.464, -0.34, 0.32]) + np.array([0.0, 1 / 3, 2 / 3])[:, None] * np.array(
+    [0.086, 0.469, -0.32])
+_FAR_LINE_NORMALS = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (123.9, 90.0), (85.0, 55.0))])
 
 
 @settings(FUZZ, max_examples=50)
@@ -379,6 +384,8 @@ _TILTED = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (30.0, 120.0), (
 @example(case=("walls", np.array([[-0.5, 0.0, 0.5], [0.5, 0.0, 0.5], [0.1, 0.2, 0.0]]),
                np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.array([0.5, 0.5, 0.0])),
          size=1e2, offset=1e3, direction=(1.0, 0.0, 0.0), factor=10.0)  # squeezed between walls
+@example(case=("collinear", _FAR_LINE, _FAR_LINE_NORMALS, np.full(3, 1.538318374)), size=1e-2, offset=1e3,
+         direction=(1.0, 0.0, 0.0), factor=10.0)  # a line, not the plane
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

@@ -232,6 +232,26 @@ def _opposite_of_cone(ang: np.ndarray) -> float | None:
     return float(np.mod(mid + np.pi, TWO_PI))
 
 
+def _across_line(A, b, L, n, ray) -> np.ndarray | None:
+    """A point of the section maximising ``n . y``, when the LP in ``n`` was found unbounded
+    only along the ray ``ray`` (unit) nearly perpendicular to ``n``; None when it is unbounded.
+
+    A strip or line along ``r`` is unbounded in every direction not exactly perpendicular to
+    it, and ``n`` is perpendicular only to the rounding of the rays' angles: a 1 cm stance 1 km
+    from the origin gave rays 1e-13 rad off, so both normals of its line section came back
+    unbounded, and the section was reported as the whole plane. As in the projection method
+    (``projection._wide``), a ray within 1e-9 of perpendicular (its component along ``n``) is
+    taken as that rounding, and the support is found by HiGHS, whose tolerances absorb it, then
+    polished on its support."""
+    if abs(float(n @ ray)) > 1e-9:
+        return None
+    cost = n @ L
+    res = lp.solve(-cost, A, b)
+    if res.status != 0:
+        return None
+    return L @ lp.polish(A, b, cost, res.x)
+
+
 def _wide_cone(A, b, L, ang) -> Shadow:
     """The rays found span half a turn or more: the projection is a half-plane, a strip, a line
     or the plane. Test the two directions normal to the cone's boundary."""
@@ -244,12 +264,16 @@ def _wide_cone(A, b, L, ang) -> Shadow:
         res = _rotated(A, b, L, theta)
         if res.status == "failed":
             return res
-        if res.status == "unbounded_start":
-            continue
         n = np.array([np.cos(theta), np.sin(theta)])
+        if res.status == "unbounded_start":
+            v = _across_line(A, b, L, n, res.rays[0])
+            if v is None:
+                continue
+        else:
+            v = res.vertices[0]
         normals.append(n)
-        supports.append(float(n @ res.vertices[0]))
-        verts.append(res.vertices[0])
+        supports.append(float(n @ v))
+        verts.append(v)
     z = np.zeros((0, 2))
     if not normals:
         return Shadow("plane", z, z, np.zeros(0), z, 0, 0.0)
