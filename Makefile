@@ -28,10 +28,12 @@ demo: $(STAMP)
 	@$(PRUNE_CACHE)
 	MPLBACKEND=Agg $(BIN)/stancelab analyse anymal --terrain slope:20 --mu 0.6 --out stancelab-out --force
 
-# one pytest worker per core (pytest-xdist): the suite is CPU-bound, and a 2-core machine halves it
+# one pytest worker per core (pytest-xdist): the suite is CPU-bound, and a 2-core machine halves it.
+# STANCELAB_JIT=eager: the suite tests the compiled kernels (compiling them in its workers on a
+# first run, as numba does) and starts no background warm-up; the demo runs tiered (stance2d.jit)
 test: $(STAMP)
 	@$(PRUNE_CACHE)
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
+	STANCELAB_JIT=eager MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 	$(BIN)/ruff check .
 
 lint: $(STAMP)

@@ -829,18 +829,18 @@ _FAULTS = {
 def _kernel():
     """:func:`_numbers` compiled, on first use: numba's import (~0.5 s) is paid only by code that
     builds polygons directly (stance3d, which imports numba anyway)."""
-    from numba import njit
+    from .jit import kernel
 
-    return njit(cache=True)(_numbers)
+    return kernel()(_numbers)
 
 
 @cache
 def _fits_kernel():
     """:func:`_ring_fits` compiled, on first use (by the first ring of more than ``FIT_PAIRS``
     vertex-line pairs)."""
-    from numba import njit
+    from .jit import kernel
 
-    return njit(cache=True)(_ring_fits)
+    return kernel()(_ring_fits)
 
 
 def _kernel_array(a: np.ndarray) -> np.ndarray:

@@ -25,11 +25,11 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from stance2d.contact import MU_MAX, MU_WHY
 from stance2d.errors import StanceError
 from stance2d.frozen import Value, readonly
+from stance2d.jit import kernel
 from stance2d.validate import array, contact_list, rotation_matrix, scalar, unit, unit_rows, vector
 
 # a generator's cosine with the normal below this makes a cone wider than mu = MU_MAX allows
@@ -106,7 +106,7 @@ def _generators(value: object, normal: np.ndarray, name: str) -> np.ndarray:
     return g
 
 
-@njit(cache=True)
+@kernel()
 def _unit_rows3(rows):
     """:func:`stance2d.validate.unit_rows` of finite rows ``(n, 3)``, compiled, by the same
     arithmetic in the same order (the largest component, the scaled squares summed left to
@@ -138,7 +138,7 @@ def _unit_rows3(rows):
     return out, norms
 
 
-@njit(cache=True)
+@kernel()
 def _checked_contacts(pos, nor, mus, g, given):
     """The numeric checks of :class:`Contact` for ``k`` contacts at once, compiled: finite
     positions ``(k, 3)`` and normals ``(k, 3)``, ``0 <= mu <= MU_MAX`` ``(k,)``, non-zero normals

@@ -30,10 +30,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from stance2d.errors import StanceError
 from stance2d.frozen import Value
+from stance2d.jit import kernel
 from stance2d.validate import instance, vector
 
 from .contact import Stance, cone_parameters
@@ -143,7 +143,7 @@ def generator_set(stance: Stance, edges: int = 8, cone: str = "inscribed") -> tu
     return g / np.linalg.norm(g, axis=1, keepdims=True), owner
 
 
-@njit(cache=True)
+@kernel()
 def _polyhedral(normals, mu, edges, scale, phase):
     """:func:`stance3d.contact.cone_edges`, normalised, compiled (same tangent frame and phase)."""
     k = normals.shape[0]
@@ -170,7 +170,7 @@ def _polyhedral(normals, mu, edges, scale, phase):
     return g
 
 
-@njit(cache=True)
+@kernel()
 def _rows(points, g, frame, tau):
     """``A``, ``b``, ``L``, ``offset`` for generators ``g`` ``(m, 3)`` at ``points`` ``(m, 3)``,
     moments about the points' centroid ``o`` and ``tau`` the torque over ``|f|``."""
@@ -204,7 +204,7 @@ def _rows(points, g, frame, tau):
     return A, b, L, off
 
 
-@njit(cache=True)
+@kernel()
 def _frame_of(f):
     """:func:`section_frame` compiled, by the same arithmetic (same bits)."""
     fx, fy, fz = f[0], f[1], f[2]
@@ -225,7 +225,7 @@ def _frame_of(f):
     return out
 
 
-@njit(cache=True)
+@kernel()
 def _rows_wrenches(points, g, forces, torques):
     """:func:`projection`'s rows for one stance (generators ``g`` at ``points``) under each of
     ``n`` wrenches ``(forces, torques)`` ``(n, 3)``: ``A`` ``(n, 4, m)``, ``b`` ``(n, 4)``, ``L``

@@ -24,7 +24,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 # A dual point certifies a half-plane when dual_margin(...) > DUAL_MARGIN: u = B y - E c and
 # u0^2 - |u_t|^2 are evaluated in double-double arithmetic and must stay positive after
@@ -62,14 +63,14 @@ WARM_STEPS = 25
 WARM_RESTART = 1e-4
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _fill_g(E, c, g):
     for i in range(E.shape[0]):
         for r in range(3):
             g[i, r] = E[i, r, 0] * c[0] + E[i, r, 1] * c[1]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _margins(M, g, x, n, u):
     """``u_i = M_i x - g_i`` (first ``n`` columns of M); the smallest scaled cone margin."""
     worst = np.inf
@@ -89,7 +90,7 @@ def _margins(M, g, x, n, u):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _value(M, g, cost, x, n, t, u):
     """Barrier objective at x, filling u (inf outside the open cones)."""
     f = 0.0
@@ -108,7 +109,7 @@ def _value(M, g, cost, x, n, t, u):
     return f
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _derivatives(M, g, cost, x, n, t, u, grad, H):
     """Gradient and Hessian of the barrier objective at x (u already filled)."""
     k = M.shape[0]
@@ -133,7 +134,7 @@ def _derivatives(M, g, cost, x, n, t, u, grad, H):
             H[p, q] = H[q, p]
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _solve_spd(H, rhs, n, L, out):
     """Solve ``H out = rhs`` by Cholesky with a relative ridge (singular for one or two contacts,
     whose dual has directions that change no u); grows the ridge 100-fold (up to 30 times) while
@@ -179,7 +180,7 @@ def _solve_spd(H, rhs, n, L, out):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _centre(M, g, cost, x, n, t, maxit, tol, W):
     """Damped Newton on the barrier objective from a strictly feasible x (updated in place).
     ``W`` is the work tuple. Returns (steps, lambda^2, converged)."""
@@ -220,13 +221,13 @@ def _centre(M, g, cost, x, n, t, maxit, tol, W):
     return maxit, lam2, False
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _work(k, n):
     return (np.empty((k, 3)), np.empty((k, 3)), np.empty(n), np.empty((n, n)), np.empty((n, n)),
             np.empty(n), np.empty(n))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1_start(B, E, c, M5, g, x5, state, fresh):
     """Set up phase I for direction ``c``: the stacked ``M5`` ``(k + 1, 3, 5)`` and ``g``, and when
     ``fresh`` the start ``x5`` (y = 0 and the margin s of y = 0) and the loop ``state`` (see
@@ -260,7 +261,7 @@ def _phase1_start(B, E, c, M5, g, x5, state, fresh):
         state[q] = 0.0  # steps, steps at this t, stalled steps, size of y
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1_run(B, M5, g, x5, W5, cost5, state):
     """Maximise the common margin s: ``u_i(y) - s e0 in Q``, from ``x5`` and the loop ``state``
     ``(t, steps, steps at t, stalled steps, size of y)`` (updated). Returns OK with ``x5[:4]``
@@ -310,7 +311,7 @@ def _phase1_run(B, M5, g, x5, W5, cost5, state):
     return status
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1(B, E, c, M5, g, x5, W5, ray_w, cost5, state, fresh):
     """Phase I with its ray certificates, from the start (``fresh``) or from ``x5`` and
     ``state`` where :func:`_phase1_run` stopped with RAY. Returns (status, steps): OK with
@@ -333,7 +334,7 @@ def _phase1(B, E, c, M5, g, x5, W5, ray_w, cost5, state, fresh):
     return status, np.int64(state[1]) + extra
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1_rays(B, E, sid, C, X5, S5):
     """:func:`_phase1` resumed for the directions ``C`` ``(n, 2)`` (stances ``sid``) where the
     support batch stopped with RAY, from their ``x5`` and loop states ``X5``, ``S5`` ``(n, 5)``.
@@ -368,7 +369,7 @@ def _phase1_rays(B, E, sid, C, X5, S5):
     return status, Y, steps, rays
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     """Follow the phase-I path to t = 1e13 so that the certified ray approaches the maximiser
     of c . ray (near the edge of the recession cone's polar that is the recession cone's extreme
@@ -394,7 +395,7 @@ def _sharpen_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     return steps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _newton_primal(M, g, cost, x, n, t, W, out):
     """Primal of one Newton step at x: ``w_i = -(grad_i + H_i M_i dx) / t`` per cone. The Newton
     equation makes ``sum M_i^T w_i = cost`` to rounding, and ``w_i`` lies inside Q when the
@@ -421,7 +422,7 @@ def _newton_primal(M, g, cost, x, n, t, W, out):
         out[i, 2] = -(-2.0 * j2 / d + 2.0 * du2 / d + rr * j2) / t
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     """A certified primal ray from the phase-I centre: Newton primal, projected on
     ``sum B_i^T w_i = 0``, checked inside the cones and increasing along c."""
@@ -445,7 +446,7 @@ def _phase1_ray(B, E, c, M5, g, x5, t, W5, ray_w):
     return gain > 1e-9 * scale and gain > 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def project(B, b, w):
     """Minimal-norm correction of ``w`` ``(k, 3)`` onto ``sum_i B_i^T w_i = b`` (in place, two
     passes of iterative refinement); returns the remaining residual, relative to ``1 + |b|``.
@@ -501,7 +502,7 @@ def project(B, b, w):
     return res
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def cone_violation(B, w):
     """``max_i (|w_t| - w0) / max_j |w0_j|`` over contacts (tangents of frictionless contacts do
     not act and are ignored)."""
@@ -523,14 +524,14 @@ def cone_violation(B, w):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _two_sum(a, b):
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _two_prod(a, b):
     # Dekker's product without FMA: exact a * b = p + e
     p = a * b
@@ -544,7 +545,7 @@ def _two_prod(a, b):
     return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _dd_add(h, l, x):
     """(h, l) + x in double-double."""
     s, e = _two_sum(h, x)
@@ -552,14 +553,14 @@ def _dd_add(h, l, x):
     return _two_sum(s, e)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _dd_mul(h1, l1, h2, l2):
     p, e = _two_prod(h1, h2)
     e += h1 * l2 + l1 * h2
     return _two_sum(p, e)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _dd_u(B, E, c, y, i, r):
     """u_i[r] = B_i[r] . y - E_i[r] . c in double-double, and the magnitude of its terms."""
     h, l, mag = 0.0, 0.0, 0.0
@@ -576,7 +577,7 @@ def _dd_u(B, E, c, y, i, r):
     return h, l, mag
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def dual_margin(B, E, c, y):
     """Certified cone margin of the dual point ``y`` for direction ``c``: ``min_i`` of
     ``(u0^2 - |u_t|^2 - error bound) / |u|^2`` with u in double-double; a certificate when
@@ -608,7 +609,7 @@ def dual_margin(B, E, c, y):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def certified_value(b, off, c, y):
     """``b . y + c . offset`` in double-double, rounded up to a float (an upper bound of the
     exact value of the certified half-plane's offset)."""
@@ -625,7 +626,7 @@ def certified_value(b, off, c, y):
     return np.nextafter(np.nextafter(v, np.inf), np.inf)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def point_of(E, off, w):
     p = np.empty(2)
     for j in range(2):
@@ -689,7 +690,7 @@ def support_multi(B, E, b, off, sid, C, Y0, warm, t_final, t_warm):
     return status, outer, P, Wf, Y, rays, steps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _outputs(D, k, n):
     """The support batches' outputs for ``D`` directions, ``k`` contacts and ``n`` dual
     components, as nothing solved yet: status OK, ``outer`` inf, ``P`` and ``rays`` NaN, ``Wf``
@@ -717,7 +718,7 @@ def _outputs(D, k, n):
     return status, outer, P, Wf, Y, rays, steps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _support_kernel(B, E, b, off, sid, C, Y0, warm, t_final, t_warm, started):
     """:func:`support_multi` without the ray certificates: a cold start whose phase I stops with
     RAY leaves its phase-I point and loop state in ``S1[d]`` (``x5``, then the state);

@@ -13,14 +13,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 from .plane import argsort, search_left
 
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
     """New angles (and the gap predicted next to each) for the far outer vertices on arcs.
 
@@ -104,7 +105,7 @@ def splits(a, P, ex, ap, dist, tol, margin, max_split, held):
     return ang[:c].copy(), pred_out[:c].copy()
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _gap_to(old, x):
     """Angular distance of ``x`` to the nearest of the sorted angles ``old`` (inf if none)."""
     n = old.shape[0]
@@ -116,7 +117,7 @@ def _gap_to(old, x):
     return min(min(d_lo, d_hi), TWO_PI - max(d_lo, d_hi))
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def fresh(C, old, angle_tol):
     """Rows of the directions ``C`` ``(m, 2)`` (any length) neither repeated nor already solved
     (``old``: sorted angles of the solved ones), to ``angle_tol``: their angles, sorted, and the
@@ -144,7 +145,7 @@ def fresh(C, old, angle_tol):
     return out[:c].copy(), keep[:c].copy()
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def warm_starts(C_old, Y_old, ok_old, C_new):
     """For each new direction, the conic combination ``al y_i + be y_j`` (``al, be > 0``) of the
     duals of the two solved directions with ``ok_old`` that bracket it, less than half a turn

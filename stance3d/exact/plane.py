@@ -8,10 +8,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def clip(V, C, h):
     """Vertices (ccw) of the convex polygon ``V`` cut by ``C_j . x <= h_j`` (rows with ``h_j = inf``
     are skipped). Two buffers are swapped between half-planes; one that cuts nothing costs one
@@ -57,7 +58,7 @@ def clip(V, C, h):
     return A[:n].copy()
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def box(centre, radius):
     V = np.empty((4, 2))  # not np.array of nested lists: numba compiles list and array code for it
     V[0, 0], V[0, 1] = centre[0] - radius, centre[1] - radius
@@ -67,7 +68,7 @@ def box(centre, radius):
     return V
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _turns_left(o, a, q):
     """Whether the chain o -> a -> q keeps a: a left turn of more than 1e-12 rad, or any left
     turn that doubles back (a hairpin along a line whose x-ties rounding broke, e.g. a segment
@@ -83,7 +84,7 @@ def _turns_left(o, a, q):
     return not forward or turn > 1e-12 * math.hypot(ax, ay) * math.hypot(qx, qy)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _before(P, a, b):
     """Whether row ``a`` of ``P`` sorts strictly before row ``b``: by x, then by y, NaN last
     (numpy's sort order)."""
@@ -96,7 +97,7 @@ def _before(P, a, b):
     return ya < yb or (yb != yb and ya == ya)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _lex_order(P):
     """The stable lexicographic order (by x, then y) of the rows of ``P`` ``(n, 2)``, by a
     bottom-up merge sort: the same permutation as ``np.argsort(kind="mergesort")`` by y and
@@ -135,7 +136,7 @@ def _lex_order(P):
     return idx
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def argsort(x):
     """The stable ascending order of ``x`` ``(n,)``, NaN last (``np.argsort(x, kind="mergesort")``)
     by :func:`_lex_order` of the rows ``(x_i, 0)``: one compiled sort for every kernel here and in
@@ -148,7 +149,7 @@ def argsort(x):
     return _lex_order(P)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def search_left(a, x):
     """``np.searchsorted(a, x)`` (side "left") for sorted ``a`` ``(n,)``, NaN last: the first
     index ``i`` with ``not a[i] < x`` in that order, by bisection."""
@@ -163,7 +164,7 @@ def search_left(a, x):
     return lo
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def hull(P):
     """Convex hull (ccw, Andrew's monotone chain) of points ``P`` ``(n, 2)``; repeated and
     collinear points (turns below 1e-12 rad, see :func:`_turns_left`) are dropped."""
@@ -198,7 +199,7 @@ def hull(P):
     return H[:max(m - 1, 1)].copy()
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _to_edge(v0, v1, H, e):
     nh = H.shape[0]
     f = e + 1 if e + 1 < nh else 0  # (e + 1) % nh without the modulo, entries without row views
@@ -214,7 +215,7 @@ def _to_edge(v0, v1, H, e):
     return math.hypot(v0 - cx, v1 - cy), cx, cy
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _nearest(v0, v1, cx, cy, H, e):
     """Whether ``(cx, cy)``, the nearest point of edge ``e`` of the convex polygon ``H`` (ccw) to
     ``v``, is the nearest point of the polygon: ``v - c`` in the polygon's normal cone at ``c``
@@ -237,7 +238,7 @@ def _nearest(v0, v1, cx, cy, H, e):
     return dx * tx + dy * ty >= 0.0 and dx * (H[w, 0] - qx) + dy * (H[w, 1] - qy) <= 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def distance(V, H):
     """Upper bounds of the distance of each row of ``V`` (vertices ccw around ``H``, none interior
     to it) to the convex polygon ``H`` (ccw; a point or a segment when it has one or two rows),
@@ -293,7 +294,7 @@ def distance(V, H):
     return dist, dirs
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def distance_scan(V, H):
     """:func:`distance` by scanning every edge of ``H`` for every row of ``V`` (exact nearest
     points; O(len(V) len(H)), for the few vertices the descent left above the tolerance)."""
@@ -320,7 +321,7 @@ def distance_scan(V, H):
     return dist, dirs
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def support(V, C):
     """``max_v C_j . v`` over the vertices ``V`` ``(n, 2)`` (ccw around a convex polygon, or one or
     two points) for each row of ``C`` ``(m, 2)``: the directions are taken in angular order and
@@ -370,7 +371,7 @@ def support(V, C):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def ring(P, same):
     """:func:`hull` of ``P`` with consecutive hull vertices within ``same`` (in both coordinates)
     of the last one kept merged into it, as :meth:`stance2d.ConvexPolygon.from_points` merges
@@ -408,7 +409,7 @@ def ring(P, same):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def clip_arc(V, C, h):
     """:func:`clip` of a convex polygon ``V`` (ccw, 3 or more vertices) by half-planes taken in
     angular order (the refinement's new directions), in O(n + m) walks plus one copy per cut:

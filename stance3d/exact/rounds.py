@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 from . import placement as _placement
 from . import plane as _plane
@@ -35,7 +36,7 @@ CONTINUE, DONE, FALLBACK = 0, 1, 2
 OK = 0  # stance3d.exact.barrier.OK (every oracle's status codes)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _merge_angles(C, ang, idx, n, m):
     """Insert rows ``n .. n + m - 1`` of the directions ``C`` into ``ang`` / ``idx`` (the sorted
     angles of rows ``0 .. n - 1`` and their row indices), in place."""
@@ -56,7 +57,7 @@ def _merge_angles(C, ang, idx, n, m):
         o -= 1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _clip(V, C, h, lo, hi):
     """:func:`stance3d.exact.plane.clip_arc` of the convex polygon ``V`` (ccw, 3 or more
     vertices) by the half-planes ``C_j . x <= h_j``, ``j = lo .. hi - 1`` (in angular order),
@@ -136,7 +137,7 @@ def _clip(V, C, h, lo, hi):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _excess(H, C, h, idx, nm):
     """``max(0, max_j (max_v C_j . v - h_j))`` over the inner vertices ``H`` (ccw) and the solved
     directions ``C_j`` with a finite ``h_j`` (rows ``idx[:nm]``, in angular order): how far
@@ -175,7 +176,7 @@ def _excess(H, C, h, idx, nm):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def advance(C, h, P, Y, status, expect, ang, idx, n, m, outer, hull, centre, half, max_half, tol, best,
             best_round, rounds, max_rounds, stall_rounds, max_solves, angle_tol, margin, max_split, held):
     """One round after the solves of rows ``n .. n + m - 1`` of the support arrays (directions

@@ -39,7 +39,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 from .barrier import (
     EMPTY,
@@ -72,7 +73,7 @@ ROW_TOL = 1e-12
 H_ROUNDING = 4.0 * np.finfo(float).eps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def stacked_matrix(B, R):
     """``M`` ``(k + r, 3, 4 + r)``: the contacts' ``[B_i | R_i^T]`` and one degenerate cone
     ``(z_j, 0, 0)`` per row (module docstring)."""
@@ -91,7 +92,7 @@ def stacked_matrix(B, R):
     return M
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def row_margin(B, E, R, c, x):
     """Certified margin of the dual point ``x = (y, z)`` for direction ``c``: ``-inf`` unless
     every ``z_j > 0``; else the smallest ``(u0^2 - |u_t|^2 - error bound) / |u|^2`` over the
@@ -144,7 +145,7 @@ def row_margin(B, E, R, c, x):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def row_value(b, hr, off, c, x):
     """``b . y + h . z + c . offset`` in double-double, raised by the rounding of ``h``
     (``H_ROUNDING`` of ``|h_j z_j|``) and rounded up: an upper bound of the certified
@@ -168,7 +169,7 @@ def row_value(b, hr, off, c, x):
     return np.nextafter(np.nextafter(v, np.inf), np.inf)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def row_violation(R, hr, w):
     """``max_j (sum_i R_ji . w_i - h_j) / (1 + |h_j| + magnitude of the terms)`` (``-inf`` for no
     rows; NaN gives inf)."""
@@ -187,7 +188,7 @@ def row_violation(R, hr, w):
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _phase1(M, E, c, M5, g5, x5, W5, u):
     """Maximise the common margin ``s``: ``u_i(y, z) - s e0 in Q``, ``z_j - s >= 0``, ``s <= 1``,
     from ``y = 0``, ``z = 1``. Returns (status, steps): OK with ``x5[:n]`` strictly dual feasible
@@ -254,7 +255,7 @@ def _phase1(M, E, c, M5, g5, x5, W5, u):
     return UNDECIDED, steps
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status, outer, P, Wf, X, steps):
     """One support direction into row ``d`` of the outputs (as ``barrier._solve_one``); returns
     whether both sides were certified within the path's gap."""
@@ -342,7 +343,7 @@ def _solve_one(B, E, R, M, b, hr, cost, off, c, x, warm, t_final, ws, d, status,
     return outer[d] - (c[0] * P[d, 0] + c[1] * P[d, 1]) <= 20.0 * K / t_final
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def row_support_batch(B, E, R, b, hr, off, C, X0, warm, t_final):
     """Certified support data of the limited section for directions ``C`` ``(D, 2)`` (unit).
 

@@ -29,9 +29,9 @@ from collections.abc import Sequence
 from types import MappingProxyType
 
 import numpy as np
-from numba import njit
 
 from stance2d import ConvexPolygon
+from stance2d.jit import kernel
 
 from ..contact import Stance
 from ..limits import ZERO_ROW, ForceLimits
@@ -46,7 +46,7 @@ _NO_RAYS = np.zeros((0, 2))
 _NO_RAYS.setflags(write=False)
 
 
-@njit(cache=True)
+@kernel()
 def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     """The bounded shadow sections of ``S`` stances of ``k`` contacts: positions ``pos``
     ``(S, k, 3)``; polyhedral cones of ``edges`` edges (``scale``, ``phase`` of

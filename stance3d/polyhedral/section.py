@@ -25,11 +25,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from stance2d import ConvexPolygon
 from stance2d.errors import SolverError, StanceError
 from stance2d.frozen import Value, readonly, readonly_mapping
+from stance2d.jit import kernel
 from stance2d.units import is_ordinary, length_unit
 from stance2d.validate import points as as_points
 from stance2d.validate import scalar
@@ -167,7 +167,7 @@ _NO_RAYS = np.zeros((0, 2))
 _NO_RAYS.setflags(write=False)
 
 
-@njit(cache=True)
+@kernel()
 def _corners(V, lo, hi, keep, idx):
     """The corners of the counter-clockwise vertex list ``V[lo:hi]``, as indices into ``V`` in
     ``idx[:k]`` (``k`` returned): vertices closer than 1e-9 of the set's size are merged, and
@@ -229,7 +229,7 @@ def _corners(V, lo, hi, keep, idx):
     return 1 if first == second or best <= 0.0 else 2
 
 
-@njit(cache=True)
+@kernel()
 def _boundaries(V, starts, offsets):
     """The polygons of ``S`` counter-clockwise vertex lists at once (list ``s`` is
     ``V[starts[s]:starts[s + 1]]``), each moved by its ``offsets[s]`` last: the corners

@@ -10,7 +10,8 @@ iteration cap was hit (cycling; the caller raises).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 TWO_PI = 2.0 * np.pi
 PIVOT_TOL = 1e-9  # smaller column entries never pivot: entries are O(1) (unit generators), and a
@@ -24,7 +25,7 @@ RANGE_TOL = 1e-9
 WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that just happened
 
 
-@njit(cache=True)
+@kernel()
 def _pivot(T, X, D, basis, inb, r, j):
     rows, n = T.shape
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
@@ -51,7 +52,7 @@ def _pivot(T, X, D, basis, inb, r, j):
     basis[r] = j
 
 
-@njit(cache=True)
+@kernel()
 def _ratio(T, X, j, basis, bland):
     """Leaving row for entering column ``j`` (-1 when unbounded). Ties in the minimum ratio go to
     the largest pivot (the stablest) or, with ``bland``, to the smallest basic index (Bland's
@@ -71,7 +72,7 @@ def _ratio(T, X, j, basis, bland):
     return r
 
 
-@njit(cache=True)
+@kernel()
 def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
@@ -145,7 +146,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles):
     return count, np.nan, 0.0, 0.0, pivots, False
 
 
-@njit(cache=True)
+@kernel()
 def _lu(M, a, piv, n):
     """Factor the leading ``n x n`` block of the small dense matrix ``M`` in place of the work
     array ``a`` by Gaussian elimination with partial pivoting, ``P M = L U`` (unit ``L`` below the
@@ -176,7 +177,7 @@ def _lu(M, a, piv, n):
     return True
 
 
-@njit(cache=True)
+@kernel()
 def _lu_solve(a, piv, v, x, n):
     """``M x = v`` (the first ``n`` entries) from :func:`_lu`'s factors: the row swaps, then
     forward and backward substitution (each entry sees the same operations, in the same order, as
@@ -200,7 +201,7 @@ def _lu_solve(a, piv, v, x, n):
     return x
 
 
-@njit(cache=True)
+@kernel()
 def _lu_solve_t(a, piv, v, y, n):
     """``M^T y = v`` (the first ``n`` entries) from :func:`_lu`'s factors: ``M^T = U^T L^T P``, so
     a forward solve with ``U^T``, a backward one with ``L^T``, then the row swaps undone in
@@ -222,7 +223,7 @@ def _lu_solve_t(a, piv, v, y, n):
     return y
 
 
-@njit(cache=True)
+@kernel()
 def _unit_row(M, j):
     """The row ``i`` where column ``j`` of ``M`` is the unit vector ``e_i`` (one entry, exactly
     1), else -1."""
@@ -237,7 +238,7 @@ def _unit_row(M, j):
 
 
 
-@njit(cache=True)
+@kernel()
 def _tableau(A, b, L, T, X, D, basis, inb):
     """Phase 1's starting tableau in the work arrays (reused from problem to problem: every entry
     read later is written here): rows signed so that ``b >= 0``, one artificial column per row
@@ -281,7 +282,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     return scale
 
 
-@njit(cache=True)
+@kernel()
 def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
     """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
     structural columns by Dantzig's rule (the most improving column), then by Bland's (the
@@ -313,7 +314,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero):
     return 2, pivots
 
 
-@njit(cache=True)
+@kernel()
 def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     """Shadows of a batch of problems, ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``
     (a single problem is the batch of one): the sweeps, whose bases :func:`certify_batch` then
@@ -404,7 +405,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 info[s, 3] = pivots
 
 
-@njit(cache=True)
+@kernel()
 def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     """Certify the sweeps :func:`solve_batch` recorded (same arguments): recompute by a fresh
     solve the vertex of each basis that is optimal over an arc of positive width (``fk[s]``,

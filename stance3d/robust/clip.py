@@ -14,14 +14,15 @@ half-spaces of a robust region (a few hundred) cost microseconds each.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from stance2d.jit import kernel
 
 from ..problem import _frame_of
 
 OK, EMPTY, OVERFLOW = 0, 1, 2
 
 
-@njit(cache=True)
+@kernel()
 def _cut(V, nV, F, deg, nF, a, beta, eps, V2, F2, deg2, d, new, ei, ej, ek, cyc, cap):
     """One cut: the new vertices in ``V2``, faces in ``F2`` / ``deg2``; returns
     ``(nV2, nF2, code)``."""
@@ -119,7 +120,7 @@ def _cut(V, nV, F, deg, nF, a, beta, eps, V2, F2, deg2, d, new, ei, ej, ek, cyc,
     return n2, nf2, OK
 
 
-@njit(cache=True)
+@kernel()
 def clip(lo, hi, A, b, eps, capV, capF, capD):
     """The box ``[lo, hi]`` (``(3,)`` each) cut by every half-space ``A x <= b`` (rows of ``A``
     unit). Returns ``(vertices (n, 3), faces (f, capD), degrees (f,), code)`` with ``code`` OK,
@@ -160,7 +161,7 @@ def clip(lo, hi, A, b, eps, capV, capF, capD):
     return V[:nV].copy(), F[:nF].copy(), deg[:nF].copy(), OK
 
 
-@njit(cache=True)
+@kernel()
 def violations(A, b, X, tol):
     """For points ``X`` ``(n, 3)`` and half-spaces ``A x <= b``: the largest violation, and for
     each half-space whether some point is within ``tol`` of its plane (compiled: the vertex check
@@ -177,7 +178,7 @@ def violations(A, b, X, tol):
     return worst, tight
 
 
-@njit(cache=True)
+@kernel()
 def incidence(A, b, X, tol):
     """The points of ``X`` within ``tol`` of each plane ``A x = b``, as CSR ``(indptr, indices)``."""
     m, n = A.shape[0], X.shape[0]
@@ -197,7 +198,7 @@ def incidence(A, b, X, tol):
     return indptr, indices
 
 
-@njit(cache=True)
+@kernel()
 def most_violated(A, b, P, k):
     """For each point of ``P`` ``(n, 3)``, the ``k`` half-spaces ``A x <= b`` it violates most."""
     n, m = P.shape[0], A.shape[0]
@@ -212,7 +213,7 @@ def most_violated(A, b, P, k):
     return out
 
 
-@njit(cache=True)
+@kernel()
 def duplicates(X, tol):
     """Whether each row of ``X`` is within ``tol`` (every coordinate) of an earlier kept row."""
     n = X.shape[0]
