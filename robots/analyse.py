@@ -125,7 +125,10 @@ class Analysis:
     ``support_area`` m² (``area`` ``inf`` when unbounded, never a clipping window's), ``area_ratio``
     their ratio (``inf`` unbounded, ``None`` when the support polygon has no area); ``seconds`` the
     time the region took, ``first_seconds`` the first call's time in the process when it was
-    timed separately (it includes numba's compilation of the kernels).
+    timed separately (it includes numba's compilation of the kernels, or loading them from numba's
+    cache, or, in a fresh install, running them interpreted while the background warm-up compiles
+    them: :mod:`stance2d.jit`; a second call made before that warm-up is done is interpreted
+    too).
 
     With ``torque_limits`` (:func:`analyse`): ``region`` is the region with actuation (friction
     and joint torques, :mod:`robots.actuation`), ``friction_region`` the friction-only one,
@@ -362,7 +365,9 @@ class Analysis:
     def _time_line(self) -> str:
         text = f"  time            {self.seconds * 1e3:.1f} ms"
         if self.first_seconds is not None:
-            text += f" (warm; the first call took {self.first_seconds * 1e3:.1f} ms with numba's compilation)"
+            # the first call compiled, loaded or interpreted the kernels (stance2d.jit); in a fresh
+            # install the second may still be interpreted, so it is not called warm
+            text += f" (the second call in this process; the first took {self.first_seconds * 1e3:.1f} ms)"
         return text
 
     def table(self) -> str:

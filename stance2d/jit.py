@@ -345,7 +345,8 @@ def main(argv: list[str]) -> int:
     for old in Path(base).parent.glob(f"stancelab-warm-{module}-*.done"):
         old.unlink(missing_ok=True)
     tmp = Path(f"{base}.done.tmp{os.getpid()}")
-    tmp.write_text(f"{time.perf_counter() - t0:.1f} s\n")
+    wall, cpu = time.perf_counter() - t0, time.process_time()
+    tmp.write_text(f'{{"wall_s": {wall:.2f}, "cpu_s": {cpu:.2f}}}\n')  # read by bench_first_call
     os.replace(tmp, f"{base}.done")
-    print(f"done in {time.perf_counter() - t0:.1f} s", flush=True)
+    print(f"done in {wall:.1f} s ({cpu:.1f} s CPU)", flush=True)
     return 0
