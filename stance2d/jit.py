@@ -124,15 +124,25 @@ class TieredDispatcher(registry.CPUDispatcher):
     def _interpret(self, *args):
         """The outermost interpreted call: the kernels it calls are interpreted without the
         checks of :meth:`_compile_for_args` (400 000 calls in the README's exact section, where
-        each check would cost more than the call) and under one ``np.errstate``."""
+        each check would cost more than the call) and under one ``np.errstate``.
+
+        Where CPython raises and compiled code does not (an index past an array's end, which
+        compiled code does not check; a Python float divided by zero under
+        ``error_model="numpy"``), the tiered mode compiles the kernel and runs the call compiled
+        instead, so tiering never changes what a call returns; ``interpret`` lets it raise."""
         # numba's C dispatcher passes omitted defaults as OmittedArg
         args = [a.value if isinstance(a, OmittedArg) else a for a in args]
         _LOCAL.inside = True
         try:
             with np.errstate(all="ignore"):
                 return self.py_func(*args)
+        except Exception:
+            if mode() != "tiered":
+                raise
         finally:
             _LOCAL.inside = False
+        super()._compile_for_args(*args)
+        return self(*args)
 
     @property
     def _interpret_inner(self):

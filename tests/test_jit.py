@@ -122,6 +122,10 @@ from stance2d.jit import kernel
 def twice(x):
     return 2.0 * x
 
+@kernel(error_model="numpy")
+def inv(x):
+    return 1.0 / x  # a Python float: CPython raises at 0.0 where the compiled kernel gives inf
+
 def warm():
     time.sleep(float(os.environ.get("TINY_SLEEP", "0")))
     if os.environ.get("TINY_FAIL"):
@@ -215,3 +219,14 @@ def test_a_cache_without_room_for_the_lock_compiles_in_process(tmp_path):
     out = run_tiny(tmp_path, FIRST + "print(json.dumps(out))")
     assert out["y"] == 3.0 and out["compiled"] and out["misses"] == 1, out
     assert not (Path(env["NUMBA_CACHE_DIR"]) / jit.LOG).exists()  # no warm-up started
+
+
+def test_where_cpython_raises_and_compiled_code_does_not_tiered_runs_compiled(tmp_path):
+    code = FIRST + textwrap.dedent("""
+        z = tiny.inv(0.0)
+        print(json.dumps({"first": out, "z": str(z), "inv compiled": bool(tiny.inv.overloads)}))""")
+    out = run_tiny(tmp_path, code, TINY_SLEEP="3")
+    assert not out["first"]["compiled"]  # the warm-up runs: twice interpreted
+    assert out["z"] == "inf" and out["inv compiled"]  # inv compiled in the process, numba's answer
+    code = "import tiny\ntry:\n    tiny.inv(0.0)\nexcept ZeroDivisionError:\n    print('{\"raised\": true}')"
+    assert run_tiny(tmp_path, code, "cache_interpret", **{jit.ENV: "interpret"}) == {"raised": True}
