@@ -15,7 +15,9 @@ overload matches the arguments (``_compile_for_args``) is changed. In the ``tier
 1. loads the overload from numba's cache when the cache has it (and calls that);
 2. otherwise, while a background warm-up is under way, runs the kernel's Python function
    (``py_func``) instead of compiling. The kernels it calls are reached through their own
-   dispatchers, so they are in turn loaded from the cache or interpreted;
+   dispatchers, which run their Python functions too (or their compiled code, if this process
+   has it); where CPython raises and compiled code would not (an unchecked index past an
+   array's end, a Python float divided by zero), the call is compiled and run compiled;
 3. once the warm-up has finished (or failed, or cannot start), falls through to numba's own
    compilation, which loads what the warm-up wrote to the cache (or, for a signature the
    warm-up did not reach, compiles it in this process as plain numba does).
@@ -40,12 +42,14 @@ never stale and there is no take-over race. The markers ``stancelab-warm-MODULE-
 ``stancelab-warm.log`` there.
 
 Fallbacks, so a kernel is never interpreted forever and a call never waits: a cache directory
-where the lock cannot be created, a platform without ``fcntl``, a warm-up that fails or dies
-without its marker: numba's in-process compilation (the ``eager`` behaviour).
+where the lock cannot be created, a platform without ``fcntl``, a warm-up that fails, dies
+without its marker or has run for more than ``WARM_TIMEOUT_S``: numba's in-process compilation
+(the ``eager`` behaviour).
 
 Mode: ``STANCELAB_JIT`` = ``tiered`` (default), ``eager`` (plain numba: compile in process on
 the first call; ``make test`` uses it, so the suite tests compiled code and starts no warm-up),
-``interpret`` (always the Python functions; for tests). It is read at each dispatch.
+``interpret`` (the Python functions, for tests: a kernel this process has already compiled or
+loaded still runs compiled). It is read at each dispatch.
 
 Interpreted and compiled results: the same code, so the same answers up to rounding where
 numba and numpy differ (numba's ``np.sum`` adds in order where numpy's adds pairwise, BLAS
@@ -91,6 +95,7 @@ WARMUPS = ("stance3d.warm", "stance2d.warm")
 LOCK = "stancelab-warm.lock"
 LOG = "stancelab-warm.log"
 POLL_S = 0.2  # how often a process that interprets looks at the warm-up's state
+WARM_TIMEOUT_S = 900.0  # a warm-up running longer (~70 s of CPU here) is taken as stuck
 _LOCAL = threading.local()  # .inside: this thread runs an interpreted kernel
 
 
@@ -292,8 +297,8 @@ class _Warmup:
         try:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                return None  # another process's warm-up runs
+            except BlockingIOError:  # another process's warm-up runs (its start: its pid's write)
+                return "failed" if time.time() - os.fstat(fd).st_mtime > WARM_TIMEOUT_S else None
             # ours now: one that just finished may have left its marker before letting go
             if done.exists():
                 return "done"

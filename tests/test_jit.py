@@ -230,3 +230,19 @@ def test_where_cpython_raises_and_compiled_code_does_not_tiered_runs_compiled(tm
     assert out["z"] == "inf" and out["inv compiled"]  # inv compiled in the process, numba's answer
     code = "import tiny\ntry:\n    tiny.inv(0.0)\nexcept ZeroDivisionError:\n    print('{\"raised\": true}')"
     assert run_tiny(tmp_path, code, "cache_interpret", **{jit.ENV: "interpret"}) == {"raised": True}
+
+
+def test_a_warmup_stuck_past_the_timeout_falls_back_to_compiling(tmp_path):
+    import fcntl
+
+    for cache, age, compiled in (("stuck", jit.WARM_TIMEOUT_S + 60, True), ("running", 0.0, False)):
+        lock = Path(tiny_env(tmp_path, cache)["NUMBA_CACHE_DIR"]) / jit.LOCK
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)  # held, as by a warm-up that started `age` s ago
+            os.utime(lock, (time.time() - age,) * 2)
+            out = run_tiny(tmp_path, FIRST + "print(json.dumps(out))", cache)
+        finally:
+            os.close(fd)
+        # stuck: compiled in the process; running: interpreted meanwhile
+        assert out["y"] == 3.0 and out["compiled"] is compiled and out["misses"] == int(compiled), out
