@@ -276,10 +276,12 @@ def test_json_is_plain_utf8_and_never_writes_infinity_as_a_string(capsys):
     assert "-inf" not in json.dumps({k: v for k, v in data.items() if k != "infinite"})
 
 
-def test_the_table_says_its_time_is_warm(capsys):
+def test_the_table_says_which_call_it_timed(capsys):
+    # the second call in the process, and the first's time beside it (not "warm": in a fresh
+    # install the first calls run interpreted while the background warm-up compiles, stance2d.jit)
     assert main(["analyse", "solo12", "--friction", "polyhedral"]) == EXIT_OK
     (line,) = [t for t in capsys.readouterr().out.splitlines() if t.strip().startswith("time")]
-    assert "warm" in line and "first call" in line and "compilation" in line
+    assert "the second call in this process" in line and "the first took" in line
 
 
 @pytest.mark.parametrize("name", ["laikago", "g1", "anymal"])
