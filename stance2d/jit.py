@@ -5,7 +5,9 @@ first polyhedral cross-section paid 14.8 s of compilation and the first exact on
 (``benchmarks/bench_first_call.py --runs 3``), after months of trimming the compiled code.
 The same kernels run by CPython (``NUMBA_DISABLE_JIT=1``) answer those two calls in 8 ms and
 1.36 s, with the same areas. So a first call needs no compiled code at all; what it needs is not
-to wait for it.
+to wait for it. Tiered, those first calls take 16 ms and 2.3 s (1.4 s of CPU, beside the
+warm-up), and the warm-up has the common entry points compiled ~65 s later (64 s of CPU at
+nice 10; ``bench_first_call.py --runs 3``, load 2-4, ``benchmarks/README.md``).
 
 How: :func:`kernel` replaces ``numba.njit(cache=True, ...)``. It builds a numba CPU dispatcher
 (a :class:`TieredDispatcher`), so compiled callers link it as any numba function, with numba's

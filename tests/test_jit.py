@@ -182,7 +182,7 @@ def test_tiered_first_call_interprets_while_one_warmup_runs_then_loads(tmp_path)
     # two processes at once in another fresh cache: one warm-up
     cache = tmp_path / "cache2"
     code = f"import sys; sys.path.insert(0, {str(tmp_path / 'mods')!r})\n" + FIRST + "print(json.dumps(out))"
-    env = {**os.environ, **tiny_env(tmp_path, "cache2", TINY_SLEEP="4"),
+    env = {**os.environ, **tiny_env(tmp_path, "cache2", TINY_SLEEP="3"),
            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     procs = [subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True)
              for _ in range(2)]
@@ -246,3 +246,17 @@ def test_a_warmup_stuck_past_the_timeout_falls_back_to_compiling(tmp_path):
             os.close(fd)
         # stuck: compiled in the process; running: interpreted meanwhile
         assert out["y"] == 3.0 and out["compiled"] is compiled and out["misses"] == int(compiled), out
+
+
+def test_without_numba_cache_dir_the_warmup_lives_where_numba_caches(tmp_path):
+    # numba's locator: the kernels' source folder's __pycache__ (here the tiny module's)
+    env = tiny_env(tmp_path, "unused")
+    code = (f"import sys; sys.path.insert(0, {str(tmp_path / 'mods')!r})\n" + FIRST
+            + "print(json.dumps(out))")
+    full = {**os.environ, **env, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    full.pop("NUMBA_CACHE_DIR")
+    res = subprocess.run([sys.executable, "-c", code], env=full, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert json.loads(res.stdout.strip().splitlines()[-1])["y"] == 3.0
+    wait_for(tmp_path / "mods" / "__pycache__" / "stancelab-warm-tiny-*.done")
+    assert not any((tmp_path / "unused").iterdir())
