@@ -29,9 +29,9 @@ from collections.abc import Sequence
 from types import MappingProxyType
 
 import numpy as np
-from numba import njit
 
 from stance2d import ConvexPolygon
+from stance2d.jit import kernel
 
 from ..contact import Stance
 from ..limits import ZERO_ROW, ForceLimits
@@ -45,7 +45,7 @@ _NONE2 = np.zeros((0, 0))
 _ZERO3 = np.zeros(3)  # the torque over the force's norm of a wrench without torque (never written)
 
 
-@njit(cache=True)
+@kernel()
 def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
     """The bounded shadow sections of ``S`` stances of ``k`` contacts: positions ``pos``
     ``(S, k, 3)``; polyhedral cones of ``edges`` edges (``scale``, ``phase`` of
