@@ -45,8 +45,11 @@ never stale and there is no take-over race. The markers ``stancelab-warm-MODULE-
 
 Fallbacks, so a kernel is never interpreted forever and a call never waits: a cache directory
 where the lock cannot be created, a platform without ``fcntl``, a warm-up that fails, dies
-without its marker or has run for more than ``WARM_TIMEOUT_S``: numba's in-process compilation
-(the ``eager`` behaviour).
+without its marker or has run for more than ``WARM_TIMEOUT_S``, or a process that has spent
+``BUDGET_S`` (10 s) in interpreted calls: numba's in-process compilation (the ``eager``
+behaviour). The budget bounds what a fresh install's loop of many calls loses against eager
+mode; one call is never cut short, so a single large batch made during the warm-up runs
+interpreted to its end (``STANCELAB_JIT=eager`` for such a job).
 
 Mode: ``STANCELAB_JIT`` = ``tiered`` (default), ``eager`` (plain numba: compile in process on
 the first call; ``make test`` uses it, so the suite tests compiled code and starts no warm-up),
@@ -97,6 +100,11 @@ WARMUPS = ("stance3d.warm", "stance2d.warm")
 LOCK = "stancelab-warm.lock"
 LOG = "stancelab-warm.log"
 POLL_S = 0.2  # how often a process that interprets looks at the warm-up's state
+# seconds of interpreted calls a process may spend before it compiles for itself: a first call
+# or a few (the README's exact section takes 1.6-2.3 s interpreted) answer at once, and a loop
+# of many calls in a fresh install (a study's worker) costs at most this more than eager mode,
+# instead of running ~300x slower until the warm-up is done
+BUDGET_S = 10.0
 WARM_TIMEOUT_S = 900.0  # a warm-up running longer (~70 s of CPU here) is taken as stuck
 _LOCAL = threading.local()  # .inside: this thread runs an interpreted kernel
 
@@ -121,7 +129,7 @@ class TieredDispatcher(registry.CPUDispatcher):
             return self._interpret_inner
         m = mode()
         if (m == "tiered" and fcntl is not None and not isinstance(self._cache, NullCache)
-                and _WARM.state() == "running"):
+                and _WARM.state() == "running" and _WARM.interpreted < BUDGET_S):
             entry = self._cached(args)
             return self._interpret if entry is None else entry
         if m == "interpret":
@@ -140,6 +148,7 @@ class TieredDispatcher(registry.CPUDispatcher):
         # numba's C dispatcher passes omitted defaults as OmittedArg
         args = [a.value if isinstance(a, OmittedArg) else a for a in args]
         _LOCAL.inside = True
+        t0 = time.perf_counter()
         try:
             with np.errstate(all="ignore"):
                 return self.py_func(*args)
@@ -148,6 +157,7 @@ class TieredDispatcher(registry.CPUDispatcher):
                 raise
         finally:
             _LOCAL.inside = False
+            _WARM.interpreted += time.perf_counter() - t0
         super()._compile_for_args(*args)
         return self(*args)
 
@@ -259,6 +269,7 @@ class _Warmup:
         self.final = None  # "done" / "failed" once known
         self.checked = -1e9  # time.monotonic() of the last look
         self.started = False  # a warm-up was started by this process
+        self.interpreted = 0.0  # seconds spent in interpreted calls (BUDGET_S)
         self.proc = None  # the pid of the warm-up this process started
         self.where = self.base = None  # the cache directory, the markers' path less suffix
 

@@ -260,3 +260,25 @@ def test_without_numba_cache_dir_the_warmup_lives_where_numba_caches(tmp_path):
     assert json.loads(res.stdout.strip().splitlines()[-1])["y"] == 3.0
     wait_for(tmp_path / "mods" / "__pycache__" / "stancelab-warm-tiny-*.done")
     assert not any((tmp_path / "unused").iterdir())
+
+
+def test_a_process_past_its_interpreted_budget_compiles(tmp_path):
+    # a warm-up that runs (its lock held, fresh) keeps calls interpreted, until the process has
+    # spent BUDGET_S in interpreted calls: then it compiles for itself
+    import fcntl
+
+    lock = Path(tiny_env(tmp_path, "budget")["NUMBA_CACHE_DIR"]) / jit.LOCK
+    code = FIRST + textwrap.dedent("""
+        first = dict(out)
+        jit._WARM.interpreted = jit.BUDGET_S  # as if the budget were spent
+        y = tiny.twice(2.0)
+        print(json.dumps({"first": first, "y": y, "compiled": bool(tiny.twice.overloads),
+                          "misses": len(tiny.twice.stats.cache_misses)}))""")
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        out = run_tiny(tmp_path, code, "budget")
+    finally:
+        os.close(fd)
+    assert not out["first"]["compiled"] and out["first"]["y"] == 3.0  # within budget: interpreted
+    assert out["y"] == 4.0 and out["compiled"] and out["misses"] == 1, out
