@@ -67,7 +67,8 @@ def facets(W: np.ndarray, max_rays: int = 200_000) -> np.ndarray | None:
     rays = integer_facets(W, max_rays)
     if rays is None:
         return None
-    H = np.array([[float(Fraction(x)) for x in r] for r in rays])
+    # (r, d) even for r = 0: a cone spanning the whole space has no facets
+    H = np.array([[float(Fraction(x)) for x in r] for r in rays], dtype=float).reshape(len(rays), W.shape[1])
     return H / np.linalg.norm(H, axis=1)[:, None]
 
 

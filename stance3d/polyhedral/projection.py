@@ -231,8 +231,12 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
     normals, offsets = [], []
     for theta in (start - np.pi / 2, start + np.pi / 2):
         u = _unit(theta)
-        _, _, val = solver.support(solver.rays, u)
-        if val > zero:
+        _, q, val = solver.support(solver.rays, u)
+        # unbounded along u, unless the ray is within 1e-9 of perpendicular to it: a strip or
+        # line along r is unbounded in every direction not exactly perpendicular to r, and u is
+        # perpendicular only to the rounding of the rays' angles (a 1 cm stance 1 km away: 1e-13
+        # rad), which would make the line a half-plane (shadow._across_line does the same)
+        if val > zero and val > 1e-9 * float(np.linalg.norm(q)):
             continue
         status, _, h = solver.support(solver.section, u)
         if status == "optimal":
