@@ -87,3 +87,14 @@ def test_coplanar_soles_by_vertex_enumeration(offset):
     r = s3.cross_section(st_, method="vertex-enumeration")
     assert_same_region(r, s3.cross_section(st_), "vertex enumeration vs shadow", tol=TOL)
     assert_same_region(r, s3.support_polygon(st_), "vertex enumeration vs support polygon", tol=TOL)
+
+
+def test_a_cone_spanning_the_whole_space_has_no_facets():
+    # +-e_i span R^3: no facet, an empty (0, 3) array (it was a numpy AxisError from the norm
+    # of an empty 1-D array, reached by a collinear stance 1000 km away)
+    from stance3d.polyhedral import dd
+
+    W = np.vstack([np.eye(3), -np.eye(3)])
+    assert dd.integer_facets(W) == []
+    H = dd.facets(W)
+    assert H.shape == (0, 3) and H.dtype == float
