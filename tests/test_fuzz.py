@@ -376,6 +376,18 @@ _FAR_LINE = np.array([-0.464, -0.34, 0.32]) + np.array([0.0, 1 / 3, 2 / 3])[:, N
 _FAR_LINE_NORMALS = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (123.9, 90.0), (85.0, 55.0))])
 
 
+# contacts collinear to the rounding of 1 m (a 0.1 mm line 1 m away, solved in units of its size):
+# the section is a ray, whose two lines the shadow and the projection found 7e-12 rad from
+# opposite, with offsets of 1e-12 that the half-plane intersection took for a gap (empty)
+_RAY_A, _RAY_B = np.array([0.052, 0.0, 0.0]), np.array([0.138, -0.191, 0.0])
+_RAY = _RAY_A + np.array([1 / 3, -1 / 3, -1 / 3, -1.0])[:, None] * (_RAY_B - _RAY_A)
+_RAY_NORMALS = np.array([unit_normal(a, b) for a, b in ((2.0, -90.0), (135.0, -16.0), (151.6, 176.0),
+                                                        (151.6, -90.0))])
+_PAIR = np.array([[-0.11, 0.006, 0.0], [-0.11, 0.006, 0.0]]) + np.array([0.0, -1.0])[:, None] * (
+    np.array([0.2, 0.499, -0.499]) - np.array([-0.11, 0.006, 0.0]))
+_PAIR_NORMALS = np.array([unit_normal(135.7, 0.0), unit_normal(90.5, 90.0)])
+
+
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
          direction=(1.0, 0.0, 0.0), factor=1e3)  # a segment, tiny and away
@@ -386,6 +398,10 @@ _FAR_LINE_NORMALS = np.array([unit_normal(a, b) for a, b in ((10.0, 0.0), (123.9
          size=1e2, offset=1e3, direction=(1.0, 0.0, 0.0), factor=10.0)  # squeezed between walls
 @example(case=("collinear", _FAR_LINE, _FAR_LINE_NORMALS, np.full(3, 1.538318374)), size=1e-2, offset=1e3,
          direction=(1.0, 0.0, 0.0), factor=10.0)  # a line, not the plane
+@example(case=("collinear", _RAY, _RAY_NORMALS, np.full(4, 0.34919698702431334)), size=1e-4, offset=1.0,
+         direction=(1.0, 0.0, 0.0), factor=0.1)  # a ray, not empty
+@example(case=("collinear", _PAIR, _PAIR_NORMALS, np.full(2, 1e4)), size=1e-4, offset=1.0,
+         direction=(1.0, 0.0, 0.0), factor=10.0)  # two contacts' ray, not empty
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

@@ -83,10 +83,50 @@ class _Solver:
         return "optimal", y, float(c @ y)
 
 
-def _outer(angles: list[float], values: list[float], offset: np.ndarray) -> ConvexPolygon:
-    """The outer polygon ``∩ {c(phi_i) . z <= h_i + c(phi_i) . offset}``."""
+def _outer(angles: list[float], values: list[float], offset: np.ndarray, points: list[np.ndarray],
+           rays: tuple[np.ndarray, ...] = ()) -> ConvexPolygon:
+    """The outer polygon ``∩ {c(phi_i) . z <= h_i + c(phi_i) . offset}`` (see
+    :func:`halfplanes_polygon`)."""
     normals = np.array([_unit(a) for a in angles])
-    return ConvexPolygon.from_halfplanes(normals, np.array(values) + normals @ offset)
+    ray_ends = np.array(rays, float).reshape(-1, 2)
+    return halfplanes_polygon(normals, np.array(values), np.array(points), ray_ends, offset)
+
+
+def halfplanes_polygon(normals: np.ndarray, offsets: np.ndarray, points: np.ndarray, rays: np.ndarray,
+                       offset: np.ndarray) -> ConvexPolygon:
+    """``{z : normals . (z - offset) <= offsets}`` of a section whose points ``(k, 2)`` (support
+    points, at least its vertices when it has any) and recession rays ``(0 | 2, 2)`` (its cone's
+    two ends) were found, intersected in coordinates centred on the points and moved last.
+
+    Centred: the intersection's tolerance is relative to the offsets, and a ray section's two
+    nearly opposite lines through a point 0.5 m from the stance's centre have offsets of 1e-12
+    that disagree by their angle times that distance, which it took for a gap (empty).
+
+    Two rays within 1e-9 rad of each other are one ray (the rounding of collinear contacts'
+    coordinates: 1e-12 rad for a 0.1 mm stance 1 m from the origin, solved in units of its
+    size), as in :func:`_wide`: every normal within 1e-9 of perpendicular to it is made exactly
+    perpendicular, turned about a point of its line, so that the lines of a ray or
+    half-strip are exactly parallel instead of a wedge 1e-12 rad wide or a gap."""
+    N, c = np.array(normals, float).reshape(-1, 2), np.array(offsets, float).reshape(-1)
+    centre = points.mean(axis=0) if len(points) else np.zeros(2)
+    c = c - N @ centre
+    if len(rays) == 2 and len(points):
+        u = rays / np.linalg.norm(rays, axis=1)[:, None]
+        cross, dot = u[0, 0] * u[1, 1] - u[0, 1] * u[1, 0], float(u[0] @ u[1])
+        if dot > 0 and abs(cross) <= 1e-9:
+            rho = (u[0] + u[1]) / np.linalg.norm(u[0] + u[1])
+            n = np.array([-rho[1], rho[0]])
+            q = points - centre
+            for i in np.flatnonzero(np.abs(N @ rho) <= 1e-9):
+                # turned about the point of its line nearest the section's foot (the points
+                # lowest along the ray): points found far along the ray (the projection's LPs
+                # return any point of the unbounded edge) lie off it by the rounding's angle
+                on = np.abs(q @ N[i] - c[i]) <= 1e-9 * max(1.0, float(np.abs(q).max()))
+                pin = q[on][np.argmin(q[on] @ rho)] if np.any(on) else q[np.argmin(q @ rho)]
+                m = np.sign(N[i] @ n) * n
+                c[i] = c[i] + (m - N[i]) @ pin
+                N[i] = m
+    return ConvexPolygon.from_halfplanes(N, c).translated(centre + offset)
 
 
 def _unit(theta: float) -> np.ndarray:
@@ -283,16 +323,16 @@ def _centred(P: Projection, tol: float) -> tuple[ConvexPolygon, float, dict]:
         return poly, 0.0, stats
     if kind == "zero":
         phis = [0.0, np.pi / 2, np.pi, 1.5 * np.pi]
-        angles, _, values, gap = _refine(solver, phis, True, tol)
-        return _outer(angles, values, offset), gap, {"lp_solves": solver.solves, "directions": len(angles),
-                                                     "recession": "zero"}
+        angles, points, values, gap = _refine(solver, phis, True, tol)
+        stats = {"lp_solves": solver.solves, "directions": len(angles), "recession": "zero"}
+        return _outer(angles, values, offset, points), gap, stats
     r_cw, r_ccw = rays
     lo = _angle(r_ccw) + np.pi / 2
     hi = lo + np.mod(_angle(r_cw) - np.pi / 2 - lo, TWO_PI)  # pi minus the wedge's opening
     pieces = max(2, int(np.ceil((hi - lo) / (np.pi / 2) - 1e-9)))
     phis = list(lo + (hi - lo) * np.arange(pieces + 1) / pieces)
-    angles, _, values, gap = _refine(solver, phis, False, tol)
-    poly = _outer(angles, values, offset)
+    angles, points, values, gap = _refine(solver, phis, False, tol)
+    poly = _outer(angles, values, offset, points, (r_cw, r_ccw))
     same = np.allclose(r_cw / np.linalg.norm(r_cw), r_ccw / np.linalg.norm(r_ccw), atol=1e-12)
     return poly, gap, {"lp_solves": solver.solves, "directions": len(angles),
                        "recession": "ray" if same else "wedge"}

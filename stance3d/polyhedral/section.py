@@ -46,7 +46,7 @@ from ..problem import (
     unit_generators,
 )
 from .limited import blocking, vertex_enumeration_limited
-from .projection import bretl_projection
+from .projection import bretl_projection, halfplanes_polygon
 from .shadow import Shadow, shadow
 from .vertex import vertex_enumeration
 
@@ -305,7 +305,7 @@ def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> li
         elif r.status == "plane":
             out[i] = ConvexPolygon.plane()
         elif r.status != "bounded":
-            out[i] = ConvexPolygon.from_halfplanes(r.normals, r.supports).translated(offsets[i])
+            out[i] = _unbounded_polygon(r, offsets[i])
     if not bounded:
         return out  # type: ignore[return-value]
     # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
@@ -328,6 +328,12 @@ def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> li
         else:
             out[i] = ConvexPolygon(No[a:b], oo[a:b], Vo[a:b], _NO_RAYS, False, Vo[a:b])  # checked
     return out  # type: ignore[return-value]
+
+
+def _unbounded_polygon(r: Shadow, offset: np.ndarray) -> ConvexPolygon:
+    """An unbounded shadow's half-planes intersected about its certified vertices, a ray's
+    nearly parallel lines made parallel (:func:`.projection.halfplanes_polygon`)."""
+    return halfplanes_polygon(r.normals, r.supports, r.vertices, r.rays, offset)
 
 
 def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
