@@ -387,6 +387,12 @@ _PAIR = np.array([[-0.11, 0.006, 0.0], [-0.11, 0.006, 0.0]]) + np.array([0.0, -1
     np.array([0.2, 0.499, -0.499]) - np.array([-0.11, 0.006, 0.0]))
 _PAIR_NORMALS = np.array([unit_normal(135.7, 0.0), unit_normal(90.5, 90.0)])
 
+# three contacts on a line, 1000 km long: the simplex swept from a supporting line at its vertex
+# to opposite rays and reported the half-plane behind that line, not the line
+_KM_A, _KM_B = np.array([-0.368, 0.296, 0.0]), np.array([-0.368, -0.061, 0.0])
+_KM_LINE = _KM_A + np.array([-1.0, -1 / 3, 0.0])[:, None] * (_KM_B - _KM_A)
+_KM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, -180.0), (85.0, 180.0), (68.4, 43.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -402,6 +408,8 @@ _PAIR_NORMALS = np.array([unit_normal(135.7, 0.0), unit_normal(90.5, 90.0)])
          direction=(1.0, 0.0, 0.0), factor=0.1)  # a ray, not empty
 @example(case=("collinear", _PAIR, _PAIR_NORMALS, np.full(2, 1e4)), size=1e-4, offset=1.0,
          direction=(1.0, 0.0, 0.0), factor=10.0)  # two contacts' ray, not empty
+@example(case=("collinear", _KM_LINE, _KM_NORMALS, np.array([1.406024798442364, 1.406024798442364, 1 / 3])),
+         size=1e6, offset=0.0, direction=(1.0, 0.0, 0.0), factor=0.1)  # a line, not a half-plane
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

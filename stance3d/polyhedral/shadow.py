@@ -54,11 +54,13 @@ class Shadow:
     reason: str = ""
 
 
-def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
+def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> list[Shadow]:
     """Project ``{lambda >= 0 : A_s lambda = b_s}`` by ``L_s`` for a batch of problems.
 
     ``A`` ``(S, 4, m)``, ``b`` ``(S, 4)``, ``L`` ``(S, 2, m)``. Returns one :class:`Shadow` per
-    problem (before the caller's offset).
+    problem (before the caller's offset). ``wide=False`` (the support queries of
+    :func:`_wide_cone` itself) returns a sweep whose end rays are opposite as it is, unbounded,
+    instead of testing the normals across them.
     """
     A, b, L = _kernel_input(A), _kernel_input(b), _kernel_input(L)
     _, fa, _, ba, fv, bv, fk, bk, info, ends = _run(A, b, L)
@@ -86,11 +88,29 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray) -> list[Shadow]:
                 out.append(_unbounded_start(A[s], b[s], L[s]))
             except SolverError as exc:
                 out.append(_failed(str(exc), int(info[s, 3]), np.inf))
+        elif wide and _opposite_ends(ends[s]):
+            # the sweeps stopped on opposite rays (a line's or a half-plane's), and lines at
+            # the vertex found bound only one side: test the two normals across them
+            try:
+                out.append(_wide_cone(A[s], b[s], L[s], _end_angles(ends[s])))
+            except SolverError as exc:
+                out.append(_failed(str(exc), int(info[s, 3]), np.inf))
         else:
             kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
             out.append(_finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
                                ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s]))
     return out
+
+
+def _end_angles(ends: np.ndarray) -> np.ndarray:
+    """Angles of an unbounded sweep's two end rays (incoming, outgoing; as :func:`_finish`)."""
+    return np.arctan2([-ends[5], ends[2]], [ends[4], ends[1]])
+
+
+def _opposite_ends(ends: np.ndarray) -> bool:
+    """Whether an unbounded sweep's end rays span half a turn (to 1e-9 rad, as
+    :func:`_opposite_of_cone`): the section is a half-plane, a strip or a line, not a wedge."""
+    return _opposite_of_cone(_end_angles(ends)) is None
 
 
 def _kernel_input(a: np.ndarray) -> np.ndarray:
@@ -206,7 +226,7 @@ def _rotated(A, b, L, theta):
         ray = R.T @ _unbounded_ray(A, b, RL)
         z = np.zeros((0, 2))
         return Shadow("unbounded_start", z, z, np.zeros(0), ray[None], 0, 0.0)
-    res = shadow(A[None], b[None], RL[None])[0]
+    res = shadow(A[None], b[None], RL[None], wide=False)[0]
     return Shadow(res.status, res.vertices @ R, res.normals @ R, res.supports, res.rays @ R,
                   res.pivots, res.certificate)
 
@@ -270,7 +290,7 @@ def _wide_cone(A, b, L, ang) -> Shadow:
             if v is None:
                 continue
         else:
-            v = res.vertices[0]
+            v = res.vertices[int(np.argmax(res.vertices @ n))]
         normals.append(n)
         supports.append(float(n @ v))
         verts.append(v)
