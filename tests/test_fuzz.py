@@ -393,6 +393,12 @@ _KM_A, _KM_B = np.array([-0.368, 0.296, 0.0]), np.array([-0.368, -0.061, 0.0])
 _KM_LINE = _KM_A + np.array([-1.0, -1 / 3, 0.0])[:, None] * (_KM_B - _KM_A)
 _KM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, -180.0), (85.0, 180.0), (68.4, 43.0))])
 
+# a line section 1 km away whose recession ray HiGHS found 1e-13 along a normal: the projection's
+# LP in that normal came back unbounded and it reported the half-plane (the oracle: the line)
+_HALF_A, _HALF_B = np.array([-0.169, -0.049, -0.066]), np.array([-0.646, -0.04, -0.132])
+_HALF = _HALF_A + np.array([-2 / 3, -1.0, 1.0])[:, None] * (_HALF_B - _HALF_A)
+_HALF_NORMALS = np.array([unit_normal(a, b) for a, b in ((135.0, 180.0), (1.1, -58.0), (0.0, -180.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -410,6 +416,8 @@ _KM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, -180.0), (85.0, 180
          direction=(1.0, 0.0, 0.0), factor=10.0)  # two contacts' ray, not empty
 @example(case=("collinear", _KM_LINE, _KM_NORMALS, np.array([1.406024798442364, 1.406024798442364, 1 / 3])),
          size=1e6, offset=0.0, direction=(1.0, 0.0, 0.0), factor=0.1)  # a line, not a half-plane
+@example(case=("collinear", _HALF, _HALF_NORMALS, np.array([1.1221430763604334, 1e4, 0.0])), size=1e-4,
+         offset=1e3, direction=(0.48, 0.64, 0.6), factor=10.0)  # a line, not a half-plane
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

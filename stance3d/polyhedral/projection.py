@@ -279,6 +279,8 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
         if val > zero and val > 1e-9 * float(np.linalg.norm(q)):
             continue
         status, _, h = solver.support(solver.section, u)
+        if status == "unbounded":
+            status, h = _across(solver, _unit(start), u)
         if status == "optimal":
             normals.append(u)
             offsets.append(h + u @ offset)
@@ -287,6 +289,20 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
     kind = "half-plane" if len(normals) == 1 else "line"
     return (ConvexPolygon.from_halfplanes(np.array(normals), np.array(offsets)),
             {"recession": kind, "directions": len(normals)})
+
+
+def _across(solver: _Solver, r: np.ndarray, u: np.ndarray) -> tuple[str, float]:
+    """The support in ``u`` of a strip or line along ``r`` (unit, perpendicular to ``u``),
+    whose LP in ``u`` HiGHS found unbounded although the rays are perpendicular to ``u`` to
+    rounding (a recession ray 1e-13 along ``u``: 0.1 mm contacts 1 km away): the support of its
+    cut by the line through one of its points across ``r``, a bounded LP (one row more)."""
+    status, y0, _ = solver.support(solver.section, np.zeros(2))
+    if status != "optimal":
+        return status, np.nan
+    A, b, L = solver.section
+    cut = (np.vstack([A, r @ L]), np.append(b, r @ y0), L)
+    status, _, h = solver.support(cut, u)
+    return status, h
 
 
 def bretl_projection(P: Projection, tol: float = 1e-9) -> tuple[ConvexPolygon, float, dict]:
