@@ -281,6 +281,11 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
         status, _, h = solver.support(solver.section, u)
         if status == "unbounded":
             status, h = _across(solver, _unit(start), u)
+        if status == "unbounded":
+            tilt = val / np.linalg.norm(q)
+            raise SolverError(f"projection: the section's recession cone is a line to {tilt:.1e} "
+                              "rad but its LP across that line is unbounded: ill-conditioned (contacts "
+                              "collinear only to rounding?)", "ill-conditioned", "projection")
         if status == "optimal":
             normals.append(u)
             offsets.append(h + u @ offset)
@@ -295,7 +300,9 @@ def _across(solver: _Solver, r: np.ndarray, u: np.ndarray) -> tuple[str, float]:
     """The support in ``u`` of a strip or line along ``r`` (unit, perpendicular to ``u``),
     whose LP in ``u`` HiGHS found unbounded although the rays are perpendicular to ``u`` to
     rounding (a recession ray 1e-13 along ``u``: 0.1 mm contacts 1 km away): the support of its
-    cut by the line through one of its points across ``r``, a bounded LP (one row more)."""
+    cut by the line through one of its points across ``r``, a bounded LP (one row more); the
+    caller raises if even that is unbounded (a half-plane tilted less than 1e-9 rad from the
+    line, which the 1e-9 test cannot tell from one: contacts collinear to rounding 1e6 m out)."""
     status, y0, _ = solver.support(solver.section, np.zeros(2))
     if status != "optimal":
         return status, np.nan

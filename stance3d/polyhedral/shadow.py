@@ -262,14 +262,29 @@ def _across_line(A, b, L, n, ray) -> np.ndarray | None:
     unbounded, and the section was reported as the whole plane. As in the projection method
     (``projection._wide``), a ray within 1e-9 of perpendicular (its component along ``n``) is
     taken as that rounding, and the support is found by HiGHS, whose tolerances absorb it, then
-    polished on its support."""
+    polished on its support; when HiGHS finds that LP unbounded too, by the LP over the
+    section's cut across ``ray`` through one of its points (bounded for a strip or line).
+
+    Raises :class:`SolverError` when even the cut is unbounded: the recession cone is a
+    half-plane tilted less than 1e-9 rad from the line, which this tolerance cannot tell from
+    a line (contacts collinear only to the rounding of their coordinates, 1e6 m out)."""
     if abs(float(n @ ray)) > 1e-9:
         return None
     cost = n @ L
     res = lp.solve(-cost, A, b)
-    if res.status != 0:
+    if res.status == 0:
+        return L @ lp.polish(A, b, cost, res.x)
+    if res.status != 3:
         return None
-    return L @ lp.polish(A, b, cost, res.x)
+    start = lp.solve(np.zeros(A.shape[1]), A, b)
+    if start.status == 0:
+        E, e = np.vstack([A, ray @ L]), np.append(b, ray @ (L @ start.x))
+        res = lp.solve(-cost, E, e)
+        if res.status == 0:
+            return L @ lp.polish(E, e, cost, res.x)
+    raise SolverError(f"shadow: the section's recession cone is a line to {abs(float(n @ ray)):.1e} rad but "
+                      "its LP across that line is unbounded: ill-conditioned (contacts collinear only to "
+                      "rounding?)", "ill-conditioned", "shadow")
 
 
 def _wide_cone(A, b, L, ang) -> Shadow:
