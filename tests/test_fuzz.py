@@ -399,9 +399,9 @@ _HALF_A, _HALF_B = np.array([-0.169, -0.049, -0.066]), np.array([-0.646, -0.04, 
 _HALF = _HALF_A + np.array([-2 / 3, -1.0, 1.0])[:, None] * (_HALF_B - _HALF_A)
 _HALF_NORMALS = np.array([unit_normal(a, b) for a, b in ((135.0, 180.0), (1.1, -58.0), (0.0, -180.0))])
 
-# contacts 1e6 m out moved back, collinear only to 1.5e-10 m: scaled by 10, the recession cone is a
-# half-plane tilted 7e-11 rad from the line (a line by the 1e-9 rule and by the oracle), which the
-# shadow and the projection reported as a half-plane; now a named SolverError (ill-conditioned)
+# contacts 1e6 m out moved back, collinear only to 1.5e-10 m: scaled by 10, the recession rays lean
+# 7e-11 rad towards one side (a line by the 1e-9 rule and by the oracle, which refuses points 1e-7 m
+# off it), and the shadow and the projection reported the half-plane their LPs found unbounded
 _MM_A, _MM_B = np.array([-0.318, 0.42, 0.297]), np.array([0.238, 0.047, 0.0])
 _MM_LINE = _MM_A + np.array([-2 / 3, 1 / 3, 1.0])[:, None] * (_MM_B - _MM_A)
 _MM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.1, 0.0), (60.0, 148.0), (100.0, 128.0))])
@@ -426,7 +426,7 @@ _MM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.1, 0.0), (60.0, 148.0)
 @example(case=("collinear", _HALF, _HALF_NORMALS, np.array([1.1221430763604334, 1e4, 0.0])), size=1e-4,
          offset=1e3, direction=(0.48, 0.64, 0.6), factor=10.0)  # a line, not a half-plane
 @example(case=("collinear", _MM_LINE, _MM_NORMALS, np.full(3, 1e4)), size=1.0, offset=1e6,
-         direction=(0.48, 0.64, 0.6), factor=10.0)  # ill-conditioned: a SolverError, not a half-plane
+         direction=(0.48, 0.64, 0.6), factor=10.0)  # a line to rounding, not a half-plane
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

@@ -280,7 +280,9 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
             continue
         status, _, h = solver.support(solver.section, u)
         if status == "unbounded":
-            status, h = _across(solver, _unit(start), u)
+            y = across_support(*solver.section, _unit(start), u)
+            solver.solves += 3
+            status, h = ("unbounded", np.inf) if y is None else ("optimal", float(u @ y))
         if status == "unbounded":
             tilt = val / np.linalg.norm(q)
             raise SolverError(f"projection: the section's recession cone is a line to {tilt:.1e} "
@@ -296,20 +298,34 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
             {"recession": kind, "directions": len(normals)})
 
 
-def _across(solver: _Solver, r: np.ndarray, u: np.ndarray) -> tuple[str, float]:
-    """The support in ``u`` of a strip or line along ``r`` (unit, perpendicular to ``u``),
-    whose LP in ``u`` HiGHS found unbounded although the rays are perpendicular to ``u`` to
-    rounding (a recession ray 1e-13 along ``u``: 0.1 mm contacts 1 km away): the support of its
-    cut by the line through one of its points across ``r``, a bounded LP (one row more); the
-    caller raises if even that is unbounded (a half-plane tilted less than 1e-9 rad from the
-    line, which the 1e-9 test cannot tell from one: contacts collinear to rounding 1e6 m out)."""
-    status, y0, _ = solver.support(solver.section, np.zeros(2))
-    if status != "optimal":
-        return status, np.nan
-    A, b, L = solver.section
-    cut = (np.vstack([A, r @ L]), np.append(b, r @ y0), L)
-    status, _, h = solver.support(cut, u)
-    return status, h
+def across_support(A: np.ndarray, b: np.ndarray, L: np.ndarray, r: np.ndarray,
+                   u: np.ndarray) -> np.ndarray | None:
+    """A point (``(2,)``, before the offset) maximising ``u . y`` over the section ``{L lam :
+    lam >= 0, A lam = b}`` of a strip or line along ``r`` (unit, perpendicular to ``u``), whose
+    LP in ``u`` HiGHS found unbounded although its rays are within 1e-9 rad of perpendicular
+    to ``u`` (a recession ray 1e-13 along ``u``: 0.1 mm contacts 1 km away); ``None`` if the
+    section is empty or the LPs fail.
+
+    The LP is solved on the section's cut by the line through one of its points across ``r``
+    (one row more: bounded for a strip or a line). When even that is unbounded, the rays are
+    nearly opposite and both lean 1e-10 rad towards ``u`` (contacts collinear only to the
+    rounding of their coordinates), so that together they span ``u``: each unit of weight is
+    then charged 1e-9 of the problem's scale, the 1e-9 rule of the rays' test as a cost, which
+    moves the optimum by at most that per unit of force (forces are normalised to ``|f| = 1``)
+    and leaves only the rays leaning more than 1e-9 unbounded. The optimum is polished on its
+    support."""
+    start = solve(np.zeros(A.shape[1]), A, b)
+    if start.status != 0:
+        return None
+    E, e = np.vstack([A, r @ L]), np.append(b, r @ (L @ start.x))
+    cost = u @ L
+    res = solve(-cost, E, e)
+    if res.status == 3 or (res.status == 2 and "unbounded" in (res.message or "").lower()):
+        charge = 1e-9 * max(1.0, float(np.abs(L).max(initial=0.0)))
+        res = solve(charge - cost, E, e)
+    if res.status != 0:
+        return None
+    return L @ polish(E, e, cost, res.x)
 
 
 def bretl_projection(P: Projection, tol: float = 1e-9) -> tuple[ConvexPolygon, float, dict]:

@@ -27,6 +27,7 @@ from stance2d import lp
 from stance2d.errors import SolverError
 
 from . import simplex as _simplex
+from .projection import across_support
 
 TWO_PI = 2.0 * np.pi
 CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
@@ -262,12 +263,11 @@ def _across_line(A, b, L, n, ray) -> np.ndarray | None:
     unbounded, and the section was reported as the whole plane. As in the projection method
     (``projection._wide``), a ray within 1e-9 of perpendicular (its component along ``n``) is
     taken as that rounding, and the support is found by HiGHS, whose tolerances absorb it, then
-    polished on its support; when HiGHS finds that LP unbounded too, by the LP over the
-    section's cut across ``ray`` through one of its points (bounded for a strip or line).
+    polished on its support; when HiGHS finds that LP unbounded too, by
+    :func:`.projection.across_support` (the section's cut across ``ray``).
 
-    Raises :class:`SolverError` when even the cut is unbounded: the recession cone is a
-    half-plane tilted less than 1e-9 rad from the line, which this tolerance cannot tell from
-    a line (contacts collinear only to the rounding of their coordinates, 1e6 m out)."""
+    Raises :class:`SolverError` when even that is unbounded (rays leaning more than 1e-9 rad
+    towards ``n`` in combination: ill-conditioned)."""
     if abs(float(n @ ray)) > 1e-9:
         return None
     cost = n @ L
@@ -276,12 +276,9 @@ def _across_line(A, b, L, n, ray) -> np.ndarray | None:
         return L @ lp.polish(A, b, cost, res.x)
     if res.status != 3:
         return None
-    start = lp.solve(np.zeros(A.shape[1]), A, b)
-    if start.status == 0:
-        E, e = np.vstack([A, ray @ L]), np.append(b, ray @ (L @ start.x))
-        res = lp.solve(-cost, E, e)
-        if res.status == 0:
-            return L @ lp.polish(E, e, cost, res.x)
+    v = across_support(A, b, L, ray, n)
+    if v is not None:
+        return v
     raise SolverError(f"shadow: the section's recession cone is a line to {abs(float(n @ ray)):.1e} rad but "
                       "its LP across that line is unbounded: ill-conditioned (contacts collinear only to "
                       "rounding?)", "ill-conditioned", "shadow")
