@@ -406,6 +406,13 @@ _MM_A, _MM_B = np.array([-0.318, 0.42, 0.297]), np.array([0.238, 0.047, 0.0])
 _MM_LINE = _MM_A + np.array([-2 / 3, 1 / 3, 1.0])[:, None] * (_MM_B - _MM_A)
 _MM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.1, 0.0), (60.0, 148.0), (100.0, 128.0))])
 
+# three collinear contacts 1 cm long 1 m away: the simplex's backward sweep stopped 0.13 rad early
+# on an edge direction that is no recession ray, and the ray section became a wedge the oracle
+# refuses (its end rays are now checked, and a failed check falls back to the projection)
+_WEDGE_A, _WEDGE_B = np.array([0.037, -0.436, 0.0]), np.array([-0.097, 0.001, 0.0])
+_WEDGE = _WEDGE_A + np.array([-2 / 3, 1.0, -2 / 3])[:, None] * (_WEDGE_B - _WEDGE_A)
+_WEDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((179.0, 108.0), (0.0, -180.0), (85.0, -125.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -427,6 +434,8 @@ _MM_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.1, 0.0), (60.0, 148.0)
          offset=1e3, direction=(0.48, 0.64, 0.6), factor=10.0)  # a line, not a half-plane
 @example(case=("collinear", _MM_LINE, _MM_NORMALS, np.full(3, 1e4)), size=1.0, offset=1e6,
          direction=(0.48, 0.64, 0.6), factor=10.0)  # a line to rounding, not a half-plane
+@example(case=("collinear", _WEDGE, _WEDGE_NORMALS, np.array([1000.0, 1.2, 0.12910338025794205])),
+         size=1e-2, offset=1.0, direction=(1.0, 0.0, 0.0), factor=10.0)  # a ray, not a wedge
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

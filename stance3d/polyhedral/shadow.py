@@ -98,8 +98,11 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> li
                 out.append(_failed(str(exc), int(info[s, 3]), np.inf))
         else:
             kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
-            out.append(_finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
-                               ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s]))
+            res = _finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
+                          ba[s, :nb[s]][kb], ends[s], int(info[s, 3]), worst[s], scale[s])
+            bad = _not_recession(A[s], L[s], res.rays)
+            out.append(res if bad is None else _failed(
+                f"the sweep's end ray {bad.tolist()} is not a recession direction", res.pivots, np.inf))
     return out
 
 
@@ -112,6 +115,19 @@ def _opposite_ends(ends: np.ndarray) -> bool:
     """Whether an unbounded sweep's end rays span half a turn (to 1e-9 rad, as
     :func:`_opposite_of_cone`): the section is a half-plane, a strip or a line, not a wedge."""
     return _opposite_of_cone(_end_angles(ends)) is None
+
+
+def _not_recession(A: np.ndarray, L: np.ndarray, rays: np.ndarray) -> np.ndarray | None:
+    """The first of an unbounded sweep's end rays that is not ``L d`` for any ``d >= 0`` with
+    ``A d = 0`` (HiGHS, to its tolerances), or ``None``. The certificate checks the bases, not
+    where the sweep stops: collinear contacts (a ray section) once ended the backward sweep 0.13
+    rad early, on an edge direction that is no recession ray, and the section became a wedge
+    the oracle refuses."""
+    E = np.vstack([A, L])
+    for r in rays:
+        if lp.solve(np.zeros(A.shape[1]), E, np.concatenate([np.zeros(len(A)), r])).status != 0:
+            return r
+    return None
 
 
 def _kernel_input(a: np.ndarray) -> np.ndarray:
