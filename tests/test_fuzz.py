@@ -413,6 +413,14 @@ _WEDGE_A, _WEDGE_B = np.array([0.037, -0.436, 0.0]), np.array([-0.097, 0.001, 0.
 _WEDGE = _WEDGE_A + np.array([-2 / 3, 1.0, -2 / 3])[:, None] * (_WEDGE_B - _WEDGE_A)
 _WEDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((179.0, 108.0), (0.0, -180.0), (85.0, -125.0))])
 
+# five collinear contacts 0.1 mm long 1e6 m out (a segment to rounding): vertex enumeration's sliver
+# polygon turned by -2.4e-9 rad at a vertex and the rescaling's checked constructor raised a
+# StanceError (the caller's bad input) for it; now a named SolverError (ill-conditioned)
+_SLIVER_A, _SLIVER_B = np.array([0.156, -0.436, 0.0]), np.array([-0.446, 0.151, 0.0])
+_SLIVER = _SLIVER_A + np.array([0.0, -1.0, -2 / 3, 1.0, 2 / 3])[:, None] * (_SLIVER_B - _SLIVER_A)
+_SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
+                            ((0.0, -180.0), (10.0, 90.0), (10.0, 0.0), (10.0, 0.0), (0.0, -180.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -436,6 +444,8 @@ _WEDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((179.0, 108.0), (0.0, 
          direction=(0.48, 0.64, 0.6), factor=10.0)  # a line to rounding, not a half-plane
 @example(case=("collinear", _WEDGE, _WEDGE_NORMALS, np.array([1000.0, 1.2, 0.12910338025794205])),
          size=1e-2, offset=1.0, direction=(1.0, 0.0, 0.0), factor=10.0)  # a ray, not a wedge
+@example(case=("collinear", _SLIVER, _SLIVER_NORMALS, np.array([0.05, 0.0, 0.05, 0.05, 0.05])), size=1e-4,
+         offset=1e6, direction=(0.48, 0.64, 0.6), factor=10.0)  # a SolverError, not a StanceError
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

@@ -417,8 +417,15 @@ def _rescaled(R: CrossSection, unit: float, shift: np.ndarray) -> CrossSection:
     (section coordinates): half-planes, vertices and anchors scale exactly (a power of two)."""
     if R.is_empty:
         return R
-    poly = ConvexPolygon(R.normals, _ro(R.offsets * unit), _ro(R.vertices * unit), R.rays, False,
-                         _ro(R.anchors * unit)).translated(shift)
+    try:
+        poly = ConvexPolygon(R.normals, _ro(R.offsets * unit), _ro(R.vertices * unit), R.rays, False,
+                             _ro(R.anchors * unit)).translated(shift)
+    except StanceError as exc:
+        # the scaling is exact, so the polygon's own check refuses what the method built (a
+        # sliver 0.1 mm across 1e6 m out whose vertex list turns by -2e-9 rad): a solver failure
+        # on an ill-conditioned section, not the caller's bad input
+        raise SolverError(f"{R.method}: the section is ill-conditioned here; its polygon fails its own "
+                          f"check ({exc})", "ill-conditioned", R.method) from exc
     certificate = R.certificate * unit if R.method == "projection" else R.certificate
     return _wrap(poly, R.frame, R.method, R.edges, R.cone, certificate, dict(R.stats, length_unit=unit))
 
