@@ -446,6 +446,9 @@ _SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
          size=1e-2, offset=1.0, direction=(1.0, 0.0, 0.0), factor=10.0)  # a ray, not a wedge
 @example(case=("collinear", _SLIVER, _SLIVER_NORMALS, np.array([0.05, 0.0, 0.05, 0.05, 0.05])), size=1e-4,
          offset=1e6, direction=(0.48, 0.64, 0.6), factor=10.0)  # a SolverError, not a StanceError
+@example(case=("walls", np.array([[-0.5, 0.0, 0.5], [0.5, 0.0, 0.5]]),
+               np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]), np.full(2, 0.7614145728618145)), size=1e6,
+         offset=1.0, direction=(0.6, -0.8, 0.0), factor=1e-3)  # walls 1000 km apart: a line anchored by them
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

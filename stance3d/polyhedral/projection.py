@@ -96,7 +96,8 @@ def halfplanes_polygon(normals: np.ndarray, offsets: np.ndarray, points: np.ndar
                        offset: np.ndarray) -> ConvexPolygon:
     """``{z : normals . (z - offset) <= offsets}`` of a section whose points ``(k, 2)`` (support
     points, at least its vertices when it has any) and recession rays ``(0 | 2, 2)`` (its cone's
-    two ends) were found, intersected in coordinates centred on the points and moved last.
+    two ends) were found, intersected in coordinates centred on the point nearest the stance
+    (when the cone is pointed) and moved last.
 
     Centred: the intersection's tolerance is relative to the offsets, and a ray section's two
     nearly opposite lines through a point 0.5 m from the stance's centre have offsets of 1e-12
@@ -108,9 +109,13 @@ def halfplanes_polygon(normals: np.ndarray, offsets: np.ndarray, points: np.ndar
     perpendicular, turned about a point of its line, so that the lines of a ray or
     half-strip are exactly parallel instead of a wedge 1e-12 rad wide or a gap."""
     N, c = np.array(normals, float).reshape(-1, 2), np.array(offsets, float).reshape(-1)
-    centre = points.mean(axis=0) if len(points) else np.zeros(2)
+    # a pointed cone's apex region (the point nearest the stance); otherwise the stance's centre
+    # itself: the LPs of a line's normals return any point of it, far along it, and the
+    # intersection anchors a line where the centre projects onto it
+    pointed = len(rays) == 2 and len(points)
+    centre = points[np.argmin(np.abs(points).max(axis=1))] if pointed else np.zeros(2)
     c = c - N @ centre
-    if len(rays) == 2 and len(points):
+    if pointed:
         u = rays / np.linalg.norm(rays, axis=1)[:, None]
         cross, dot = u[0, 0] * u[1, 1] - u[0, 1] * u[1, 0], float(u[0] @ u[1])
         if dot > 0 and abs(cross) <= 1e-9:
