@@ -10,6 +10,12 @@ import subprocess
 import time
 from pathlib import Path
 
+# Timings are of compiled code: in a fresh cache, tiered execution (stance2d.jit) would run the
+# first calls interpreted while its warm-up compiles, and time those (HyQ's region at 2.9 ms
+# instead of 0.04). Eager mode compiles on the first call, which every bench makes untimed.
+# bench_first_call sets the mode of each child it times itself.
+os.environ.setdefault("STANCELAB_JIT", "eager")
+
 
 def time_call(fn, min_repeats: int, max_repeats: int, budget_s: float):
     """Median wall time (s) of ``fn()``: at least ``min_repeats`` runs, more until ``budget_s``

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import _common  # noqa: F401  (compiled timings: STANCELAB_JIT=eager unless set)
 import numpy as np
 
 import stance3d

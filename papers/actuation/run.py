@@ -21,7 +21,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
+
+# the timing tables are of compiled code: in a fresh numba cache, tiered execution (stance2d.jit)
+# would time the first calls interpreted while its warm-up compiles
+os.environ.setdefault("STANCELAB_JIT", "eager")
 from collections import Counter
 from pathlib import Path
 

@@ -11,8 +11,13 @@ and ``results.md`` into ``results/`` next to this file (or ``--out DIR``) and pr
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+
+# the timing tables are of compiled code: in a fresh numba cache, tiered execution (stance2d.jit)
+# would time the first calls interpreted while its warm-up compiles
+os.environ.setdefault("STANCELAB_JIT", "eager")
 from dataclasses import dataclass, field
 from pathlib import Path
 
