@@ -269,3 +269,22 @@ def test_random_strips_and_regions_carry_no_nan(stance, w):
     assert not np.any(np.isnan(R.vertices)) and not np.any(np.isnan(R.rays))
     if not R.is_empty and R.is_bounded:
         assert np.all(np.isfinite(R.centroid))
+
+
+def test_solver_errors_name_their_solver_once():
+    """``SolverError`` prefixes its solver's name, so a message that starts with it says it
+    twice ("projection: projection: ..."): no raise in the packages does."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    pat = re.compile(r'SolverError\(\s*f?"(\w[\w .-]*): [^)]*?,\s*[^,()]*,\s*"([^"]+)"\)', re.S)
+    twice, raises = [], 0
+    for pkg in ("stance2d", "stance3d", "robots"):
+        for path in (root / pkg).rglob("*.py"):
+            text = path.read_text()
+            raises += text.count("SolverError(")
+            twice += [f"{path.relative_to(root)}: {m.group(1)}" for m in pat.finditer(text)
+                      if m.group(1) == m.group(2)]
+    assert raises > 20
+    assert not twice, twice

@@ -64,7 +64,7 @@ class _Solver:
         cost = c @ M
         self.solves += 1
         if self.solves > MAX_LPS:
-            raise SolverError(f"projection: more than {MAX_LPS} LPs without reaching the tolerance",
+            raise SolverError(f"more than {MAX_LPS} LPs without reaching the tolerance",
                               "iteration limit", "projection")
         res = solve(-cost, E, e)
         if res.status == 2 and res.message and "unbounded" in res.message.lower():
@@ -182,7 +182,7 @@ def _refine(solver: _Solver, phis: list[float], closed: bool, tol: float) -> tup
     for phi in phis:
         status, y, val = solver.support(solver.section, _unit(phi))
         if status != "optimal":
-            raise SolverError(f"projection: the LP at {phi:.6f} rad is {status}, but the recession "
+            raise SolverError(f"the LP at {phi:.6f} rad is {status}, but the recession "
                               "cone says it is bounded", status, "projection")
         angles.append(phi)
         points.append(y)
@@ -205,7 +205,7 @@ def _refine(solver: _Solver, phis: list[float], closed: bool, tol: float) -> tup
         psi = gaps[i][1]
         status, y, val = solver.support(solver.section, _unit(psi))
         if status != "optimal":
-            raise SolverError(f"projection: the LP at {psi:.6f} rad is {status} inside the bounded "
+            raise SolverError(f"the LP at {psi:.6f} rad is {status} inside the bounded "
                               "sector", status, "projection")
         if closed and i == len(angles) - 1 and psi >= TWO_PI:
             # the pair that wraps around: a direction past 2 pi goes to the front
@@ -290,7 +290,7 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
             status, h = ("unbounded", np.inf) if y is None else ("optimal", float(u @ y))
         if status == "unbounded":
             tilt = val / np.linalg.norm(q)
-            raise SolverError(f"projection: the section's recession cone is a line to {tilt:.1e} "
+            raise SolverError(f"the section's recession cone is a line to {tilt:.1e} "
                               "rad but its LP across that line is unbounded: ill-conditioned (contacts "
                               "collinear only to rounding?)", "ill-conditioned", "projection")
         if status == "optimal":

@@ -320,7 +320,7 @@ def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> li
         arr.setflags(write=False)  # fresh arrays: their rows become the polygons' own, not copied
     for q, i in enumerate(bounded):
         if lost[q] > 1e-9 * size[q]:  # simplifying the certified vertices must not lose any of them
-            raise SolverError(f"shadow: the polygon's corners miss a certified vertex by {lost[q]:.1e} m",
+            raise SolverError(f"the polygon's corners miss a certified vertex by {lost[q]:.1e} m",
                               5, "shadow")
         a, b = at[q], at[q + 1]
         if b - a < 3:

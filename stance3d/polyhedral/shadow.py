@@ -217,7 +217,7 @@ def _unbounded_start(A, b, L) -> Shadow:
         theta = _opposite_of_cone(ang)
         if theta is None:
             return _wide_cone(A, b, L, ang)
-    raise SolverError("shadow: could not find a bounded direction", 4, "shadow")
+    raise SolverError("could not find a bounded direction", 4, "shadow")
 
 
 def _unbounded_ray(A, b, L) -> np.ndarray:
@@ -295,7 +295,7 @@ def _across_line(A, b, L, n, ray) -> np.ndarray | None:
     v = across_support(A, b, L, ray, n)
     if v is not None:
         return v
-    raise SolverError(f"shadow: the section's recession cone is a line to {abs(float(n @ ray)):.1e} rad but "
+    raise SolverError(f"the section's recession cone is a line to {abs(float(n @ ray)):.1e} rad but "
                       "its LP across that line is unbounded: ill-conditioned (contacts collinear only to "
                       "rounding?)", "ill-conditioned", "shadow")
 
