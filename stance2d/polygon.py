@@ -16,12 +16,12 @@ two-envelope picture as the appendix's line sweep, and it handles unbounded sets
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass
 from functools import cache, cached_property
 
 import numpy as np
 
+from . import jit
 from .errors import StanceError
 from .frozen import Value, readonly
 from .validate import array, rotation_matrix, tolerance, vector
@@ -230,7 +230,7 @@ class ConvexPolygon(Value):
                 and 0 < len(c) == len(N) and len(V) > 0 and not (N.flags.writeable or c.flags.writeable
                                                                or V.flags.writeable)
                 and N.flags.c_contiguous and c.flags.c_contiguous and V.flags.c_contiguous
-                and "numba" in sys.modules):
+                and jit.loaded()):
             n, m = len(V), len(N)
             # (_check_numbers' steps for arrays of the kernels' one type, without re-checking it)
             pairs = n * m <= CHECK_PAIRS
@@ -856,20 +856,16 @@ _FAULTS = {
 
 @cache
 def _kernel():
-    """:func:`_numbers` compiled, on first use: numba's import (~0.5 s) is paid only by code that
-    builds polygons directly (stance3d, which imports numba anyway)."""
-    from .jit import kernel
-
-    return kernel()(_numbers)
+    """:func:`_numbers` compiled, on first use (:mod:`stance2d.jit` imports numba on a kernel's
+    first call)."""
+    return jit.kernel()(_numbers)
 
 
 @cache
 def _fits_kernel():
     """:func:`_ring_fits` compiled, on first use (by the first ring of more than ``FIT_PAIRS``
     vertex-line pairs)."""
-    from .jit import kernel
-
-    return kernel()(_ring_fits)
+    return jit.kernel()(_ring_fits)
 
 
 def _kernel_array(a: np.ndarray) -> np.ndarray:
@@ -884,9 +880,10 @@ def _kernel_array(a: np.ndarray) -> np.ndarray:
 
 
 def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -> None:
-    # a small polygon in a process without numba (2D robust regions) is checked by the same
-    # code interpreted, in tens of microseconds, rather than paying numba's import
-    small = len(V) * max(len(N), 1) + len(A) <= 64 and "numba" not in sys.modules
+    # a small polygon in a process that has not loaded numba (2D robust regions, or before any
+    # 3D section) is checked by the same code interpreted, in tens of microseconds, rather than
+    # paying numba's import
+    small = len(V) * max(len(N), 1) + len(A) <= 64 and not jit.loaded()
     N, c, V, R, A = (_kernel_array(x) for x in (N, c, V, R, A))
     pairs = len(V) * len(N) <= CHECK_PAIRS
     if pairs and ring and len(R) == 0 and len(V) >= 3 and len(V) * len(N) > FIT_PAIRS:

@@ -107,6 +107,63 @@ def test_interpreted_kernels_give_the_compiled_results(monkeypatch):
         assert inter[key] is not None and inter[key] == compiled[key], key
 
 
+LAZY = r"""
+import json, sys, threading
+import numpy as np
+import stance3d as s3
+from stance2d import jit
+from stance3d.polyhedral import simplex
+
+imported = "numba" in sys.modules
+held = (simplex.__dict__[name] for name in dir(simplex))
+kept = next(v for v in held if type(v) is jit.LazyKernel)  # a kernel kept outside a module
+lazy_before = type(kept) is jit.LazyKernel and not jit.loaded()
+feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.2], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.0]])
+normals = np.array([[-0.5, 0.0, 0.87], [-0.5, 0.0, 0.87], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+slope = s3.Stance.from_arrays(feet, normals, mu=0.3)
+out = []
+threads = [threading.Thread(target=lambda: out.append(s3.cross_section(slope, edges=8).polygon.vertices.tolist()))
+           for _ in range(2)]  # two first calls at once: one load
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+mods = [m for name, m in list(sys.modules.items()) if name.split(".")[0] in ("stance2d", "stance3d")]
+left = [f"{m.__name__}.{k}" for m in mods for k, v in vars(m).items() if type(v) is jit.LazyKernel]
+disps = {id(v) for m in mods for v in vars(m).values() if isinstance(v, jit.TieredDispatcher)}
+import tiny  # its kernels declared after the load
+
+print(json.dumps({"numba at import": imported, "lazy before": lazy_before, "left": left,
+                  "dispatchers": len(disps), "same": out[0] == out[1], "v": out[0],
+                  "kept forwards": kept.dispatcher is not None and isinstance(kept.dispatcher, jit.TieredDispatcher),
+                  "later": [type(tiny.twice).__name__, tiny.twice(1.0)]}))
+"""
+
+
+def test_numba_is_imported_on_the_first_kernel_call(monkeypatch, tmp_path):
+    # import stance3d without numba (~0.26 s of it); the first call loads every kernel once,
+    # rebinds every module-level name to its dispatcher, and gives the eager answer
+    monkeypatch.setenv(jit.ENV, "eager")
+    scope: dict = {}
+    exec(CASES, scope)
+    expected = scope["v"](s3.cross_section(scope["slope"], edges=8).polygon)
+    out = run_tiny(tmp_path, LAZY, **{jit.ENV: "eager"})
+    assert out["numba at import"] is False and out["lazy before"] is True
+    assert out["left"] == [] and out["dispatchers"] >= 60, out
+    assert out["same"] and out["v"] == expected
+    assert out["kept forwards"]
+    assert out["later"] == ["TieredDispatcher", 2.0]  # declared after the load: a dispatcher at once
+
+
+def test_a_lazy_kernel_is_its_function_without_jit(monkeypatch):
+    monkeypatch.setenv("NUMBA_DISABLE_JIT", "1")
+
+    def f(x):
+        return x * 3.0
+
+    assert jit.kernel()(f) is f
+
+
 def test_bad_mode_names_the_variable(monkeypatch):
     monkeypatch.setenv(jit.ENV, "fast")
     with pytest.raises(StanceError, match="STANCELAB_JIT"):
