@@ -122,8 +122,10 @@ feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.2], [-0.35, 0.25, 0.0], [-0.
 normals = np.array([[-0.5, 0.0, 0.87], [-0.5, 0.0, 0.87], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
 slope = s3.Stance.from_arrays(feet, normals, mu=0.3)
 out = []
-threads = [threading.Thread(target=lambda: out.append(s3.cross_section(slope, edges=8).polygon.vertices.tolist()))
-           for _ in range(2)]  # two first calls at once: one load
+def first():
+    out.append(s3.cross_section(slope, edges=8).polygon.vertices.tolist())
+
+threads = [threading.Thread(target=first) for _ in range(2)]  # two first calls at once: one load
 for t in threads:
     t.start()
 for t in threads:
@@ -135,7 +137,7 @@ import tiny  # its kernels declared after the load
 
 print(json.dumps({"numba at import": imported, "lazy before": lazy_before, "left": left,
                   "dispatchers": len(disps), "same": out[0] == out[1], "v": out[0],
-                  "kept forwards": kept.dispatcher is not None and isinstance(kept.dispatcher, jit.TieredDispatcher),
+                  "kept forwards": isinstance(kept.dispatcher, jit.TieredDispatcher),
                   "later": [type(tiny.twice).__name__, tiny.twice(1.0)]}))
 """
 
