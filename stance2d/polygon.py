@@ -567,6 +567,14 @@ class ConvexPolygon(Value):
         The nearest point of a convex polygon to an outside point is a vertex or the foot of
         the perpendicular on a boundary line that lies in the set, so the minimum over those
         candidates is exact, bounded or not.
+
+        A foot lies in the set when it violates no half-plane by more than 1e-12 of the
+        offsets' and its own coordinates' size, or than the polygon's own points (vertices,
+        anchors) violate them (its rounding, checked to ``CHECK_TOL`` when it was built): a
+        line's two nearly opposite lines, whose offsets disagree by 1e-12 relative (a line
+        section scaled by 256 from units of its stance), or which diverge by their angle's
+        rounding far along them, otherwise left no foot in the set, and the distance was
+        infinite. The anchors (boundary points) bound it from above in any case.
         """
         p, single = as_points(points, 2)
         if self.is_empty:
@@ -582,11 +590,13 @@ class ConvexPolygon(Value):
             excess = p @ N.T - c  # (n, m)
             feet = p[:, None, :] - excess[..., None] * N[None]  # projections on each line
             scale = max(1.0, float(np.max(np.abs(c))))
-            ok = np.all(feet @ N.T - c <= 1e-12 * scale, axis=2)
+            own = np.vstack([self.vertices, self.anchors])
+            slack = max(0.0, float(np.max(own @ N.T - c)))  # the polygon's own rounding
+            tol = 1e-12 * np.maximum(scale, np.abs(feet).max(axis=2)) + slack  # (n, m)
+            ok = np.all(feet @ N.T - c <= tol[..., None], axis=2)
             d = np.where(ok, np.abs(excess), np.inf).min(axis=1)
-            if len(self.vertices):
-                dv = np.linalg.norm(p[:, None, :] - self.vertices[None], axis=2).min(axis=1)
-                d = np.minimum(d, dv)
+            dv = np.linalg.norm(p[:, None, :] - own[None], axis=2).min(axis=1)
+            d = np.minimum(d, dv)
             out = np.where(np.all(excess <= 0, axis=1), 0.0, d)
         return float(out[0]) if single else out
 

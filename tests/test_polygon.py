@@ -428,6 +428,29 @@ def test_redundant_halfplane_does_not_change_distances():
     assert S.hausdorff(ConvexPolygon.from_halfplanes([[1.0, 0.0], [-1.0, 0.0]], [0.35, 0.3])) <= TOL
 
 
+def test_distance_along_a_line_of_nearly_opposite_halfplanes_is_finite():
+    # a line section of collinear contacts (tests/test_fuzz.py), 1000 m across, whose offsets
+    # overlap by 1.7e-10 m (1.2e-12 of them): no foot on either line was inside the other to
+    # 1e-12, and the distance from the polygon's own anchors was infinite
+    N = np.array([[0.11993338883751392, -0.9927819409326248], [-0.11993338883751448, 0.9927819409326247]])
+    anchors = np.array([[121.11111111105484, 151.0000000002108], [121.1111111110749, 151.0000000000448]])
+    r = np.array([0.9927819409326247, 0.11993338883751432])
+    line = ConvexPolygon(N, np.array([-135.38480709961016, 135.38480709944287]), np.zeros((0, 2)),
+                         np.array([-r, r]), False, anchors)
+    assert np.all(line.distance(anchors) <= 1e-9)
+    assert line.distance(anchors[0] + 1e6 * r) <= 1e-9
+    assert line.distance(anchors[0] + 2.0 * N[0]) == pytest.approx(2.0, abs=1e-9)
+    # normals 1e-13 rad from opposite (a line to the intersection): 1e6 m along it their lines are
+    # 1e-7 m apart, more than 1e-12 of the offsets (0), so again no foot was inside the other
+    e = 1e-13
+    L = ConvexPolygon.from_halfplanes([[0.0, 1.0], [np.sin(e), -np.cos(e)]], [0.0, 0.0])
+    assert len(L.rays) == 2 and not len(L.vertices)
+    for x in (1e3, 1e6, -1e6):
+        assert L.distance([x, 0.0]) <= 1e-6  # within the lines' 1e-7 m divergence
+        assert L.distance([x, -2.0]) == pytest.approx(2.0, abs=1e-6)
+        assert L.distance([x, 1.0]) == pytest.approx(1.0, abs=1e-6)
+
+
 def test_subnormal_segment_has_finite_half_planes():
     # found by hypothesis (tests/test_stance3d_margin.py): np.linalg.norm of a 5e-324 edge
     # underflowed to 0 and the half-planes came out NaN
