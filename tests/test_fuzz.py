@@ -421,6 +421,43 @@ _SLIVER = _SLIVER_A + np.array([0.0, -1.0, -2 / 3, 1.0, 2 / 3])[:, None] * (_SLI
 _SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
                             ((0.0, -180.0), (10.0, 90.0), (10.0, 0.0), (10.0, 0.0), (0.0, -180.0))])
 
+# three contacts on a 1 m line 1 km away (moved back: collinear to 1e-13 m), cones of mu 1000: the
+# shadow's LP across the line was unbounded only by rounding, its ray cone's best point 4e-19 long,
+# which normalised pointed anywhere (a noise ray), and the line became a half-plane
+_NOISE_A, _NOISE_B = np.array([0.088, 0.147, -0.131]), np.array([-0.21, 0.111, 0.088])
+_NOISE = _NOISE_A + np.array([-2 / 3, -2 / 3, 0.0])[:, None] * (_NOISE_B - _NOISE_A)
+_NOISE_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 0.0), (10.0, 3.0), (1.0, 0.0))])
+
+# the same line with other normals: the shadow's two supports across the line came from separate
+# LPs and overlapped by 3.7e-13 m (a line within the intersection's 1e-12 tolerance), an empty
+# strip once the section is scaled by 1000 (the suite's scaling check re-intersects its lines)
+_OVERLAP_A = np.array([0.436, 0.147, -0.131])
+_OVERLAP = _OVERLAP_A + np.array([-2 / 3, 1 / 3, 0.0])[:, None] * (_NOISE_B - _OVERLAP_A)
+_OVERLAP_NORMALS = np.array([unit_normal(a, b) for a, b in ((1.0, -4.0), (10.0, -90.0), (1.0, -124.0))])
+
+# and again: the 1000 m stance's line (solved in units of 256 m) had offsets overlapping by 1.7e-10
+# m, beyond ConvexPolygon.distance's 1e-12 of its 135 m offsets, so no foot on either line was in
+# the set and the distance from its own anchors was infinite
+_FAR_FEET = _NOISE_A + np.array([-2 / 3, 1 / 3, 0.0])[:, None] * (_NOISE_B - _NOISE_A)
+_FAR_FEET_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 0.0), (10.0, 3.0), (1.0, -124.0))])
+
+# four contacts 0.1 mm apart 1e6 m out (moved back: collinear to 1e-10 m): the projection's ray LP
+# across the line found a ray 3e-11 long in the unit problem, whose direction is noise, and the
+# line became a half-plane (the oracle refuses points off the line on either side)
+_TINY_A, _TINY_B = np.array([0.107, -0.042, -0.465]), np.array([0.439, 0.38, -0.224])
+_TINY = _TINY_A + np.array([1 / 3, -2 / 3, 0.0, -2 / 3])[:, None] * (_TINY_B - _TINY_A)
+_TINY_NORMALS = np.array([unit_normal(a, b) for a, b in ((20.0, 90.0), (90.0, 90.0), (135.0, 0.0),
+                                                         (0.6, -159.0))])
+
+# five contacts 0.1 mm apart 1 km out (moved back: collinear to 1e-9 of their size): HiGHS found the
+# LPs of the line's normals unbounded, cdd's line failed vertex enumeration's check, and the exact
+# double description of the rounded input, the whole plane, passed it in its place
+_PLANE_A, _PLANE_B = np.array([-0.196, -0.292, 0.0]), np.array([0.177, -0.287, 0.0])
+_PLANE = _PLANE_A + np.array([2 / 3, -2 / 3, 1.0, 1.0, -2 / 3])[:, None] * (_PLANE_B - _PLANE_A)
+_PLANE_NORMALS = np.array([unit_normal(a, b) for a, b in ((52.1, -90.0), (169.3, -118.0), (0.0, 180.0),
+                                                          (135.0, -90.0), (85.0, 90.0))])
+_PLANE_MU = np.array([1e3, 0.3730196703104454, 0.05, 1.7621282408660186, 1e3])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -449,6 +486,16 @@ _SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
 @example(case=("walls", np.array([[-0.5, 0.0, 0.5], [0.5, 0.0, 0.5]]),
                np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]), np.full(2, 0.7614145728618145)), size=1e6,
          offset=1.0, direction=(0.6, -0.8, 0.0), factor=1e-3)  # walls 1000 km apart: a line anchored by them
+@example(case=("collinear", _NOISE, _NOISE_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a line, not a half-plane (a noise ray)
+@example(case=("collinear", _OVERLAP, _OVERLAP_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a line, also scaled by 1000
+@example(case=("collinear", _TINY, _TINY_NORMALS, np.array([0.5651722863477128, 1e4, 1.2, 1e4])), size=1e-4,
+         offset=1e6, direction=(1.0, 0.0, 0.0), factor=10.0)  # a line, not a half-plane (projection)
+@example(case=("collinear", _PLANE, _PLANE_NORMALS, _PLANE_MU), size=1e-4, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=10.0)  # a line, not the plane (vertex enumeration)
+@example(case=("collinear", _FAR_FEET, _FAR_FEET_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a finite distance along a line
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))

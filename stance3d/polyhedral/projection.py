@@ -273,17 +273,20 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
     gaps = np.diff(np.append(ang, ang[0] + TWO_PI))
     start = ang[(int(np.argmax(gaps)) + 1) % len(ang)]
     zero = 1e-12 * solver.scale
-    normals, offsets = [], []
+    normals, offsets, points = [], [], []
     for theta in (start - np.pi / 2, start + np.pi / 2):
         u = _unit(theta)
         _, q, val = solver.support(solver.rays, u)
         # unbounded along u, unless the ray is within 1e-9 of perpendicular to it: a strip or
         # line along r is unbounded in every direction not exactly perpendicular to r, and u is
         # perpendicular only to the rounding of the rays' angles (a 1 cm stance 1 km away: 1e-13
-        # rad), which would make the line a half-plane (shadow._across_line does the same)
-        if val > zero and val > 1e-9 * float(np.linalg.norm(q)):
+        # rad), which would make the line a half-plane (shadow._across_line does the same);
+        # nor when the best ray gains at most 1e-9 of the scale along u (per unit weight, as
+        # shadow._unbounded_ray): a ray 3e-11 long in a unit problem (0.1 mm contacts 1e6 m
+        # out, moved back) is the rounding of the line's, whatever its direction
+        if val > zero and val > 1e-9 * max(float(np.linalg.norm(q)), solver.scale):
             continue
-        status, _, h = solver.support(solver.section, u)
+        status, y, h = solver.support(solver.section, u)
         if status == "unbounded":
             y = across_support(*solver.section, _unit(start), u)
             solver.solves += 3
@@ -296,11 +299,34 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
         if status == "optimal":
             normals.append(u)
             offsets.append(h + u @ offset)
+            points.append(y + offset)
     if not normals:
         return ConvexPolygon.plane(), {"recession": "plane", "directions": 0}
     kind = "half-plane" if len(normals) == 1 else "line"
-    return (ConvexPolygon.from_halfplanes(np.array(normals), np.array(offsets)),
-            {"recession": kind, "directions": len(normals)})
+    size = max([1.0] + [float(np.abs(y).max()) for y in points])
+    N, c = line_halfplanes(np.array(normals), np.array(offsets), size)
+    return ConvexPolygon.from_halfplanes(N, c), {"recession": kind, "directions": len(normals)}
+
+
+def line_halfplanes(normals: np.ndarray, offsets: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
+    """The two half-planes ``normals . y <= offsets`` ``(2, 2)``, ``(2,)`` found across a
+    recession line (opposite normals to rounding) as one exact line when their offsets
+    overlap by at most 1e-12 of ``size`` (the points' magnitude, at least 1): then the second
+    normal is exactly minus the first and the offsets are exactly opposite (their mean line).
+
+    The two supports come from separate LPs, whose optima (any point of the line, HiGHS's
+    polished far along it) lie on it only to rounding: a 1 m line section gave offsets
+    overlapping by 3.7e-13 m, an empty strip within the intersection's tolerance, which
+    scaled by 1000 is beyond it. A wider overlap is no rounding and is left as it is (the
+    intersection then finds it empty); a strip of any width is left as it is."""
+    N, c = np.array(normals, float), np.array(offsets, float)
+    if len(N) != 2 or float(N[0] @ N[1]) > -1.0 + 1e-12:
+        return N, c
+    overlap = -(c[0] + c[1])
+    if overlap <= 0.0 or overlap > 1e-12 * max(1.0, size):
+        return N, c
+    mid = 0.5 * (c[0] - c[1])
+    return np.array([N[0], -N[0]]), np.array([mid, -mid])
 
 
 def across_support(A: np.ndarray, b: np.ndarray, L: np.ndarray, r: np.ndarray,

@@ -27,7 +27,7 @@ from stance2d import lp
 from stance2d.errors import SolverError
 
 from . import simplex as _simplex
-from .projection import across_support
+from .projection import across_support, line_halfplanes
 
 TWO_PI = 2.0 * np.pi
 CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
@@ -212,6 +212,11 @@ def _unbounded_start(A, b, L) -> Shadow:
         res = _rotated(A, b, L, theta)
         if res.status != "unbounded_start":
             return res
+        if not len(res.rays):
+            # unbounded at theta only by the rounding of a recession line across it: the sweep
+            # cannot start there, and the caller falls back to the projection (its own 1e-9 rule)
+            raise SolverError(f"the LP at {theta:.6f} rad is unbounded only to rounding (a recession "
+                              "line across it): no direction to start the sweep from", 4, "shadow")
         rays.append(res.rays[0])
         ang = np.arctan2([r[1] for r in rays], [r[0] for r in rays])
         theta = _opposite_of_cone(ang)
@@ -220,13 +225,22 @@ def _unbounded_start(A, b, L) -> Shadow:
     raise SolverError("could not find a bounded direction", 4, "shadow")
 
 
-def _unbounded_ray(A, b, L) -> np.ndarray:
+def _unbounded_ray(A, b, L) -> np.ndarray | None:
     """A recession ray of the projection along which ``L[0] . lambda`` grows without bound:
-    the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``."""
+    the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``.
+
+    ``None`` when the best such ray gains at most 1e-9 of the problem's scale along ``L[0]``
+    (the 1e-9 rule of :func:`_across_line`): the kernel found the LP unbounded only by the
+    rounding of a recession line perpendicular to ``L[0]``. Normalised, that ray (4e-19 long
+    for three collinear contacts 1 km away) pointed anywhere, and a line section became the
+    half-plane on one side of it."""
     rows, m = A.shape
     res = lp.solve(-L[0], np.vstack([A, np.ones((1, m))]), np.append(np.zeros(rows), 1.0))
     if res.status != 0:
         raise SolverError(f"shadow: no recession ray found ({res.message})", res.status, "HiGHS")
+    scale = max(1.0, float(np.abs(A).max(initial=0.0)), float(np.abs(L).max(initial=0.0)))
+    if float(L[0] @ res.x) <= 1e-9 * scale:
+        return None
     ray = L @ res.x
     return ray / np.linalg.norm(ray)
 
@@ -234,15 +248,17 @@ def _unbounded_ray(A, b, L) -> np.ndarray:
 def _rotated(A, b, L, theta):
     """Shadow of the problem seen in a frame turned by ``theta`` (so its theta = 0 is the
     world's ``theta``), mapped back to world coordinates; ``status="unbounded_start"`` with a
-    world ray in ``rays[0]`` when the LP is unbounded there too."""
+    world ray in ``rays[0]`` when the LP is unbounded there too, or with no ray when it is
+    unbounded only to rounding (:func:`_unbounded_ray` returned ``None``)."""
     c, s = np.cos(theta), np.sin(theta)
     R = np.array([[c, s], [-s, c]])  # world -> rotated
     RL = R @ L
     S1 = _solve_raw(A, b, RL)
     if S1 == 2:
-        ray = R.T @ _unbounded_ray(A, b, RL)
+        ray = _unbounded_ray(A, b, RL)
         z = np.zeros((0, 2))
-        return Shadow("unbounded_start", z, z, np.zeros(0), ray[None], 0, 0.0)
+        rays = z if ray is None else (R.T @ ray)[None]
+        return Shadow("unbounded_start", z, z, np.zeros(0), rays, 0, 0.0)
     res = shadow(A[None], b[None], RL[None], wide=False)[0]
     return Shadow(res.status, res.vertices @ R, res.normals @ R, res.supports, res.rays @ R,
                   res.pivots, res.certificate)
@@ -314,7 +330,10 @@ def _wide_cone(A, b, L, ang) -> Shadow:
             return res
         n = np.array([np.cos(theta), np.sin(theta)])
         if res.status == "unbounded_start":
-            v = _across_line(A, b, L, n, res.rays[0])
+            # no ray: unbounded along n only to rounding, i.e. along the cone's own boundary ray
+            # (perpendicular to n), which _across_line takes as such
+            ray = res.rays[0] if len(res.rays) else np.array([np.cos(start), np.sin(start)])
+            v = _across_line(A, b, L, n, ray)
             if v is None:
                 continue
         else:
@@ -325,4 +344,6 @@ def _wide_cone(A, b, L, ang) -> Shadow:
     z = np.zeros((0, 2))
     if not normals:
         return Shadow("plane", z, z, np.zeros(0), z, 0, 0.0)
-    return Shadow("unbounded", np.array(verts), np.array(normals), np.array(supports), z, 0, 0.0)
+    normals, supports = line_halfplanes(np.array(normals), np.array(supports),
+                                        float(np.abs(np.array(verts)).max()))
+    return Shadow("unbounded", np.array(verts), normals, supports, z, 0, 0.0)

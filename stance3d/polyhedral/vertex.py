@@ -59,6 +59,7 @@ from stance2d.lp import polish, solve
 
 from ..problem import Projection
 from . import dd as _dd
+from .projection import across_support
 
 ZERO_Y = 1e-10  # |h_y| (of a unit facet row) below which a facet does not involve y
 EMPTY_TOL = 1e-9  # a y-free facet violated by more than this (unit row) makes the section empty
@@ -271,11 +272,17 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     if slack[worst] > limit[worst]:
         what = f"vertex {pts[worst].tolist()}" if worst < len(pts) else f"ray {poly.rays[worst - len(pts)]}"
         return f"cdd's {what} is {slack[worst]:.3g} m from the section (L1)"
+    noise = _rounding_ray(P, poly.rays)
+    if noise is not None:
+        return (f"cdd's ray {noise.tolist()} is a recession direction only to rounding (no ray of the "
+                "section gains more than 1e-9 of its scale along it)")
     # 2. the section's support in every edge normal within the edge's offset
     n = len(poly.normals)
     if n == 0:
         return None
     pts, res = _support_points(P, poly.normals)
+    if pts is None and res.status in (2, 3) and len(poly.rays):
+        pts = _supports_across(P, poly)
     if pts is None and res.status in (2, 3):
         kind = "unbounded" if res.status == 3 or "unbounded" in (res.message or "").lower() else "infeasible"
         return f"the section's support LP over cdd's edge normals is {kind}"
@@ -287,6 +294,56 @@ def _verify(P: Projection, poly: ConvexPolygon) -> str | None:
     if excess[worst] > tol:
         return (f"the section reaches {excess[worst]:.3g} m (limit {tol:.3g} m) beyond cdd's edge "
                 f"with normal {poly.normals[worst].tolist()}")
+    return None
+
+
+def _supports_across(P: Projection, poly: ConvexPolygon) -> np.ndarray | None:
+    """The section's support points ``(n, 2)`` in an unbounded polygon's edge normals, one LP
+    each, when the block LP over all of them was unbounded; ``None`` if one is unbounded
+    although no ray of the polygon is within 1e-9 of perpendicular to its normal.
+
+    A strip or line along ``r`` is unbounded in every direction not exactly perpendicular to
+    ``r``, and its normals are perpendicular only to rounding: HiGHS found the LPs of a line's
+    two normals unbounded (contacts 0.1 mm long 1 km out, moved back), cdd's line failed its
+    check, and the exact double description's answer for the rounded input, the plane, took
+    its place. As in the other methods, such a normal's support is found on the section's cut
+    across the ray (:func:`.projection.across_support`)."""
+    A, b, L = (np.asarray(x, float) for x in (P.A, P.b, P.L))
+    out = []
+    for u in poly.normals:
+        cost = u @ L
+        res = solve(-cost, A, b)
+        if res.status == 0:
+            out.append(L @ polish(A, b, cost, res.x) + P.offset)
+            continue
+        along = [r for r in poly.rays if abs(float(u @ r)) <= 1e-9]
+        y = across_support(A, b, L, along[0], u) if along and res.status in (2, 3) else None
+        if y is None:
+            return None
+        out.append(y + P.offset)
+    return np.array(out)
+
+
+def _rounding_ray(P: Projection, rays: np.ndarray) -> np.ndarray | None:
+    """The first of ``rays`` along which no recession direction of the section, per unit of
+    weight (``{L d : A d = 0, d >= 0, sum d = 1}``), gains more than 1e-9 of the problem's scale
+    (the 1e-9 rule of the shadow's and the projection's recession tests), or ``None``.
+
+    The L1 check above lets such a ray through: contacts collinear to 1e-9 of their size (0.1 mm
+    long 1 km out, moved back) have two nearly opposite rays leaning 1e-9 rad to one side, and
+    with unbounded weights they sum to any direction on that side, which cdd's facets (whose
+    parts in y are below its tolerance) turned into the plane or a half-plane, where the other
+    methods and the oracle find a line."""
+    if not len(rays):
+        return None
+    A, L = np.asarray(P.A, float), np.asarray(P.L, float)
+    rows, m = A.shape
+    scale = max(P.scale, float(np.abs(L).max(initial=0.0)))
+    E, e = np.vstack([A, np.ones((1, m))]), np.append(np.zeros(rows), 1.0)
+    for r in rays:
+        res = solve(-(r @ L), E, e)
+        if res.status != 0 or float(r @ (L @ res.x)) <= 1e-9 * scale:
+            return r
     return None
 
 
