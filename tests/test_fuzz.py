@@ -458,6 +458,24 @@ _PLANE_NORMALS = np.array([unit_normal(a, b) for a, b in ((52.1, -90.0), (169.3,
                                                           (135.0, -90.0), (85.0, 90.0))])
 _PLANE_MU = np.array([1e3, 0.3730196703104454, 0.05, 1.7621282408660186, 1e3])
 
+# five collinear contacts 1 m long 1e6 m out (moved back: collinear to 1e-10 m): a 9 cm segment
+# section, a sliver 1e-11 m wide to the shadow, whose corners dropped its far end (a sliver's end
+# turns back, with a sine as small as a flat vertex's) and kept 2.5 mm of it; then its vertices
+# 60 um apart, 3e-11 of its size off their neighbours' line, left a sliver whose edge lines
+# intersected again are unbounded
+_SEG_A, _SEG_B = np.array([-0.274, 0.1, -0.337]), np.array([-0.052, -0.274, -0.337])
+_SEG = _SEG_A + np.array([2 / 3, 2 / 3, -2 / 3, 0.0, 0.0])[:, None] * (_SEG_B - _SEG_A)
+_SEG_NORMALS = np.array([unit_normal(a, b) for a, b in ((30.0, 3.0), (2.3, 175.0), (85.0, 97.0),
+                                                        (52.2, 175.0), (88.1, 97.0))])
+
+# four contacts 0.1 mm apart 1 km out (collinear to 1e-9 of their size): the shadow's rays were
+# 4.3e-9 rad from opposite, a wedge by its angles (the sweep then a half-plane), a line by their
+# gain across it (5e-10 of the scale), the projection's test; the shadow now defers to it
+_EDGE_A, _EDGE_B = np.array([0.165, 0.151, -0.002]), np.array([0.349, 0.5, 0.0])
+_EDGE = _EDGE_A + np.array([-1 / 3, -2 / 3, -2 / 3, 2 / 3])[:, None] * (_EDGE_B - _EDGE_A)
+_EDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((122.8, 180.0), (177.7, -22.0), (85.0, -24.0),
+                                                         (90.0, 90.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -494,6 +512,13 @@ _PLANE_MU = np.array([1e3, 0.3730196703104454, 0.05, 1.7621282408660186, 1e3])
          offset=1e6, direction=(1.0, 0.0, 0.0), factor=10.0)  # a line, not a half-plane (projection)
 @example(case=("collinear", _PLANE, _PLANE_NORMALS, _PLANE_MU), size=1e-4, offset=1e3,
          direction=(0.6, -0.8, 0.0), factor=10.0)  # a line, not the plane (vertex enumeration)
+@example(case=("collinear", _SEG, _SEG_NORMALS, np.full(5, 0.25)), size=1.0, offset=1e6,
+         direction=(0.6, -0.8, 0.0), factor=1e-3)  # the whole segment, as a segment
+@example(case=("collinear", _EDGE, _EDGE_NORMALS, np.full(4, 0.896696657015516)), size=1e-4, offset=1e3,
+         direction=(0.48, 0.64, 0.6), factor=10.0)  # a line, not a half-plane (nearly opposite rays)
+@example(case=("random", np.array([[0.25, 0.449, 0.0], [0.002, 0.449, 0.325]]),
+               np.array([unit_normal(89.0, -90.0), unit_normal(60.0, 0.0)]), np.array([0.0, 1e4])), size=1e-4,
+         offset=1.0, direction=(0.48, 0.64, 0.6), factor=1e3)  # a point, not empty (phase 1's tolerance)
 @example(case=("collinear", _FAR_FEET, _FAR_FEET_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
          direction=(0.6, -0.8, 0.0), factor=1e3)  # a finite distance along a line
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),

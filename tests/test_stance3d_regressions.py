@@ -184,3 +184,25 @@ def test_corners_of_a_one_vertex_list_write_inside_their_work_space():
     V2 = np.array([[0.25, -0.5], [0.25, -0.5]])  # two coincident vertices: one corner as well
     idx2, keep2 = np.full(2, -1, dtype=np.int64), np.zeros(2, dtype=np.int64)
     assert section._corners.py_func(V2, 0, 2, keep2, idx2) == 1 and idx2[0] == 0
+
+
+def test_corners_of_a_sliver_keep_both_ends():
+    """The shadow's certified vertices of a 9 cm segment section (collinear contacts 1e6 m out,
+    moved back: a sliver 1e-11 m wide). Its far end turns back by nearly half a turn, whose sine
+    is as small as a flat vertex's, and was dropped as flat (2.5 mm of the segment kept); its
+    vertices 60 um apart at the other end turn by 4e-8 rad but lie 3e-11 of its size off their
+    neighbours' line, and kept as corners they left a sliver whose edge lines, intersected
+    again, are unbounded. The corners are the segment's two ends."""
+    from stance3d.polyhedral import section
+
+    V = np.array([[-0.1259614858300664, -0.14939821767603856], [-0.17238470157223326, -0.07118973706374633],
+                  [-0.17362480163947847, -0.0691005594803855], [-0.17365530944383373, -0.06904916345470734]])
+    idx, keep = np.full(4, -1, dtype=np.int64), np.zeros(4, dtype=np.int64)
+    k = section._corners.py_func(V, 0, 4, keep, idx)
+    assert k == 2 and sorted(idx[:2].tolist()) == [0, 3]
+    poly = section._polygon_from_shadow(
+        section.Shadow("bounded", V, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), 0, 0.0), np.zeros(2))
+    size = 0.0934  # m, the segment's length: the dropped vertices lie within 1e-9 of it
+    assert poly.status == "segment" and poly.distance(V).max() <= 1e-9 * size
+    again = ConvexPolygon.from_halfplanes(poly.normals, poly.offsets)
+    assert again.is_bounded and again.hausdorff(poly) <= 1e-9 * size

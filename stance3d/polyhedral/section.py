@@ -171,9 +171,10 @@ _NO_RAYS.setflags(write=False)
 def _corners(V, lo, hi, keep, idx):
     """The corners of the counter-clockwise vertex list ``V[lo:hi]``, as indices into ``V`` in
     ``idx[:k]`` (``k`` returned): vertices closer than 1e-9 of the set's size are merged, and
-    vertices where the boundary turns by less than 1e-9 rad are dropped one at a time (flattest
-    first), since a sliver's edge lines would bound it only to rounding along its length; such a
-    corner is within 1e-9 of an edge length of the line through its neighbours. Fewer than three
+    vertices within 1e-9 of the set's size of the line through their neighbours (or on its
+    outer side: turning clockwise) are dropped one at a time (flattest first), since a sliver's
+    edge lines would bound it only to rounding along its length (a vertex turning back by more
+    than a quarter turn, a sliver's end, is never flat). Fewer than three
     corners left: the two points farthest apart along the list's longest direction (``k = 2``),
     or its first vertex when they coincide (``k = 1``). ``keep`` is work space."""
     size = 0.0
@@ -203,8 +204,17 @@ def _corners(V, lo, hi, keep, idx):
             li, lo_ = np.hypot(ix, iy), np.hypot(ox, oy)
             if li <= 1e-9 * size or lo_ <= 1e-9 * size:
                 turn = -1.0  # a closing vertex on top of the first one
+            elif ix * ox + iy * oy < 0.0:
+                # turning back by more than a quarter turn: a sliver's end, never flat (its sine
+                # is as small as a flat vertex's, and dropping it cut a 9 cm segment section of
+                # collinear contacts to its last 2.5 mm)
+                turn = np.inf
             else:
-                turn = (ix * oy - iy * ox) / (li * lo_)
+                # how far it lies off the line through its neighbours (signed: negative when it
+                # turns clockwise), relative to the set's size: the sliver's vertices 60 um apart
+                # turned by 4e-8 rad but lay 3e-11 of its size off that line, and its edge lines
+                # left it unbounded when intersected again
+                turn = (ix * oy - iy * ox) / (np.hypot(ix + ox, iy + oy) * size)
             if turn < worst:
                 worst, wq = turn, q
         if worst > 1e-9:
@@ -275,6 +285,17 @@ def _boundaries(V, starts, offsets):
                 d = -np.inf
                 for e in range(n):
                     d = max(d, No[pos + e, 0] * V[q, 0] + No[pos + e, 1] * V[q, 1] - oo[pos + e])
+                if d > 0.0:
+                    # outside: its distance to the boundary, which the largest excess over the
+                    # edge lines underestimates along a sliver (a point far beyond its end lies
+                    # off each nearly parallel edge line by their angle only)
+                    d = np.inf
+                    for e in range(n):
+                        ax, ay = V[idx[e], 0], V[idx[e], 1]
+                        ex, ey = V[idx[(e + 1) % n], 0] - ax, V[idx[(e + 1) % n], 1] - ay
+                        t = ((V[q, 0] - ax) * ex + (V[q, 1] - ay) * ey) / max(ex * ex + ey * ey, 1e-300)
+                        t = min(1.0, max(0.0, t))
+                        d = min(d, np.hypot(V[q, 0] - ax - t * ex, V[q, 1] - ay - t * ey))
             elif n == 2:
                 ex, ey = V[c1, 0] - V[c0, 0], V[c1, 1] - V[c0, 1]
                 t = ((V[q, 0] - V[c0, 0]) * ex + (V[q, 1] - V[c0, 1]) * ey) / (ex * ex + ey * ey)

@@ -83,7 +83,14 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> li
             # the kernel compacted the certified vertices to the front (count in info[s, 2])
             out.append(Shadow("bounded", fv[s, :nb[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
         elif code == "empty":
-            out.append(_empty())
+            # phase 1's residual against a fixed tolerance can call a point section empty (two
+            # contacts 0.1 m apart, one frictionless, whose only balancing forces are one vertex
+            # of lambda): HiGHS, with its own tolerances, confirms it, or the caller falls back
+            if lp.solve(np.zeros(A.shape[2]), A[s], b[s]).status == 2:
+                out.append(_empty())
+            else:
+                out.append(_failed("phase 1 found no balancing forces but HiGHS does", int(info[s, 3]),
+                                   np.inf))
         elif code == "unbounded_start":
             try:
                 out.append(_unbounded_start(A[s], b[s], L[s]))
@@ -96,6 +103,10 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> li
                 out.append(_wide_cone(A[s], b[s], L[s], _end_angles(ends[s])))
             except SolverError as exc:
                 out.append(_failed(str(exc), int(info[s, 3]), np.inf))
+        elif wide and _nearly_opposite(_end_angles(ends[s])):
+            out.append(_failed("the sweep's end rays are within 1e-6 rad of opposite but not 1e-9: a "
+                               "wedge, a half-plane or a line, as rays leaning across it gain more or less "
+                               "than 1e-9 of the scale (the projection's test)", int(info[s, 3]), np.inf))
         else:
             kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
             res = _finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
@@ -115,6 +126,21 @@ def _opposite_ends(ends: np.ndarray) -> bool:
     """Whether an unbounded sweep's end rays span half a turn (to 1e-9 rad, as
     :func:`_opposite_of_cone`): the section is a half-plane, a strip or a line, not a wedge."""
     return _opposite_of_cone(_end_angles(ends)) is None
+
+
+def _nearly_opposite(ang: np.ndarray) -> bool:
+    """Whether rays at angles ``ang`` span half a turn to within 1e-6 rad, but not to 1e-9 (the
+    width :func:`_opposite_of_cone` calls half a turn). Such a cone is a wedge by the angles,
+    but a line or half-plane by the rays' gain across it (at most 1e-9 of the scale, the rule
+    of :func:`_unbounded_ray` and the projection's, for rays longer than 1e-3 of it): 0.1 mm
+    contacts 1 km out (collinear to 1e-9 of their size) gave end rays 4.3e-9 rad from opposite,
+    and the sweep a half-plane where the projection and the oracle find the line. The caller
+    falls back to the projection, whose recession test decides."""
+    if len(ang) == 0:
+        return False
+    a = np.sort(np.mod(ang, TWO_PI))
+    width = TWO_PI - np.max(np.diff(np.append(a, a[0] + TWO_PI)))
+    return bool(np.pi - 1e-6 <= width < np.pi - 1e-9)
 
 
 def _not_recession(A: np.ndarray, L: np.ndarray, rays: np.ndarray) -> np.ndarray | None:
@@ -219,6 +245,9 @@ def _unbounded_start(A, b, L) -> Shadow:
                               "line across it): no direction to start the sweep from", 4, "shadow")
         rays.append(res.rays[0])
         ang = np.arctan2([r[1] for r in rays], [r[0] for r in rays])
+        if _nearly_opposite(ang):
+            raise SolverError("the rays found are within 1e-6 rad of opposite but not 1e-9 (see "
+                              "_nearly_opposite): the projection decides", 4, "shadow")
         theta = _opposite_of_cone(ang)
         if theta is None:
             return _wide_cone(A, b, L, ang)
