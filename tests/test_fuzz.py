@@ -476,6 +476,15 @@ _EDGE = _EDGE_A + np.array([-1 / 3, -2 / 3, -2 / 3, 2 / 3])[:, None] * (_EDGE_B 
 _EDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((122.8, 180.0), (177.7, -22.0), (85.0, -24.0),
                                                          (90.0, 90.0))])
 
+# three contacts on a line 1000 km long at the origin: the line section, a strip 1.9e-16 wide in
+# units of its size, was moved back to the world with normals opposite only to rounding, and its
+# offsets (1e-10 m: the line passes near the origin) overlapped by 7.5e-11 m, which intersecting
+# its half-planes again calls empty
+_MEGA_A = np.array([0.128, -0.029, 0.336])
+_MEGA = _MEGA_A + np.array([0.0, 0.0, -2 / 3, 0.0])[:, None] * (np.array([0.0, 0.0, 0.336]) - _MEGA_A)
+_MEGA_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 180.0), (0.0, 180.0), (79.5, 180.0),
+                                                         (85.5, 90.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -519,6 +528,8 @@ _EDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((122.8, 180.0), (177.7,
 @example(case=("random", np.array([[0.25, 0.449, 0.0], [0.002, 0.449, 0.325]]),
                np.array([unit_normal(89.0, -90.0), unit_normal(60.0, 0.0)]), np.array([0.0, 1e4])), size=1e-4,
          offset=1.0, direction=(0.48, 0.64, 0.6), factor=1e3)  # a point, not empty (phase 1's tolerance)
+@example(case=("collinear", _MEGA, _MEGA_NORMALS, np.full(4, 1e3)), size=1e6, offset=0.0,
+         direction=(1.0, 0.0, 0.0), factor=1e-3)  # a line that stays one moved to the world
 @example(case=("collinear", _FAR_FEET, _FAR_FEET_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
          direction=(0.6, -0.8, 0.0), factor=1e3)  # a finite distance along a line
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
@@ -529,6 +540,23 @@ def test_degenerate_stances_polyhedral(case, size, offset, direction, factor):
     section and scaling it scales its section; the oracle agrees inside and outside."""
     _check_polyhedral(case, size, offset, direction, factor)
 
+
+def test_collinear_only_to_the_rule_is_an_ill_conditioned_error():
+    """Five contacts 0.1 mm apart 1 km out (a draw of the collinear fuzz, moved there: collinear to
+    about 1e-9 of their size). Their recession rays gain 4e-10 to 3e-9 of the scale across their
+    line, at the 1e-9 rule that tells a line from a half-plane, where HiGHS's optima of one LP
+    differed by a factor 3.6: the shadow reported the plane, the projection a half-plane (and
+    vertex enumeration failed its check). Every method now raises a named SolverError."""
+    a, b = np.array([0.414, 0.14, 0.308]), np.array([0.5, 0.236, 0.195])
+    pos = a + np.array([-1.0, -1.0, -1.0, -2 / 3, 0.0])[:, None] * (b - a)
+    nor = np.array([unit_normal(t, z) for t, z in ((100.0, -54.0), (85.0, -98.0), (132.5, -90.0),
+                                                   (100.0, 90.0), (33.6, 90.0))])
+    shift = 1e3 * np.array([0.48, 0.64, 0.6])
+    stance = s3.Stance.from_arrays((pos * 1e-4 + shift) - shift + shift, nor, [1.5, 0.05, 1e4, 1e4, 1.2])
+    found = _sections(stance)
+    assert all(isinstance(R, SolverError) for R in found.values()), found
+    for m in ("shadow", "projection"):
+        assert "ill-conditioned" in str(found[m]), (m, found[m])
 
 @pytest.mark.parametrize("kind", KINDS)
 @settings(FUZZ, max_examples=3)

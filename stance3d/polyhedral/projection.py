@@ -43,6 +43,11 @@ MAX_LPS = 5000
 TWO_PI = 2.0 * np.pi
 ANGLE_TOL = 1e-12  # rad: rays closer than this to half a turn apart count as opposite
 REL_FLOOR = 1e-12  # far from the origin the loop stops at this gap relative to the coordinates
+# a recession ray's gain across a line (per unit weight, relative to the scale) between these is
+# neither clearly the rounding of a line (<= 1e-9, the rule) nor clearly a ray: HiGHS's optima of
+# that LP differed by a factor 3.6 (3.9e-10 and 1.4e-9 for one direction of 0.1 mm contacts 1 km
+# out), so the shadow and the projection raise (that spread on each side of the rule, empirical)
+AMBIGUOUS = (1e-9 / 3, 3e-9)
 
 
 class _Solver:
@@ -131,6 +136,8 @@ def halfplanes_polygon(normals: np.ndarray, offsets: np.ndarray, points: np.ndar
                 m = np.sign(N[i] @ n) * n
                 c[i] = c[i] + (m - N[i]) @ pin
                 N[i] = m
+    if len(N) == 2:  # a line's two sides, found by separate LPs (as in _wide)
+        N, c = line_halfplanes(N, c, max(1.0, float(np.abs(points - centre).max(initial=0.0))))
     return ConvexPolygon.from_halfplanes(N, c).translated(centre + offset)
 
 
@@ -284,7 +291,13 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
         # nor when the best ray gains at most 1e-9 of the scale along u (per unit weight, as
         # shadow._unbounded_ray): a ray 3e-11 long in a unit problem (0.1 mm contacts 1e6 m
         # out, moved back) is the rounding of the line's, whatever its direction
-        if val > zero and val > 1e-9 * max(float(np.linalg.norm(q)), solver.scale):
+        gain = val / max(float(np.linalg.norm(q)), solver.scale)
+        if AMBIGUOUS[0] < gain < AMBIGUOUS[1]:
+            raise SolverError(f"the section's recession rays gain {gain:.1e} of its scale across a line, "
+                              "within a factor 3 of the 1e-9 rule that tells a line from a half-plane, "
+                              "where HiGHS's tolerances decide: ill-conditioned (contacts collinear only to "
+                              "about 1e-9 of their size?)", "ill-conditioned", "projection")
+        if val > zero and gain > 1e-9:
             continue
         status, y, h = solver.support(solver.section, u)
         if status == "unbounded":
@@ -311,19 +324,21 @@ def _wide(solver: _Solver, rays: list[np.ndarray], offset: np.ndarray) -> tuple[
 def line_halfplanes(normals: np.ndarray, offsets: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
     """The two half-planes ``normals . y <= offsets`` ``(2, 2)``, ``(2,)`` found across a
     recession line (opposite normals to rounding) as one exact line when their offsets
-    overlap by at most 1e-12 of ``size`` (the points' magnitude, at least 1): then the second
-    normal is exactly minus the first and the offsets are exactly opposite (their mean line).
+    overlap, or leave a strip between them, of at most 1e-12 of ``size`` (the points'
+    magnitude, at least 1): then the second normal is exactly minus the first and the offsets
+    are exactly opposite (their mean line), which stay so when the line is moved.
 
     The two supports come from separate LPs, whose optima (any point of the line, HiGHS's
     polished far along it) lie on it only to rounding: a 1 m line section gave offsets
     overlapping by 3.7e-13 m, an empty strip within the intersection's tolerance, which
-    scaled by 1000 is beyond it. A wider overlap is no rounding and is left as it is (the
-    intersection then finds it empty); a strip of any width is left as it is."""
+    scaled by 1000 is beyond it; a 1e6 m stance's line, a strip 1.9e-16 wide in units of its
+    size, overlapped by 7.5e-11 m once moved back to the world (its normals opposite only to
+    rounding), beyond the intersection's tolerance of its 1e-10 m offsets. A wider overlap or
+    strip is left as it is (the intersection finds the former empty)."""
     N, c = np.array(normals, float), np.array(offsets, float)
     if len(N) != 2 or float(N[0] @ N[1]) > -1.0 + 1e-12:
         return N, c
-    overlap = -(c[0] + c[1])
-    if overlap <= 0.0 or overlap > 1e-12 * max(1.0, size):
+    if abs(c[0] + c[1]) > 1e-12 * max(1.0, size):
         return N, c
     mid = 0.5 * (c[0] - c[1])
     return np.array([N[0], -N[0]]), np.array([mid, -mid])

@@ -27,7 +27,7 @@ from stance2d import lp
 from stance2d.errors import SolverError
 
 from . import simplex as _simplex
-from .projection import across_support, line_halfplanes
+from .projection import AMBIGUOUS, across_support, line_halfplanes
 
 TWO_PI = 2.0 * np.pi
 CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
@@ -268,7 +268,13 @@ def _unbounded_ray(A, b, L) -> np.ndarray | None:
     if res.status != 0:
         raise SolverError(f"shadow: no recession ray found ({res.message})", res.status, "HiGHS")
     scale = max(1.0, float(np.abs(A).max(initial=0.0)), float(np.abs(L).max(initial=0.0)))
-    if float(L[0] @ res.x) <= 1e-9 * scale:
+    gain = float(L[0] @ res.x)
+    if AMBIGUOUS[0] * scale < gain < AMBIGUOUS[1] * scale:
+        raise SolverError(f"the section's recession rays gain {gain / scale:.1e} of its scale across "
+                          "a line, within a factor 3 of the 1e-9 rule that tells a line from a "
+                          "half-plane, where HiGHS's tolerances decide: ill-conditioned (contacts "
+                          "collinear only to about 1e-9 of their size?)", "ill-conditioned", "shadow")
+    if gain <= 1e-9 * scale:
         return None
     ray = L @ res.x
     return ray / np.linalg.norm(ray)
