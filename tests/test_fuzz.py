@@ -421,6 +421,70 @@ _SLIVER = _SLIVER_A + np.array([0.0, -1.0, -2 / 3, 1.0, 2 / 3])[:, None] * (_SLI
 _SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
                             ((0.0, -180.0), (10.0, 90.0), (10.0, 0.0), (10.0, 0.0), (0.0, -180.0))])
 
+# three contacts on a 1 m line 1 km away (moved back: collinear to 1e-13 m), cones of mu 1000: the
+# shadow's LP across the line was unbounded only by rounding, its ray cone's best point 4e-19 long,
+# which normalised pointed anywhere (a noise ray), and the line became a half-plane
+_NOISE_A, _NOISE_B = np.array([0.088, 0.147, -0.131]), np.array([-0.21, 0.111, 0.088])
+_NOISE = _NOISE_A + np.array([-2 / 3, -2 / 3, 0.0])[:, None] * (_NOISE_B - _NOISE_A)
+_NOISE_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 0.0), (10.0, 3.0), (1.0, 0.0))])
+
+# the same line with other normals: the shadow's two supports across the line came from separate
+# LPs and overlapped by 3.7e-13 m (a line within the intersection's 1e-12 tolerance), an empty
+# strip once the section is scaled by 1000 (the suite's scaling check re-intersects its lines)
+_OVERLAP_A = np.array([0.436, 0.147, -0.131])
+_OVERLAP = _OVERLAP_A + np.array([-2 / 3, 1 / 3, 0.0])[:, None] * (_NOISE_B - _OVERLAP_A)
+_OVERLAP_NORMALS = np.array([unit_normal(a, b) for a, b in ((1.0, -4.0), (10.0, -90.0), (1.0, -124.0))])
+
+# and again: the 1000 m stance's line (solved in units of 256 m) had offsets overlapping by 1.7e-10
+# m, beyond ConvexPolygon.distance's 1e-12 of its 135 m offsets, so no foot on either line was in
+# the set and the distance from its own anchors was infinite
+_FAR_FEET = _NOISE_A + np.array([-2 / 3, 1 / 3, 0.0])[:, None] * (_NOISE_B - _NOISE_A)
+_FAR_FEET_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 0.0), (10.0, 3.0), (1.0, -124.0))])
+
+# four contacts 0.1 mm apart 1e6 m out (moved back: collinear to 1e-10 m): the projection's ray LP
+# across the line found a ray 3e-11 long in the unit problem, whose direction is noise, and the
+# line became a half-plane (the oracle refuses points off the line on either side)
+_TINY_A, _TINY_B = np.array([0.107, -0.042, -0.465]), np.array([0.439, 0.38, -0.224])
+_TINY = _TINY_A + np.array([1 / 3, -2 / 3, 0.0, -2 / 3])[:, None] * (_TINY_B - _TINY_A)
+_TINY_NORMALS = np.array([unit_normal(a, b) for a, b in ((20.0, 90.0), (90.0, 90.0), (135.0, 0.0),
+                                                         (0.6, -159.0))])
+
+# five contacts 0.1 mm apart 1 km out (moved back: collinear to 1e-9 of their size): HiGHS found the
+# LPs of the line's normals unbounded, cdd's line failed vertex enumeration's check, and the exact
+# double description of the rounded input, the whole plane, passed it in its place
+_PLANE_A, _PLANE_B = np.array([-0.196, -0.292, 0.0]), np.array([0.177, -0.287, 0.0])
+_PLANE = _PLANE_A + np.array([2 / 3, -2 / 3, 1.0, 1.0, -2 / 3])[:, None] * (_PLANE_B - _PLANE_A)
+_PLANE_NORMALS = np.array([unit_normal(a, b) for a, b in ((52.1, -90.0), (169.3, -118.0), (0.0, 180.0),
+                                                          (135.0, -90.0), (85.0, 90.0))])
+_PLANE_MU = np.array([1e3, 0.3730196703104454, 0.05, 1.7621282408660186, 1e3])
+
+# five collinear contacts 1 m long 1e6 m out (moved back: collinear to 1e-10 m): a 9 cm segment
+# section, a sliver 1e-11 m wide to the shadow, whose corners dropped its far end (a sliver's end
+# turns back, with a sine as small as a flat vertex's) and kept 2.5 mm of it; then its vertices
+# 60 um apart, 3e-11 of its size off their neighbours' line, left a sliver whose edge lines
+# intersected again are unbounded
+_SEG_A, _SEG_B = np.array([-0.274, 0.1, -0.337]), np.array([-0.052, -0.274, -0.337])
+_SEG = _SEG_A + np.array([2 / 3, 2 / 3, -2 / 3, 0.0, 0.0])[:, None] * (_SEG_B - _SEG_A)
+_SEG_NORMALS = np.array([unit_normal(a, b) for a, b in ((30.0, 3.0), (2.3, 175.0), (85.0, 97.0),
+                                                        (52.2, 175.0), (88.1, 97.0))])
+
+# four contacts 0.1 mm apart 1 km out (collinear to 1e-9 of their size): the shadow's rays were
+# 4.3e-9 rad from opposite, a wedge by its angles (the sweep then a half-plane), a line by their
+# gain across it (5e-10 of the scale), the projection's test; the shadow now defers to it
+_EDGE_A, _EDGE_B = np.array([0.165, 0.151, -0.002]), np.array([0.349, 0.5, 0.0])
+_EDGE = _EDGE_A + np.array([-1 / 3, -2 / 3, -2 / 3, 2 / 3])[:, None] * (_EDGE_B - _EDGE_A)
+_EDGE_NORMALS = np.array([unit_normal(a, b) for a, b in ((122.8, 180.0), (177.7, -22.0), (85.0, -24.0),
+                                                         (90.0, 90.0))])
+
+# three contacts on a line 1000 km long at the origin: the line section, a strip 1.9e-16 wide in
+# units of its size, was moved back to the world with normals opposite only to rounding, and its
+# offsets (1e-10 m: the line passes near the origin) overlapped by 7.5e-11 m, which intersecting
+# its half-planes again calls empty
+_MEGA_A = np.array([0.128, -0.029, 0.336])
+_MEGA = _MEGA_A + np.array([0.0, 0.0, -2 / 3, 0.0])[:, None] * (np.array([0.0, 0.0, 0.336]) - _MEGA_A)
+_MEGA_NORMALS = np.array([unit_normal(a, b) for a, b in ((0.0, 180.0), (0.0, 180.0), (79.5, 180.0),
+                                                         (85.5, 90.0))])
+
 
 @settings(FUZZ, max_examples=50)
 @example(case=("collinear", _LINE, np.tile([0.0, 0.0, 1.0], (3, 1)), np.zeros(3)), size=1e-4, offset=1e3,
@@ -449,6 +513,25 @@ _SLIVER_NORMALS = np.array([unit_normal(a, b) for a, b in
 @example(case=("walls", np.array([[-0.5, 0.0, 0.5], [0.5, 0.0, 0.5]]),
                np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]), np.full(2, 0.7614145728618145)), size=1e6,
          offset=1.0, direction=(0.6, -0.8, 0.0), factor=1e-3)  # walls 1000 km apart: a line anchored by them
+@example(case=("collinear", _NOISE, _NOISE_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a line, not a half-plane (a noise ray)
+@example(case=("collinear", _OVERLAP, _OVERLAP_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a line, also scaled by 1000
+@example(case=("collinear", _TINY, _TINY_NORMALS, np.array([0.5651722863477128, 1e4, 1.2, 1e4])), size=1e-4,
+         offset=1e6, direction=(1.0, 0.0, 0.0), factor=10.0)  # a line, not a half-plane (projection)
+@example(case=("collinear", _PLANE, _PLANE_NORMALS, _PLANE_MU), size=1e-4, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=10.0)  # a line, not the plane (vertex enumeration)
+@example(case=("collinear", _SEG, _SEG_NORMALS, np.full(5, 0.25)), size=1.0, offset=1e6,
+         direction=(0.6, -0.8, 0.0), factor=1e-3)  # the whole segment, as a segment
+@example(case=("collinear", _EDGE, _EDGE_NORMALS, np.full(4, 0.896696657015516)), size=1e-4, offset=1e3,
+         direction=(0.48, 0.64, 0.6), factor=10.0)  # a line, not a half-plane (nearly opposite rays)
+@example(case=("random", np.array([[0.25, 0.449, 0.0], [0.002, 0.449, 0.325]]),
+               np.array([unit_normal(89.0, -90.0), unit_normal(60.0, 0.0)]), np.array([0.0, 1e4])), size=1e-4,
+         offset=1.0, direction=(0.48, 0.64, 0.6), factor=1e3)  # a point, not empty (phase 1's tolerance)
+@example(case=("collinear", _MEGA, _MEGA_NORMALS, np.full(4, 1e3)), size=1e6, offset=0.0,
+         direction=(1.0, 0.0, 0.0), factor=1e-3)  # a line that stays one moved to the world
+@example(case=("collinear", _FAR_FEET, _FAR_FEET_NORMALS, np.full(3, 1000.0)), size=1.0, offset=1e3,
+         direction=(0.6, -0.8, 0.0), factor=1e3)  # a finite distance along a line
 @given(case=unit_stances3(), size=st.sampled_from(SIZES), offset=st.sampled_from(OFFSETS),
        direction=st.sampled_from([(1.0, 0.0, 0.0), (0.6, -0.8, 0.0), (0.48, 0.64, 0.6)]),
        factor=st.sampled_from([1e-3, 0.1, 10.0, 1e3]))
@@ -457,6 +540,23 @@ def test_degenerate_stances_polyhedral(case, size, offset, direction, factor):
     section and scaling it scales its section; the oracle agrees inside and outside."""
     _check_polyhedral(case, size, offset, direction, factor)
 
+
+def test_collinear_only_to_the_rule_is_an_ill_conditioned_error():
+    """Five contacts 0.1 mm apart 1 km out (a draw of the collinear fuzz, moved there: collinear to
+    about 1e-9 of their size). Their recession rays gain 4e-10 to 3e-9 of the scale across their
+    line, at the 1e-9 rule that tells a line from a half-plane, where HiGHS's optima of one LP
+    differed by a factor 3.6: the shadow reported the plane, the projection a half-plane (and
+    vertex enumeration failed its check). Every method now raises a named SolverError."""
+    a, b = np.array([0.414, 0.14, 0.308]), np.array([0.5, 0.236, 0.195])
+    pos = a + np.array([-1.0, -1.0, -1.0, -2 / 3, 0.0])[:, None] * (b - a)
+    nor = np.array([unit_normal(t, z) for t, z in ((100.0, -54.0), (85.0, -98.0), (132.5, -90.0),
+                                                   (100.0, 90.0), (33.6, 90.0))])
+    shift = 1e3 * np.array([0.48, 0.64, 0.6])
+    stance = s3.Stance.from_arrays((pos * 1e-4 + shift) - shift + shift, nor, [1.5, 0.05, 1e4, 1e4, 1.2])
+    found = _sections(stance)
+    assert all(isinstance(R, SolverError) for R in found.values()), found
+    for m in ("shadow", "projection"):
+        assert "ill-conditioned" in str(found[m]), (m, found[m])
 
 @pytest.mark.parametrize("kind", KINDS)
 @settings(FUZZ, max_examples=3)

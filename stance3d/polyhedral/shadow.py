@@ -27,7 +27,7 @@ from stance2d import lp
 from stance2d.errors import SolverError
 
 from . import simplex as _simplex
-from .projection import across_support
+from .projection import AMBIGUOUS, across_support, line_halfplanes
 
 TWO_PI = 2.0 * np.pi
 CERT_TOL = 1e-9  # primal and dual violations a certified basis may show (relative to scale)
@@ -83,7 +83,14 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> li
             # the kernel compacted the certified vertices to the front (count in info[s, 2])
             out.append(Shadow("bounded", fv[s, :nb[s]], z2, z0, z2, int(info[s, 3]), float(worst[s])))
         elif code == "empty":
-            out.append(_empty())
+            # phase 1's residual against a fixed tolerance can call a point section empty (two
+            # contacts 0.1 m apart, one frictionless, whose only balancing forces are one vertex
+            # of lambda): HiGHS, with its own tolerances, confirms it, or the caller falls back
+            if lp.solve(np.zeros(A.shape[2]), A[s], b[s]).status == 2:
+                out.append(_empty())
+            else:
+                out.append(_failed("phase 1 found no balancing forces but HiGHS does", int(info[s, 3]),
+                                   np.inf))
         elif code == "unbounded_start":
             try:
                 out.append(_unbounded_start(A[s], b[s], L[s]))
@@ -96,6 +103,10 @@ def shadow(A: np.ndarray, b: np.ndarray, L: np.ndarray, wide: bool = True) -> li
                 out.append(_wide_cone(A[s], b[s], L[s], _end_angles(ends[s])))
             except SolverError as exc:
                 out.append(_failed(str(exc), int(info[s, 3]), np.inf))
+        elif wide and _nearly_opposite(_end_angles(ends[s])):
+            out.append(_failed("the sweep's end rays are within 1e-6 rad of opposite but not 1e-9: a "
+                               "wedge, a half-plane or a line, as rays leaning across it gain more or less "
+                               "than 1e-9 of the scale (the projection's test)", int(info[s, 3]), np.inf))
         else:
             kf, kb = fk[s, :nf[s]], bk[s, :nb[s]]
             res = _finish("unbounded", fv[s, :nf[s]][kf], fa[s, :nf[s]][kf], bv[s, :nb[s]][kb],
@@ -115,6 +126,21 @@ def _opposite_ends(ends: np.ndarray) -> bool:
     """Whether an unbounded sweep's end rays span half a turn (to 1e-9 rad, as
     :func:`_opposite_of_cone`): the section is a half-plane, a strip or a line, not a wedge."""
     return _opposite_of_cone(_end_angles(ends)) is None
+
+
+def _nearly_opposite(ang: np.ndarray) -> bool:
+    """Whether rays at angles ``ang`` span half a turn to within 1e-6 rad, but not to 1e-9 (the
+    width :func:`_opposite_of_cone` calls half a turn). Such a cone is a wedge by the angles,
+    but a line or half-plane by the rays' gain across it (at most 1e-9 of the scale, the rule
+    of :func:`_unbounded_ray` and the projection's, for rays longer than 1e-3 of it): 0.1 mm
+    contacts 1 km out (collinear to 1e-9 of their size) gave end rays 4.3e-9 rad from opposite,
+    and the sweep a half-plane where the projection and the oracle find the line. The caller
+    falls back to the projection, whose recession test decides."""
+    if len(ang) == 0:
+        return False
+    a = np.sort(np.mod(ang, TWO_PI))
+    width = TWO_PI - np.max(np.diff(np.append(a, a[0] + TWO_PI)))
+    return bool(np.pi - 1e-6 <= width < np.pi - 1e-9)
 
 
 def _not_recession(A: np.ndarray, L: np.ndarray, rays: np.ndarray) -> np.ndarray | None:
@@ -212,21 +238,44 @@ def _unbounded_start(A, b, L) -> Shadow:
         res = _rotated(A, b, L, theta)
         if res.status != "unbounded_start":
             return res
+        if not len(res.rays):
+            # unbounded at theta only by the rounding of a recession line across it: the sweep
+            # cannot start there, and the caller falls back to the projection (its own 1e-9 rule)
+            raise SolverError(f"the LP at {theta:.6f} rad is unbounded only to rounding (a recession "
+                              "line across it): no direction to start the sweep from", 4, "shadow")
         rays.append(res.rays[0])
         ang = np.arctan2([r[1] for r in rays], [r[0] for r in rays])
+        if _nearly_opposite(ang):
+            raise SolverError("the rays found are within 1e-6 rad of opposite but not 1e-9 (see "
+                              "_nearly_opposite): the projection decides", 4, "shadow")
         theta = _opposite_of_cone(ang)
         if theta is None:
             return _wide_cone(A, b, L, ang)
     raise SolverError("could not find a bounded direction", 4, "shadow")
 
 
-def _unbounded_ray(A, b, L) -> np.ndarray:
+def _unbounded_ray(A, b, L) -> np.ndarray | None:
     """A recession ray of the projection along which ``L[0] . lambda`` grows without bound:
-    the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``."""
+    the LP ``max L[0] lambda`` is solved by HiGHS on the ray cone ``{A d = 0, d >= 0, sum d = 1}``.
+
+    ``None`` when the best such ray gains at most 1e-9 of the problem's scale along ``L[0]``
+    (the 1e-9 rule of :func:`_across_line`): the kernel found the LP unbounded only by the
+    rounding of a recession line perpendicular to ``L[0]``. Normalised, that ray (4e-19 long
+    for three collinear contacts 1 km away) pointed anywhere, and a line section became the
+    half-plane on one side of it."""
     rows, m = A.shape
     res = lp.solve(-L[0], np.vstack([A, np.ones((1, m))]), np.append(np.zeros(rows), 1.0))
     if res.status != 0:
         raise SolverError(f"shadow: no recession ray found ({res.message})", res.status, "HiGHS")
+    scale = max(1.0, float(np.abs(A).max(initial=0.0)), float(np.abs(L).max(initial=0.0)))
+    gain = float(L[0] @ res.x)
+    if AMBIGUOUS[0] * scale < gain < AMBIGUOUS[1] * scale:
+        raise SolverError(f"the section's recession rays gain {gain / scale:.1e} of its scale across "
+                          "a line, within a factor 3 of the 1e-9 rule that tells a line from a "
+                          "half-plane, where HiGHS's tolerances decide: ill-conditioned (contacts "
+                          "collinear only to about 1e-9 of their size?)", "ill-conditioned", "shadow")
+    if gain <= 1e-9 * scale:
+        return None
     ray = L @ res.x
     return ray / np.linalg.norm(ray)
 
@@ -234,15 +283,17 @@ def _unbounded_ray(A, b, L) -> np.ndarray:
 def _rotated(A, b, L, theta):
     """Shadow of the problem seen in a frame turned by ``theta`` (so its theta = 0 is the
     world's ``theta``), mapped back to world coordinates; ``status="unbounded_start"`` with a
-    world ray in ``rays[0]`` when the LP is unbounded there too."""
+    world ray in ``rays[0]`` when the LP is unbounded there too, or with no ray when it is
+    unbounded only to rounding (:func:`_unbounded_ray` returned ``None``)."""
     c, s = np.cos(theta), np.sin(theta)
     R = np.array([[c, s], [-s, c]])  # world -> rotated
     RL = R @ L
     S1 = _solve_raw(A, b, RL)
     if S1 == 2:
-        ray = R.T @ _unbounded_ray(A, b, RL)
+        ray = _unbounded_ray(A, b, RL)
         z = np.zeros((0, 2))
-        return Shadow("unbounded_start", z, z, np.zeros(0), ray[None], 0, 0.0)
+        rays = z if ray is None else (R.T @ ray)[None]
+        return Shadow("unbounded_start", z, z, np.zeros(0), rays, 0, 0.0)
     res = shadow(A[None], b[None], RL[None], wide=False)[0]
     return Shadow(res.status, res.vertices @ R, res.normals @ R, res.supports, res.rays @ R,
                   res.pivots, res.certificate)
@@ -314,7 +365,10 @@ def _wide_cone(A, b, L, ang) -> Shadow:
             return res
         n = np.array([np.cos(theta), np.sin(theta)])
         if res.status == "unbounded_start":
-            v = _across_line(A, b, L, n, res.rays[0])
+            # no ray: unbounded along n only to rounding, i.e. along the cone's own boundary ray
+            # (perpendicular to n), which _across_line takes as such
+            ray = res.rays[0] if len(res.rays) else np.array([np.cos(start), np.sin(start)])
+            v = _across_line(A, b, L, n, ray)
             if v is None:
                 continue
         else:
@@ -325,4 +379,6 @@ def _wide_cone(A, b, L, ang) -> Shadow:
     z = np.zeros((0, 2))
     if not normals:
         return Shadow("plane", z, z, np.zeros(0), z, 0, 0.0)
-    return Shadow("unbounded", np.array(verts), np.array(normals), np.array(supports), z, 0, 0.0)
+    normals, supports = line_halfplanes(np.array(normals), np.array(supports),
+                                        float(np.abs(np.array(verts)).max()))
+    return Shadow("unbounded", np.array(verts), normals, supports, z, 0, 0.0)
