@@ -485,17 +485,15 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     # np.full signature is one more numba implementation to compile on a first call); the
     # vectors are rows of three arrays (a row of a C array is a C vector, the same type), since
     # each allocation costs about as much as a small basis's solve
-    fw = np.zeros((11, rows))
+    fw = np.zeros((12, rows))
     rhs, cb0, cb1, x, y0, y1 = fw[0], fw[1], fw[2], fw[3], fw[4], fw[5]
     vr, xr, vr1, xr1 = fw[6], fw[7], fw[8], fw[9]
-    acc_r = fw[10]  # per-row sums of the sparse column passes
-    iw = np.zeros((6, rows), dtype=np.int64)
+    acc_r, res_r = fw[10], fw[11]  # per-row sums of the sparse column passes; the residual
+    iw = np.zeros((4, rows), dtype=np.int64)
     piv = iw[0]
-    covered = iw[1]  # 0/1 flags (see solve_batch's inb)
-    ucol = iw[2]  # the basis position of the unit column on a covered row
-    ridx = iw[3]  # the uncovered rows
-    cidx = iw[4]  # the basis positions of the other columns
-    rowpos = iw[5]  # an uncovered row's place in the block, else -1
+    covered = iw[1]  # the stamp of the last basis whose unit columns cover the row
+    ridx = iw[2]  # the uncovered rows
+    cidx = iw[3]  # the basis positions of the other columns
     mw = np.zeros((2, m))
     r0, r1 = mw[0], mw[1]
     sA = np.zeros((rows, m))
@@ -507,29 +505,32 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     unit_at = np.zeros(m + rows, dtype=np.int64)
     colptr = np.zeros(m + 1, dtype=np.int64)
     nzrow = np.zeros(rows * m, dtype=np.int64)
+    tick = 0
+    # the angle of the last sample and its cosine and sine (NaN: none yet)
+    last_th, last_c, last_s = np.nan, 1.0, 0.0
     for s in range(S):
         status = info[s, 0]
         if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
             continue
         Ap, bp, Lp = A[s], b[s], L[s]
-        scale = 1.0  # as _tableau's
+        scale = 1.0  # as _tableau's (a maximum: the same in any order)
         for i in range(rows):
-            sg = -1.0 if bp[i] < 0 else 1.0
+            cb0[i] = -1.0 if bp[i] < 0 else 1.0  # (the row signs, in a work vector set later)
             rhs[i] = abs(bp[i])
-            for j in range(m):
-                scale = max(scale, abs(Ap[i, j]))
-                sA[i, j] = sg * Ap[i, j]
-        for j in range(m):
-            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
         # sA by compressed columns, and the row of each unit column of [sA | I] (a force limit's
         # slack, an artificial; one entry, exactly 1), else -1: a basis's unit columns solve for
         # themselves, so only the square block of its other columns and uncovered rows is
-        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28)
+        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28); one pass builds
+        # sA, its compressed columns and the scale
         nnz = 0
         for j in range(m):
             colptr[j] = nnz
+            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
             for i in range(rows):
-                if sA[i, j] != 0.0:  # (NaN too: kept, as a dense product would keep it)
+                scale = max(scale, abs(Ap[i, j]))
+                v = cb0[i] * Ap[i, j]
+                sA[i, j] = v
+                if v != 0.0:  # (NaN too: kept, as a dense product would keep it)
                     nzrow[nnz] = i
                     nnz += 1
             one = nnz - colptr[j] == 1 and sA[nzrow[nnz - 1], j] == 1.0
@@ -555,8 +556,10 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             for k in range(count):
                 if not keep[k]:
                     continue  # its vertex is never used
-                for i in range(rows):
-                    covered[i] = False
+                # (a basis's rows covered by its unit columns are marked with a stamp of its own,
+                # a count of the bases certified in this call, so that no loop clears the marks)
+                tick += 1
+                stamp = tick
                 nc = 0
                 singular = False
                 for q in range(rows):
@@ -564,11 +567,10 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     if u < 0:
                         cidx[nc] = q
                         nc += 1
-                    elif covered[u]:
+                    elif covered[u] == stamp:
                         singular = True  # two unit columns on one row
                     else:
-                        covered[u] = True
-                        ucol[u] = q
+                        covered[u] = stamp
                 # the basis's other columns (structural: an artificial is a unit column) are read
                 # from sA, its unit columns never stored, only their rows: a quadruped's 28 x 28
                 # basis is mostly slacks. Every sum below runs over a column's non-zero rows only,
@@ -576,11 +578,11 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # finite, checked), which leaves a sum's value as it was
                 nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
                 for i in range(rows):
-                    if covered[i]:
-                        rowpos[i] = -1
-                    else:
+                    # (and the two accumulators of the primal below set up in the same pass)
+                    acc_r[i] = rhs[i]
+                    res_r[i] = -rhs[i]
+                    if covered[i] != stamp:
                         ridx[nr] = i
-                        rowpos[i] = nr
                         nr += 1
                 if not singular and nr == nc:
                     for a in range(nr):
@@ -606,61 +608,50 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # from its own row
                 for c in range(nc):
                     x[cidx[c]] = xr[c]
-                for i in range(rows):
-                    acc_r[i] = rhs[i]
-                for c in range(nc):
                     j = bases[k, cidx[c]]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
-                        if covered[i]:
+                        if covered[i] == stamp:
                             acc_r[i] -= sA[i, j] * xr[c]
-                for q in range(rows):
-                    u = unit_at[bases[k, q]]
-                    if u >= 0:
-                        x[q] = acc_r[u]
+                # one pass over the basis positions, in their order: each unit column's value
+                # from its row, the vertex L x, the primal bound -x, the residual B x - rhs as a
+                # dense product would sum it (a unit column adds its x on its own row and an exact
+                # zero elsewhere), the basic costs, and a unit column's dual (it fixes y_u)
                 v0 = 0.0
                 v1 = 0.0
                 for q in range(rows):
                     j = bases[k, q]
-                    if j < m:
-                        v0 += Lp[0, j] * x[q]
-                        v1 += Lp[1, j] * x[q]
-                verts[k, 0] = v0
-                verts[k, 1] = v1
-                for q in range(rows):
-                    worst = max(worst, -x[q])
-                # B x - rhs in the order of the basis positions, as a dense product would sum it
-                # (a unit column adds its x on its own row and an exact zero elsewhere)
-                for i in range(rows):
-                    acc_r[i] = -rhs[i]
-                for q in range(rows):
-                    j = bases[k, q]
                     u = unit_at[j]
                     if u >= 0:
-                        acc_r[u] += x[q]
+                        x[q] = acc_r[u]
+                    xq = x[q]
+                    if j < m:
+                        v0 += Lp[0, j] * xq
+                        v1 += Lp[1, j] * xq
+                        cb0[q] = Lp[0, j]
+                        cb1[q] = Lp[1, j]
+                    else:
+                        cb0[q] = 0.0
+                        cb1[q] = 0.0
+                    worst = max(worst, -xq)
+                    if u >= 0:
+                        res_r[u] += xq
+                        y0[u] = cb0[q]
+                        y1[u] = cb1[q]
                     else:
                         for e in range(colptr[j], colptr[j + 1]):
                             i = nzrow[e]
-                            acc_r[i] += sA[i, j] * x[q]
-                for i in range(rows):
-                    worst = max(worst, abs(acc_r[i]))
-                for q in range(rows):
-                    j = bases[k, q]
-                    cb0[q] = Lp[0, j] if j < m else 0.0
-                    cb1[q] = Lp[1, j] if j < m else 0.0
-                # dual: a unit column at row u fixes y_u; the block's transpose gives the rest
-                for q in range(rows):
-                    u = unit_at[bases[k, q]]
-                    if u >= 0:
-                        y0[u] = cb0[q]
-                        y1[u] = cb1[q]
+                            res_r[i] += sA[i, j] * xq
+                verts[k, 0] = v0
+                verts[k, 1] = v1
+                # dual: the block's transpose gives the duals of the uncovered rows
                 for c in range(nc):  # (both objectives' duals in one pass)
                     acc = cb0[cidx[c]]
                     acd = cb1[cidx[c]]
                     j = bases[k, cidx[c]]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
-                        if covered[i]:
+                        if covered[i] == stamp:
                             acc -= sA[i, j] * y0[i]
                             acd -= sA[i, j] * y1[i]
                     vr[c] = acc
@@ -672,11 +663,18 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     y1[ridx[a]] = xr1[a]
                     if not (np.isfinite(xr[a]) and np.isfinite(xr1[a])):
                         worst = np.inf  # (max() would pass over a NaN reduced cost)
-                nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
+                # one pass over the rows: the residual's bound, the rows with a non-zero dual (a
+                # slack in the basis has none) and the dual bound y . b
+                nz = 0
+                yb0 = 0.0
+                yb1 = 0.0
                 for i in range(rows):
+                    worst = max(worst, abs(res_r[i]))
                     if y0[i] != 0.0 or y1[i] != 0.0:
                         ridx[nz] = i
                         nz += 1
+                    yb0 += y0[i] * rhs[i]
+                    yb1 += y1[i] * rhs[i]
                 for j in range(m):
                     u = unit_at[j]
                     if u >= 0:  # a unit column (a limit's slack): its one entry, the others exact zeros
@@ -691,11 +689,6 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         a1 -= y1[i] * sA[i, j]
                     r0[j] = a0
                     r1[j] = a1
-                yb0 = 0.0
-                yb1 = 0.0
-                for i in range(rows):
-                    yb0 += y0[i] * rhs[i]
-                    yb1 += y1[i] * rhs[i]
                 # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
                 # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
                 # every quarter turn at most (an arc wider than half a turn is valid only for a point,
@@ -705,8 +698,14 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 pieces = max(1, int(np.ceil((th1 - th0) / (0.5 * np.pi))))
                 for e in range(pieces + 1):
                     th = th0 + (th1 - th0) * e / pieces
-                    c0 = np.cos(th)
-                    c1 = sgn * np.sin(th)
+                    # (an arc's last sample is most often the next basis's first: the same angle,
+                    # whose cosine and sine are then not computed twice)
+                    if th != last_th:
+                        last_th = th
+                        last_c = np.cos(th)
+                        last_s = np.sin(th)
+                    c0 = last_c
+                    c1 = sgn * last_s
                     for j in range(m):
                         worst = max(worst, c0 * r0[j] + c1 * r1[j])
                     # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
