@@ -1,6 +1,10 @@
 """Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.polyhedral.shadow` for the method).
 
-One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows; a batch is a loop over
+One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows (plus one per force
+limit), stored by columns, ``T[column, row]``: a pivot eliminates down whole contiguous columns,
+which the compiler vectorises, where a row-by-row elimination gathered each row's non-basic
+entries one by one (a quadruped's lifted problem: a sixth of the sweep's time); each entry sees
+the same operations either way, so the results are the same bits. A batch is a loop over
 problems inside the compiled code, so a stance costs microseconds, not the ~3 us of each numpy
 call a Python-level pivot would need. Status codes: 0 bounded, 1 infeasible, 2 unbounded at
 ``theta = 0`` (the caller turns the problem and retries), 3 unbounded (two end rays), 4 the
@@ -26,28 +30,42 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 
 
 @kernel()
-def _pivot(T, X, D, basis, inb, r, j, idx):
-    rows, n = T.shape
+def _pivot(T, X, D, basis, inb, r, j, idx, fz):
+    # T is stored by columns, T[column, row] (the module docstring): a column's entries are
+    # contiguous, so the elimination below runs down whole columns
+    n, rows = T.shape
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
     # (the certificate solves from A afresh), so updating them would be a third of the work
     n = n - rows
-    piv = T[r, j]
+    piv = T[j, r]
+    # the multipliers: the entering column's entries on the other rows, saved before any column
+    # changes (0 on row r, which is divided, not eliminated). A row whose multiplier is zero is
+    # left as it is (each column's loop selects its old entry there, never subtracting 0 * p:
+    # that would turn a -0.0 into +0.0), so every entry sees the operations of a row-by-row
+    # elimination that skips such rows, in the same order: the same bits
+    for i in range(rows):
+        fz[i] = T[j, i]
+    fz[r] = 0.0
     if 2 * rows <= n:  # (fixed by the shapes, so for the whole problem)
         for q in range(n):
-            T[r, q] /= piv
+            col = T[q]
+            p = col[r] / piv
+            col[r] = p
+            for i in range(rows):
+                v = col[i]
+                f = fz[i]
+                col[i] = v - f * p if f != 0.0 else v
         X[r] /= piv
+        xr = X[r]
         for i in range(rows):
-            if i != r:
-                f = T[i, j]
-                if f != 0.0:
-                    for q in range(n):
-                        T[i, q] -= f * T[r, q]
-                    X[i] -= f * X[r]
+            f = fz[i]
+            if f != 0.0:
+                X[i] -= f * xr
         for i in range(D.shape[0]):
             f = D[i, j]
             if f != 0.0:
                 for q in range(n):
-                    D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * T[q, r]
     else:
         # most columns basic (a quadruped's lifted problem: 28 of 40): only the non-basic ones
         # and the one leaving are updated, a condensed tableau. A basic column is the unit
@@ -63,30 +81,34 @@ def _pivot(T, X, D, basis, inb, r, j, idx):
                 idx[nn] = q
                 nn += 1
         for e in range(nn):
-            T[r, idx[e]] /= piv
+            col = T[idx[e]]
+            p = col[r] / piv
+            col[r] = p
+            for i in range(rows):
+                v = col[i]
+                f = fz[i]
+                col[i] = v - f * p if f != 0.0 else v
         X[r] /= piv
-        if lv:
-            T[r, leave] = 1.0 / piv
+        xr = X[r]
         for i in range(rows):
-            if i != r:
-                f = T[i, j]
-                if f != 0.0:
-                    for e in range(nn):
-                        q = idx[e]
-                        T[i, q] -= f * T[r, q]
-                    X[i] -= f * X[r]
-                    if lv:
-                        T[i, leave] = 0.0 - f * T[r, leave]
-                elif lv:
-                    T[i, leave] = 0.0
+            f = fz[i]
+            if f != 0.0:
+                X[i] -= f * xr
+        if lv:
+            col = T[leave]
+            p = 1.0 / piv
+            for i in range(rows):
+                f = fz[i]
+                col[i] = 0.0 - f * p if f != 0.0 else 0.0
+            col[r] = p
         for i in range(D.shape[0]):
             f = D[i, j]
             if f != 0.0:
                 for e in range(nn):
                     q = idx[e]
-                    D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * T[q, r]
                 if lv:
-                    D[i, leave] = 0.0 - f * T[r, leave]
+                    D[i, leave] = 0.0 - f * T[leave, r]
             elif lv:
                 D[i, leave] = 0.0
     inb[basis[r]] = False
@@ -101,21 +123,21 @@ def _ratio(T, X, j, basis, bland):
     rule, which cannot cycle)."""
     best = np.inf
     r = -1
-    for i in range(T.shape[0]):
-        a = T[i, j]
+    for i in range(T.shape[1]):
+        a = T[j, i]
         if a > PIVOT_TOL:
             t = max(X[i], 0.0) / a
             if r < 0 or t < best - 1e-12 * (1.0 + best):
                 best = t
                 r = i
             elif t <= best + 1e-12 * (1.0 + best):
-                if (basis[i] < basis[r]) if bland else (a > T[r, j]):
+                if (basis[i] < basis[r]) if bland else (a > T[j, r]):
                     r = i
     return r
 
 
 @kernel()
-def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
+def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx, fz):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
     cap = bases.shape[0]
@@ -175,7 +197,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
             d2 = sgn * D[2, jbest]
             nrm = np.hypot(d1, d2)
             return count, at, d1 / nrm, d2 / nrm, pivots, True
-        _pivot(T, X, D, basis, inb, r, jbest, idx)
+        _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
         pivots += 1
         theta = at
         c0, c1 = np.cos(at), np.sin(at)
@@ -276,13 +298,13 @@ def _lu_solve_t(a, piv, v, w, y, z, n):
 
 
 @kernel()
-def _unit_row(M, j):
-    """The row ``i`` where column ``j`` of ``M`` is the unit vector ``e_i`` (one entry, exactly
-    1), else -1."""
+def _unit_row(T, j):
+    """The row ``i`` where column ``j`` of the column-stored ``T`` (``T[j]`` the column) is the
+    unit vector ``e_i`` (one entry, exactly 1), else -1."""
     row = -1
-    for i in range(M.shape[0]):
-        if M[i, j] != 0.0:
-            if row >= 0 or M[i, j] != 1.0:
+    for i in range(T.shape[1]):
+        if T[j, i] != 0.0:
+            if row >= 0 or T[j, i] != 1.0:
                 return -1
             row = i
     return row
@@ -304,9 +326,9 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
         for j in range(m):
-            T[i, j] = s * A[i, j]
+            T[j, i] = s * A[i, j]
             scale = max(scale, abs(A[i, j]))
-        T[i, m + i] = 1.0
+        T[m + i, i] = 1.0
         X[i] = abs(b[i])
         basis[i] = m + i
         inb[m + i] = True
@@ -326,7 +348,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
         acc = 0.0
         for i in range(rows):
             if basis[i] >= m:  # the phase-1 cost: the artificials still in the basis
-                acc += T[i, j]
+                acc += T[j, i]
         D[0, j] = -acc
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
@@ -335,14 +357,14 @@ def _tableau(A, b, L, T, X, D, basis, inb):
 
 
 @kernel()
-def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
+def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx, fz):
     """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
     structural columns by Dantzig's rule (the most improving column), then by Bland's (the
     first one) once degenerate pivots may be cycling. A column whose ratio test finds no
     leaving row is unbounded; with ``stuck_is_zero`` (phase 1, where that can only be rounding:
     a column that cannot move cannot lower the infeasibility) its cost is zeroed and the loop
     goes on. Returns ``(status, pivots)``: 0 optimal, 1 unbounded, 2 iteration cap."""
-    n = T.shape[1]
+    n = T.shape[0]  # (all columns, artificial ones too: the iteration cap's scale)
     pivots = 0
     for it in range(50 * n):
         jbest = -1
@@ -361,7 +383,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
                 D[row, jbest] = 0.0
                 continue
             return 1, pivots
-        _pivot(T, X, D, basis, inb, r, jbest, idx)
+        _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
         pivots += 1
     return 2, pivots
 
@@ -383,8 +405,10 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     found again (the same arithmetic, so the same tableau), not from a copy of the tableau."""
     S, rows, m = A.shape
     n = m + rows
-    T = np.zeros((rows, n))
-    X = np.zeros(rows)
+    T = np.zeros((n, rows))  # by columns: T[column, row]
+    # the basic values and _pivot's multipliers (rows of one array: C vectors, one allocation)
+    xw = np.zeros((2, rows))
+    X, fz = xw[0], xw[1]
     D = np.zeros((3, n))
     basis = np.zeros(rows, dtype=np.int64)
     # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
@@ -400,7 +424,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise
             # (and _ratio, _pivot) serves both phases: numba compiles a function again for every
             # literal argument value, seconds each on a fresh first call
-            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx)
+            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx, fz)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -421,13 +445,14 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
                 big = 1e-9
                 for j in range(m):
-                    if not inb[j] and abs(T[r, j]) > big:
-                        big = abs(T[r, j])
+                    if not inb[j] and abs(T[j, r]) > big:
+                        big = abs(T[j, r])
                         jbest = j
                 if jbest >= 0:
-                    _pivot(T, X, D, basis, inb, r, jbest, idx)
+                    _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
             # phase 2 at theta = 0: maximise the first row of L
-            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx)
+            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx,
+                                     fz)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -440,7 +465,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 hb, ha, sgn = fb[s], fa[s], 1.0
             else:
                 hb, ha, sgn = bb[s], ba[s], -1.0
-            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx)
+            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx, fz)
             pivots += piv
             info[s, 1 + sweep] = count
             bounded = np.isnan(end)
