@@ -38,7 +38,7 @@ from ..limits import ZERO_ROW, ForceLimits
 from ..problem import _ZERO_TORQUE, Wrench3, _frame_of, _polyhedral, _rows
 from . import section as _section
 from .shadow import CERT_TOL
-from .simplex import certify_batch, solve_batch
+from .simplex import _absmax, certify_batch, solve_batch
 
 _NONE3 = np.zeros((0, 0, 3))  # no explicit generators / no normals (a fixed type: one signature)
 _NONE2 = np.zeros((0, 0))
@@ -190,15 +190,7 @@ def _sections(pos, nor, mu, gens, edges, scale, phase, force, tau, G, h, fnorm):
         solve_batch(QA1, Qb1, QL1, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
         certify_batch(QA1, Qb1, QL1, fb, fa, bb, ba, fv, bv, fk, bk, info, ends)
         # shadow()'s acceptance: bounded, and every basis certified to CERT_TOL of the scale
-        big = 1.0
-        for i in range(rows):
-            for j in range(mm):
-                d = abs(QA[i, j])
-                big = d if d > big else big
-        for i in range(2):
-            for j in range(mm):
-                d = abs(QL[i, j])
-                big = d if d > big else big
+        big = _absmax(QL, _absmax(QA, 1.0))
         worst = ends[0, 6] if math.isfinite(ends[0, 6]) else math.inf
         if info[0, 0] != 0 or not worst <= CERT_TOL * big:
             continue

@@ -313,6 +313,39 @@ def _unit_row(T, j):
 
 
 @kernel()
+def _absmax(M, init):
+    """``max(init, max |M[i, j]|)`` of a 2D array (``init`` not NaN), by four running maxima: one
+    chain of dependent compares costs ~3 ns an entry (a lifted problem's 864 entries: ~3 us,
+    three times a section), four interleaved chains a quarter of that. A maximum is the same
+    whatever the order, and a NaN entry is passed over as ``max(init, nan)`` passes it: the value
+    of the single loop ``s = max(s, abs(M[i, j]))``."""
+    s0 = init
+    s1 = init
+    s2 = init
+    s3 = init
+    n = M.shape[1]
+    for i in range(M.shape[0]):
+        j = 0
+        while j + 4 <= n:
+            v = abs(M[i, j])
+            s0 = v if v > s0 else s0
+            v = abs(M[i, j + 1])
+            s1 = v if v > s1 else s1
+            v = abs(M[i, j + 2])
+            s2 = v if v > s2 else s2
+            v = abs(M[i, j + 3])
+            s3 = v if v > s3 else s3
+            j += 4
+        while j < n:
+            v = abs(M[i, j])
+            s0 = v if v > s0 else s0
+            j += 1
+    a = s1 if s1 > s0 else s0
+    b = s3 if s3 > s2 else s2
+    return b if b > a else a
+
+
+@kernel()
 def _tableau(A, b, L, T, X, D, basis, inb):
     """Phase 1's starting tableau in the work arrays (reused from problem to problem: every entry
     read later is written here): rows signed so that ``b >= 0``, one artificial column per row
@@ -320,14 +353,13 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     reduced costs, the two rows of ``L``). Returns the problem's scale (its largest entry, at
     least 1)."""
     rows, m = A.shape
-    scale = 1.0
+    scale = _absmax(L, _absmax(A, 1.0))
     for j in range(inb.shape[0]):
         inb[j] = False
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
         for j in range(m):
             T[j, i] = s * A[i, j]
-            scale = max(scale, abs(A[i, j]))
         T[m + i, i] = 1.0
         X[i] = abs(b[i])
         basis[i] = m + i
@@ -352,7 +384,6 @@ def _tableau(A, b, L, T, X, D, basis, inb):
         D[0, j] = -acc
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
-        scale = max(scale, abs(L[0, j]), abs(L[1, j]))
     return scale
 
 
@@ -538,7 +569,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
             continue
         Ap, bp, Lp = A[s], b[s], L[s]
-        scale = 1.0  # as _tableau's (a maximum: the same in any order)
+        scale = _absmax(Lp, _absmax(Ap, 1.0))  # as _tableau's
         for i in range(rows):
             cb0[i] = -1.0 if bp[i] < 0 else 1.0  # (the row signs, in a work vector set later)
             rhs[i] = abs(bp[i])
@@ -546,13 +577,11 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
         # slack, an artificial; one entry, exactly 1), else -1: a basis's unit columns solve for
         # themselves, so only the square block of its other columns and uncovered rows is
         # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28); one pass builds
-        # sA, its compressed columns and the scale
+        # sA and its compressed columns
         nnz = 0
         for j in range(m):
             colptr[j] = nnz
-            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
             for i in range(rows):
-                scale = max(scale, abs(Ap[i, j]))
                 v = cb0[i] * Ap[i, j]
                 sA[i, j] = v
                 if v != 0.0:  # (NaN too: kept, as a dense product would keep it)
@@ -731,8 +760,29 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         last_s = np.sin(th)
                     c0 = last_c
                     c1 = sgn * last_s
-                    for j in range(m):
-                        worst = max(worst, c0 * r0[j] + c1 * r1[j])
+                    # (four running maxima, as _absmax: the same value as one)
+                    w0 = worst
+                    w1 = worst
+                    w2 = worst
+                    w3 = worst
+                    j = 0
+                    while j + 4 <= m:
+                        v = c0 * r0[j] + c1 * r1[j]
+                        w0 = v if v > w0 else w0
+                        v = c0 * r0[j + 1] + c1 * r1[j + 1]
+                        w1 = v if v > w1 else w1
+                        v = c0 * r0[j + 2] + c1 * r1[j + 2]
+                        w2 = v if v > w2 else w2
+                        v = c0 * r0[j + 3] + c1 * r1[j + 3]
+                        w3 = v if v > w3 else w3
+                        j += 4
+                    while j < m:
+                        v = c0 * r0[j] + c1 * r1[j]
+                        w0 = v if v > w0 else w0
+                        j += 1
+                    w0 = w1 if w1 > w0 else w0
+                    w2 = w3 if w3 > w2 else w2
+                    worst = w2 if w2 > w0 else w0
                     # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
                     # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
                     worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
