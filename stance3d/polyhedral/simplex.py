@@ -252,11 +252,16 @@ def _lu_solve(a, piv, v, x, n):
         p = piv[c]
         if p != c:
             x[c], x[p] = x[p], x[c]
-    for c in range(n):
-        for i in range(c + 1, n):
+    # forward, row by row: entry i takes its multiples of x[0], ..., x[i - 1] in that order (the
+    # order of a column-by-column elimination, so the same bits), summed in a register rather
+    # than through memory (a store-to-load chain per step: twice the time)
+    for i in range(1, n):
+        acc = x[i]
+        for c in range(i):
             f = a[i, c]
             if f != 0.0:
-                x[i] -= f * x[c]
+                acc -= f * x[c]
+        x[i] = acc
     for c in range(n - 1, -1, -1):
         acc = x[c]
         for q in range(c + 1, n):
