@@ -320,8 +320,9 @@ def _unit_row(T, j):
 @kernel()
 def _absmax(M, init):
     """``max(init, max |M[i, j]|)`` of a 2D array (``init`` not NaN), by four running maxima: one
-    chain of dependent compares costs ~3 ns an entry (a lifted problem's 864 entries: ~3 us,
-    three times a section), four interleaved chains a quarter of that. A maximum is the same
+    chain of dependent compares costs ~3 ns an entry on its own (a lifted problem's 864 entries:
+    ~3 us in a loop of nothing else; inside the tableau's loops, where other work overlaps it, a
+    few tenths of a microsecond), four interleaved chains a quarter of that. A maximum is the same
     whatever the order, and a NaN entry is passed over as ``max(init, nan)`` passes it: the value
     of the single loop ``s = max(s, abs(M[i, j]))``."""
     s0 = init
