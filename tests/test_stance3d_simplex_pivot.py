@@ -1,8 +1,9 @@
-"""The shadow simplex's column-stored tableau (``stance3d.polyhedral.simplex``) pivots bit for bit
-as the row-by-row elimination it replaced: a reference written here in plain Python floats (the
-same IEEE operations, one at a time) on the row-major tableau, for the full and the condensed
-update, with exact zeros among the multipliers and signed zeros in the tableau; and the helpers
-that replaced loops keep their values (the four-way maximum, the row-by-row forward solve)."""
+"""The shadow simplex's pivot (``stance3d.polyhedral.simplex``), on its tableau stored by rows (the
+full update) or by columns (the condensed one), is bit for bit the row-by-row elimination it
+replaced: a reference written here in plain Python floats (the same IEEE operations, one at a
+time) on the row-major tableau, with exact zeros among the multipliers and signed zeros in the
+tableau; and the helpers that replaced loops keep their values (the four-way maximum, the
+row-by-row forward solve)."""
 
 from __future__ import annotations
 
@@ -100,11 +101,15 @@ def test_column_pivot_is_the_row_elimination_bit_for_bit(rows, m):
         T, X, D, basis, inb, r, j = _problem(rng, rows, m)
         ref = [T.copy(), X.copy(), D.copy(), basis.copy(), inb.copy()]
         _reference_pivot(*ref, r, j)
-        # the kernel's tableau is stored by columns: T[column, row]
-        Tc, Xc, Dc, bc, ic = np.ascontiguousarray(T.T), X.copy(), D.copy(), basis.copy(), inb.copy()
+        # the kernel's tableau as solve_batch stores it: by rows, T[row, column], when most
+        # columns are non-basic (the full update), else by columns, T[column, row]
+        Tc = T.copy() if full else np.ascontiguousarray(T.T)
+        Xc, Dc, bc, ic = X.copy(), D.copy(), basis.copy(), inb.copy()
         idx = np.zeros(m + rows, dtype=np.int64)
         fz = np.zeros(rows)
         simplex._pivot(Tc, Xc, Dc, bc, ic, np.int64(r), np.int64(j), idx, fz)
+        if not full:
+            Tc = Tc.T
         # compare the entries the elimination defines: every structural column for the full
         # update; for the condensed one, the non-basic columns and the one that left (a basic
         # column is e_r by definition and never read, so neither update keeps it)
@@ -114,7 +119,7 @@ def test_column_pivot_is_the_row_elimination_bit_for_bit(rows, m):
             cols = np.flatnonzero(ref[4][:m] == 0)
             if basis[r] < m:
                 cols = np.append(cols, basis[r])
-        assert np.array_equal(_bits(Tc.T[:, cols]), _bits(ref[0][:, cols]))
+        assert np.array_equal(_bits(Tc[:, cols]), _bits(ref[0][:, cols]))
         assert np.array_equal(_bits(Xc), _bits(ref[1]))
         assert np.array_equal(_bits(Dc[:, cols]), _bits(ref[2][:, cols]))
         assert np.array_equal(bc, ref[3]) and np.array_equal(ic, ref[4])

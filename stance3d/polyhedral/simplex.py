@@ -1,10 +1,13 @@
 """Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.polyhedral.shadow` for the method).
 
 One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows (plus one per force
-limit), stored by columns, ``T[column, row]``: a pivot eliminates down whole contiguous columns,
-which the compiler vectorises, where a row-by-row elimination gathered each row's non-basic
-entries one by one (a quadruped's lifted problem: a sixth of the sweep's time); each entry sees
-the same operations either way, so the results are the same bits. A batch is a loop over
+limit), stored the way its pivots run along it: by rows, ``T[row, column]``, when most columns
+are non-basic (friction only: a pivot updates 3 rows of 32 entries, each contiguous), by
+columns, ``T[column, row]``, when most are basic (the lifted problems: a pivot updates the ~12
+non-basic columns of 24-28 entries, each contiguous, where by rows it would gather each row's
+non-basic entries one by one: a sixth of a quadruped's sweep). The shapes fix which (``2 rows <=
+m``: by rows; a kernel tells by ``T.shape[0] == rows``); each entry sees the same operations
+either way, so the results are the same bits. A batch is a loop over
 problems inside the compiled code, so a stance costs microseconds, not the ~3 us of each numpy
 call a Python-level pivot would need. Status codes: 0 bounded, 1 infeasible, 2 unbounded at
 ``theta = 0`` (the caller turns the problem and retries), 3 unbounded (two end rays), 4 the
@@ -31,48 +34,51 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 
 @kernel()
 def _pivot(T, X, D, basis, inb, r, j, idx, fz):
-    # T is stored by columns, T[column, row] (the module docstring): a column's entries are
-    # contiguous, so the elimination below runs down whole columns
-    n, rows = T.shape
+    # T is the tableau's flat storage (the module docstring): by rows when most columns are
+    # non-basic (friction only: 4 rows, a row's 32 entries contiguous), by columns when most are
+    # basic (the lifted problems: a column's 24-28 entries contiguous), so that either way the
+    # elimination runs along contiguous memory
+    rows = X.shape[0]
+    full = T.shape[0] == rows  # stored by rows, (rows, columns); else (columns, rows)
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
     # (the certificate solves from A afresh), so updating them would be a third of the work
-    n = n - rows
-    piv = T[j, r]
-    # the multipliers: the entering column's entries on the other rows, saved before any column
-    # changes (0 on row r, which is divided, not eliminated). A row whose multiplier is zero is
-    # left as it is (each column's loop selects its old entry there, never subtracting 0 * p:
-    # that would turn a -0.0 into +0.0), so every entry sees the operations of a row-by-row
-    # elimination that skips such rows, in the same order: the same bits
-    for i in range(rows):
-        fz[i] = T[j, i]
-    fz[r] = 0.0
-    if 2 * rows <= n:  # (fixed by the shapes, so for the whole problem)
+    n = (T.shape[1] if full else T.shape[0]) - rows
+    if full:  # (fixed by the shapes, so for the whole problem)
+        R = T
+        piv = R[r, j]
         for q in range(n):
-            col = T[q]
-            p = col[r] / piv
-            col[r] = p
-            for i in range(rows):
-                v = col[i]
-                f = fz[i]
-                col[i] = v - f * p if f != 0.0 else v
+            R[r, q] /= piv
         X[r] /= piv
-        xr = X[r]
         for i in range(rows):
-            f = fz[i]
-            if f != 0.0:
-                X[i] -= f * xr
+            if i != r:
+                f = R[i, j]
+                if f != 0.0:
+                    for q in range(n):
+                        R[i, q] -= f * R[r, q]
+                    X[i] -= f * X[r]
         for i in range(D.shape[0]):
             f = D[i, j]
             if f != 0.0:
                 for q in range(n):
-                    D[i, q] -= f * T[q, r]
+                    D[i, q] -= f * R[r, q]
     else:
         # most columns basic (a quadruped's lifted problem: 28 of 40): only the non-basic ones
         # and the one leaving are updated, a condensed tableau. A basic column is the unit
         # vector of its row, exactly (x / x = 1 and y - y * 1 = 0 in floating point), and never
         # read while basic, so it is not kept; the leaving column, e_r until now, gets the values
         # the full elimination would give it: 1 / piv on row r, 0 - f (1 / piv) on the others
-        # (the same roundings), and likewise in the cost rows, whose entries are zero there
+        # (the same roundings), and likewise in the cost rows, whose entries are zero there.
+        # Stored by columns, C[column, row]: each column is eliminated down its contiguous
+        # entries (vectorised) with the multipliers of the other rows, saved before any column
+        # changes (0 on row r, which is divided, not eliminated). A row whose multiplier is zero
+        # is left as it is (its old entry selected, never 0 * p subtracted: that would turn a
+        # -0.0 into +0.0), so every entry sees the operations of a row-by-row elimination that
+        # skips such rows, in the same order: the same bits
+        C = T
+        piv = C[j, r]
+        for i in range(rows):
+            fz[i] = C[j, i]
+        fz[r] = 0.0
         leave = basis[r]
         lv = leave < n  # (a leaving artificial's column is never read)
         nn = 0  # the non-basic columns but j, into the work array idx
@@ -81,7 +87,7 @@ def _pivot(T, X, D, basis, inb, r, j, idx, fz):
                 idx[nn] = q
                 nn += 1
         for e in range(nn):
-            col = T[idx[e]]
+            col = C[idx[e]]
             p = col[r] / piv
             col[r] = p
             for i in range(rows):
@@ -95,7 +101,7 @@ def _pivot(T, X, D, basis, inb, r, j, idx, fz):
             if f != 0.0:
                 X[i] -= f * xr
         if lv:
-            col = T[leave]
+            col = C[leave]
             p = 1.0 / piv
             for i in range(rows):
                 f = fz[i]
@@ -106,9 +112,9 @@ def _pivot(T, X, D, basis, inb, r, j, idx, fz):
             if f != 0.0:
                 for e in range(nn):
                     q = idx[e]
-                    D[i, q] -= f * T[q, r]
+                    D[i, q] -= f * C[q, r]
                 if lv:
-                    D[i, leave] = 0.0 - f * T[leave, r]
+                    D[i, leave] = 0.0 - f * C[leave, r]
             elif lv:
                 D[i, leave] = 0.0
     inb[basis[r]] = False
@@ -123,15 +129,17 @@ def _ratio(T, X, j, basis, bland):
     rule, which cannot cycle)."""
     best = np.inf
     r = -1
-    for i in range(T.shape[1]):
-        a = T[j, i]
+    rows = X.shape[0]
+    full = T.shape[0] == rows  # (_pivot's storage)
+    for i in range(rows):
+        a = T[i, j] if full else T[j, i]
         if a > PIVOT_TOL:
             t = max(X[i], 0.0) / a
             if r < 0 or t < best - 1e-12 * (1.0 + best):
                 best = t
                 r = i
             elif t <= best + 1e-12 * (1.0 + best):
-                if (basis[i] < basis[r]) if bland else (a > T[j, r]):
+                if (basis[i] < basis[r]) if bland else (a > (T[r, j] if full else T[j, r])):
                     r = i
     return r
 
@@ -303,13 +311,14 @@ def _lu_solve_t(a, piv, v, w, y, z, n):
 
 
 @kernel()
-def _unit_row(T, j):
-    """The row ``i`` where column ``j`` of the column-stored ``T`` (``T[j]`` the column) is the
-    unit vector ``e_i`` (one entry, exactly 1), else -1."""
+def _unit_row(T, j, full, rows):
+    """The row ``i`` where column ``j`` of the tableau ``T`` (stored by rows when ``full``, else
+    by columns: :func:`_pivot`) is the unit vector ``e_i`` (one entry, exactly 1), else -1."""
     row = -1
-    for i in range(T.shape[1]):
-        if T[j, i] != 0.0:
-            if row >= 0 or T[j, i] != 1.0:
+    for i in range(rows):
+        v = T[i, j] if full else T[j, i]
+        if v != 0.0:
+            if row >= 0 or v != 1.0:
                 return -1
             row = i
     return row
@@ -359,14 +368,20 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     reduced costs, the two rows of ``L``). Returns the problem's scale (its largest entry, at
     least 1)."""
     rows, m = A.shape
+    full = T.shape[0] == rows  # (_pivot's storage)
     scale = _absmax(L, _absmax(A, 1.0))
     for j in range(inb.shape[0]):
         inb[j] = False
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
-        for j in range(m):
-            T[j, i] = s * A[i, j]
-        T[m + i, i] = 1.0
+        if full:
+            for j in range(m):
+                T[i, j] = s * A[i, j]
+            T[i, m + i] = 1.0
+        else:
+            for j in range(m):
+                T[j, i] = s * A[i, j]
+            T[m + i, i] = 1.0
         X[i] = abs(b[i])
         basis[i] = m + i
         inb[m + i] = True
@@ -377,7 +392,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     for j in range(m):
         if L[0, j] != 0.0 or L[1, j] != 0.0:
             continue
-        row = _unit_row(T, j)
+        row = _unit_row(T, j, full, rows)
         if row >= 0 and basis[row] >= m:
             inb[basis[row]] = False
             basis[row] = j
@@ -386,7 +401,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
         acc = 0.0
         for i in range(rows):
             if basis[i] >= m:  # the phase-1 cost: the artificials still in the basis
-                acc += T[j, i]
+                acc += T[i, j] if full else T[j, i]
         D[0, j] = -acc
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
@@ -401,7 +416,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx, fz):
     leaving row is unbounded; with ``stuck_is_zero`` (phase 1, where that can only be rounding:
     a column that cannot move cannot lower the infeasibility) its cost is zeroed and the loop
     goes on. Returns ``(status, pivots)``: 0 optimal, 1 unbounded, 2 iteration cap."""
-    n = T.shape[0]  # (all columns, artificial ones too: the iteration cap's scale)
+    n = T.shape[0] + T.shape[1] - X.shape[0]  # (all columns, artificial ones too: the iteration cap's scale)
     pivots = 0
     for it in range(50 * n):
         jbest = -1
@@ -442,7 +457,8 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     found again (the same arithmetic, so the same tableau), not from a copy of the tableau."""
     S, rows, m = A.shape
     n = m + rows
-    T = np.zeros((n, rows))  # by columns: T[column, row]
+    full = 2 * rows <= m  # by rows, else by columns (_pivot)
+    T = np.zeros((rows, n)) if full else np.zeros((n, rows))
     # the basic values and _pivot's multipliers (rows of one array: C vectors, one allocation)
     xw = np.zeros((2, rows))
     X, fz = xw[0], xw[1]
@@ -482,8 +498,9 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
                 big = 1e-9
                 for j in range(m):
-                    if not inb[j] and abs(T[j, r]) > big:
-                        big = abs(T[j, r])
+                    v = abs(T[r, j] if full else T[j, r])
+                    if not inb[j] and v > big:
+                        big = v
                         jbest = j
                 if jbest >= 0:
                     _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
