@@ -568,11 +568,12 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     rhs, cb0, cb1, x, y0, y1 = fw[0], fw[1], fw[2], fw[3], fw[4], fw[5]
     vr, xr, vr1, xr1 = fw[6], fw[7], fw[8], fw[9]
     acc_r, res_r = fw[10], fw[11]  # per-row sums of the sparse column passes; the residual
-    iw = np.zeros((4, rows), dtype=np.int64)
+    iw = np.zeros((5, rows), dtype=np.int64)
     piv = iw[0]
     covered = iw[1]  # the stamp of the last basis whose unit columns cover the row
     ridx = iw[2]  # the uncovered rows
     cidx = iw[3]  # the basis positions of the other columns
+    ccol = iw[4]  # ... and those columns (read by the block's gather and the sparse passes)
     mw = np.zeros((2, m))
     r0, r1 = mw[0], mw[1]
     sA = np.zeros((rows, m))
@@ -643,6 +644,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     u = unit_at[bases[k, q]]
                     if u < 0:
                         cidx[nc] = q
+                        ccol[nc] = bases[k, q]
                         nc += 1
                     elif covered[u] == stamp:
                         singular = True  # two unit columns on one row
@@ -664,7 +666,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 if not singular and nr == nc:
                     for a in range(nr):
                         for c in range(nc):
-                            Mw[a, c] = sA[ridx[a], bases[k, cidx[c]]]
+                            Mw[a, c] = sA[ridx[a], ccol[c]]
                     singular = nr > 0 and not _lu(Mw, lu, piv, nr)
                 else:
                     singular = True
@@ -685,7 +687,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # from its own row
                 for c in range(nc):
                     x[cidx[c]] = xr[c]
-                    j = bases[k, cidx[c]]
+                    j = ccol[c]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
                         if covered[i] == stamp:
@@ -725,7 +727,7 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 for c in range(nc):  # (both objectives' duals in one pass)
                     acc = cb0[cidx[c]]
                     acd = cb1[cidx[c]]
-                    j = bases[k, cidx[c]]
+                    j = ccol[c]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
                         if covered[i] == stamp:
