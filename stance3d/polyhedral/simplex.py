@@ -1,6 +1,13 @@
 """Compiled kernel of the shadow-vertex simplex (see :mod:`stance3d.polyhedral.shadow` for the method).
 
-One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows; a batch is a loop over
+One problem at a time on a dense tableau ``B^-1 [sA | I]`` with 4 rows (plus one per force
+limit), stored the way its pivots run along it: by rows, ``T[row, column]``, when most columns
+are non-basic (friction only: a pivot updates 3 rows of 32 entries, each contiguous), by
+columns, ``T[column, row]``, when most are basic (the lifted problems: a pivot updates the ~12
+non-basic columns of 24-28 entries, each contiguous, where by rows it would gather each row's
+non-basic entries one by one: a sixth of a quadruped's sweep). The shapes fix which (``2 rows <=
+m``: by rows; a kernel tells by ``T.shape[0] == rows``); each entry sees the same operations
+either way, so the results are the same bits. A batch is a loop over
 problems inside the compiled code, so a stance costs microseconds, not the ~3 us of each numpy
 call a Python-level pivot would need. Status codes: 0 bounded, 1 infeasible, 2 unbounded at
 ``theta = 0`` (the caller turns the problem and retries), 3 unbounded (two end rays), 4 the
@@ -26,35 +33,52 @@ WRAP = 1e-10  # an entering angle within this of a full turn is a crossing that 
 
 
 @kernel()
-def _pivot(T, X, D, basis, inb, r, j, idx):
-    rows, n = T.shape
+def _pivot(T, X, D, basis, inb, r, j, idx, fz):
+    # T is the tableau's flat storage (the module docstring): by rows when most columns are
+    # non-basic (friction only: 4 rows, a row's 32 entries contiguous), by columns when most are
+    # basic (the lifted problems: a column's 24-28 entries contiguous), so that either way the
+    # elimination runs along contiguous memory
+    rows = X.shape[0]
+    full = T.shape[0] == rows  # stored by rows, (rows, columns); else (columns, rows)
     # only the structural columns: the artificial ones (B^-1) never enter and are never read
     # (the certificate solves from A afresh), so updating them would be a third of the work
-    n = n - rows
-    piv = T[r, j]
-    if 2 * rows <= n:  # (fixed by the shapes, so for the whole problem)
+    n = (T.shape[1] if full else T.shape[0]) - rows
+    if full:  # (fixed by the shapes, so for the whole problem)
+        R = T
+        piv = R[r, j]
         for q in range(n):
-            T[r, q] /= piv
+            R[r, q] /= piv
         X[r] /= piv
         for i in range(rows):
             if i != r:
-                f = T[i, j]
+                f = R[i, j]
                 if f != 0.0:
                     for q in range(n):
-                        T[i, q] -= f * T[r, q]
+                        R[i, q] -= f * R[r, q]
                     X[i] -= f * X[r]
         for i in range(D.shape[0]):
             f = D[i, j]
             if f != 0.0:
                 for q in range(n):
-                    D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * R[r, q]
     else:
         # most columns basic (a quadruped's lifted problem: 28 of 40): only the non-basic ones
         # and the one leaving are updated, a condensed tableau. A basic column is the unit
         # vector of its row, exactly (x / x = 1 and y - y * 1 = 0 in floating point), and never
         # read while basic, so it is not kept; the leaving column, e_r until now, gets the values
         # the full elimination would give it: 1 / piv on row r, 0 - f (1 / piv) on the others
-        # (the same roundings), and likewise in the cost rows, whose entries are zero there
+        # (the same roundings), and likewise in the cost rows, whose entries are zero there.
+        # Stored by columns, C[column, row]: each column is eliminated down its contiguous
+        # entries (vectorised) with the multipliers of the other rows, saved before any column
+        # changes (0 on row r, which is divided, not eliminated). A row whose multiplier is zero
+        # is left as it is (its old entry selected, never 0 * p subtracted: that would turn a
+        # -0.0 into +0.0), so every entry sees the operations of a row-by-row elimination that
+        # skips such rows, in the same order: the same bits
+        C = T
+        piv = C[j, r]
+        for i in range(rows):
+            fz[i] = C[j, i]
+        fz[r] = 0.0
         leave = basis[r]
         lv = leave < n  # (a leaving artificial's column is never read)
         nn = 0  # the non-basic columns but j, into the work array idx
@@ -63,30 +87,34 @@ def _pivot(T, X, D, basis, inb, r, j, idx):
                 idx[nn] = q
                 nn += 1
         for e in range(nn):
-            T[r, idx[e]] /= piv
+            col = C[idx[e]]
+            p = col[r] / piv
+            col[r] = p
+            for i in range(rows):
+                v = col[i]
+                f = fz[i]
+                col[i] = v - f * p if f != 0.0 else v
         X[r] /= piv
-        if lv:
-            T[r, leave] = 1.0 / piv
+        xr = X[r]
         for i in range(rows):
-            if i != r:
-                f = T[i, j]
-                if f != 0.0:
-                    for e in range(nn):
-                        q = idx[e]
-                        T[i, q] -= f * T[r, q]
-                    X[i] -= f * X[r]
-                    if lv:
-                        T[i, leave] = 0.0 - f * T[r, leave]
-                elif lv:
-                    T[i, leave] = 0.0
+            f = fz[i]
+            if f != 0.0:
+                X[i] -= f * xr
+        if lv:
+            col = C[leave]
+            p = 1.0 / piv
+            for i in range(rows):
+                f = fz[i]
+                col[i] = 0.0 - f * p if f != 0.0 else 0.0
+            col[r] = p
         for i in range(D.shape[0]):
             f = D[i, j]
             if f != 0.0:
                 for e in range(nn):
                     q = idx[e]
-                    D[i, q] -= f * T[r, q]
+                    D[i, q] -= f * C[q, r]
                 if lv:
-                    D[i, leave] = 0.0 - f * T[r, leave]
+                    D[i, leave] = 0.0 - f * C[leave, r]
             elif lv:
                 D[i, leave] = 0.0
     inb[basis[r]] = False
@@ -101,21 +129,23 @@ def _ratio(T, X, j, basis, bland):
     rule, which cannot cycle)."""
     best = np.inf
     r = -1
-    for i in range(T.shape[0]):
-        a = T[i, j]
+    rows = X.shape[0]
+    full = T.shape[0] == rows  # (_pivot's storage)
+    for i in range(rows):
+        a = T[i, j] if full else T[j, i]
         if a > PIVOT_TOL:
             t = max(X[i], 0.0) / a
             if r < 0 or t < best - 1e-12 * (1.0 + best):
                 best = t
                 r = i
             elif t <= best + 1e-12 * (1.0 + best):
-                if (basis[i] < basis[r]) if bland else (a > T[r, j]):
+                if (basis[i] < basis[r]) if bland else (a > (T[r, j] if full else T[j, r])):
                     r = i
     return r
 
 
 @kernel()
-def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
+def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx, fz):
     """Turn the objective from theta = 0 (clockwise when ``sgn < 0``). Fills ``bases``/``angles``
     and returns (count, end angle or nan, ray x, ray y, pivots, ok)."""
     cap = bases.shape[0]
@@ -175,7 +205,7 @@ def _sweep(T, X, D, basis, inb, m, scale, sgn, bases, angles, idx):
             d2 = sgn * D[2, jbest]
             nrm = np.hypot(d1, d2)
             return count, at, d1 / nrm, d2 / nrm, pivots, True
-        _pivot(T, X, D, basis, inb, r, jbest, idx)
+        _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
         pivots += 1
         theta = at
         c0, c1 = np.cos(at), np.sin(at)
@@ -230,11 +260,16 @@ def _lu_solve(a, piv, v, x, n):
         p = piv[c]
         if p != c:
             x[c], x[p] = x[p], x[c]
-    for c in range(n):
-        for i in range(c + 1, n):
+    # forward, row by row: entry i takes its multiples of x[0], ..., x[i - 1] in that order (the
+    # order of a column-by-column elimination, so the same bits), summed in a register rather
+    # than through memory (a store-to-load chain per step: twice the time)
+    for i in range(1, n):
+        acc = x[i]
+        for c in range(i):
             f = a[i, c]
             if f != 0.0:
-                x[i] -= f * x[c]
+                acc -= f * x[c]
+        x[i] = acc
     for c in range(n - 1, -1, -1):
         acc = x[c]
         for q in range(c + 1, n):
@@ -276,18 +311,53 @@ def _lu_solve_t(a, piv, v, w, y, z, n):
 
 
 @kernel()
-def _unit_row(M, j):
-    """The row ``i`` where column ``j`` of ``M`` is the unit vector ``e_i`` (one entry, exactly
-    1), else -1."""
+def _unit_row(T, j, full, rows):
+    """The row ``i`` where column ``j`` of the tableau ``T`` (stored by rows when ``full``, else
+    by columns: :func:`_pivot`) is the unit vector ``e_i`` (one entry, exactly 1), else -1."""
     row = -1
-    for i in range(M.shape[0]):
-        if M[i, j] != 0.0:
-            if row >= 0 or M[i, j] != 1.0:
+    for i in range(rows):
+        v = T[i, j] if full else T[j, i]
+        if v != 0.0:
+            if row >= 0 or v != 1.0:
                 return -1
             row = i
     return row
 
 
+
+
+@kernel()
+def _absmax(M, init):
+    """``max(init, max |M[i, j]|)`` of a 2D array (``init`` not NaN), by four running maxima: one
+    chain of dependent compares costs ~3 ns an entry on its own (a lifted problem's 864 entries:
+    ~3 us in a loop of nothing else; inside the tableau's loops, where other work overlaps it, a
+    few tenths of a microsecond), four interleaved chains a quarter of that. A maximum is the same
+    whatever the order, and a NaN entry is passed over as ``max(init, nan)`` passes it: the value
+    of the single loop ``s = max(s, abs(M[i, j]))``."""
+    s0 = init
+    s1 = init
+    s2 = init
+    s3 = init
+    n = M.shape[1]
+    for i in range(M.shape[0]):
+        j = 0
+        while j + 4 <= n:
+            v = abs(M[i, j])
+            s0 = v if v > s0 else s0
+            v = abs(M[i, j + 1])
+            s1 = v if v > s1 else s1
+            v = abs(M[i, j + 2])
+            s2 = v if v > s2 else s2
+            v = abs(M[i, j + 3])
+            s3 = v if v > s3 else s3
+            j += 4
+        while j < n:
+            v = abs(M[i, j])
+            s0 = v if v > s0 else s0
+            j += 1
+    a = s1 if s1 > s0 else s0
+    b = s3 if s3 > s2 else s2
+    return b if b > a else a
 
 
 @kernel()
@@ -298,15 +368,20 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     reduced costs, the two rows of ``L``). Returns the problem's scale (its largest entry, at
     least 1)."""
     rows, m = A.shape
-    scale = 1.0
+    full = T.shape[0] == rows  # (_pivot's storage)
+    scale = _absmax(L, _absmax(A, 1.0))
     for j in range(inb.shape[0]):
         inb[j] = False
     for i in range(rows):
         s = -1.0 if b[i] < 0 else 1.0
-        for j in range(m):
-            T[i, j] = s * A[i, j]
-            scale = max(scale, abs(A[i, j]))
-        T[i, m + i] = 1.0
+        if full:
+            for j in range(m):
+                T[i, j] = s * A[i, j]
+            T[i, m + i] = 1.0
+        else:
+            for j in range(m):
+                T[j, i] = s * A[i, j]
+            T[m + i, i] = 1.0
         X[i] = abs(b[i])
         basis[i] = m + i
         inb[m + i] = True
@@ -317,7 +392,7 @@ def _tableau(A, b, L, T, X, D, basis, inb):
     for j in range(m):
         if L[0, j] != 0.0 or L[1, j] != 0.0:
             continue
-        row = _unit_row(T, j)
+        row = _unit_row(T, j, full, rows)
         if row >= 0 and basis[row] >= m:
             inb[basis[row]] = False
             basis[row] = j
@@ -326,23 +401,22 @@ def _tableau(A, b, L, T, X, D, basis, inb):
         acc = 0.0
         for i in range(rows):
             if basis[i] >= m:  # the phase-1 cost: the artificials still in the basis
-                acc += T[i, j]
+                acc += T[i, j] if full else T[j, i]
         D[0, j] = -acc
         D[1, j] = L[0, j]
         D[2, j] = L[1, j]
-        scale = max(scale, abs(L[0, j]), abs(L[1, j]))
     return scale
 
 
 @kernel()
-def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
+def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx, fz):
     """The simplex pivot loop shared by both phases: maximise ``sign * D[row]`` over the
     structural columns by Dantzig's rule (the most improving column), then by Bland's (the
     first one) once degenerate pivots may be cycling. A column whose ratio test finds no
     leaving row is unbounded; with ``stuck_is_zero`` (phase 1, where that can only be rounding:
     a column that cannot move cannot lower the infeasibility) its cost is zeroed and the loop
     goes on. Returns ``(status, pivots)``: 0 optimal, 1 unbounded, 2 iteration cap."""
-    n = T.shape[1]
+    n = T.shape[0] + T.shape[1] - X.shape[0]  # (all columns, artificial ones too: the iteration cap's scale)
     pivots = 0
     for it in range(50 * n):
         jbest = -1
@@ -361,7 +435,7 @@ def _optimise(T, X, D, basis, inb, m, row, sign, scale, stuck_is_zero, idx):
                 D[row, jbest] = 0.0
                 continue
             return 1, pivots
-        _pivot(T, X, D, basis, inb, r, jbest, idx)
+        _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
         pivots += 1
     return 2, pivots
 
@@ -383,8 +457,11 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     found again (the same arithmetic, so the same tableau), not from a copy of the tableau."""
     S, rows, m = A.shape
     n = m + rows
-    T = np.zeros((rows, n))
-    X = np.zeros(rows)
+    full = 2 * rows <= m  # by rows, else by columns (_pivot)
+    T = np.zeros((rows, n)) if full else np.zeros((n, rows))
+    # the basic values and _pivot's multipliers (rows of one array: C vectors, one allocation)
+    xw = np.zeros((2, rows))
+    X, fz = xw[0], xw[1]
     D = np.zeros((3, n))
     basis = np.zeros(rows, dtype=np.int64)
     # 0/1 flags in an int64 array: a bool array would be one more np.zeros implementation to
@@ -400,7 +477,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             # np.int64 / np.bool_: typed, not literal, arguments, so that one compiled _optimise
             # (and _ratio, _pivot) serves both phases: numba compiles a function again for every
             # literal argument value, seconds each on a fresh first call
-            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx)
+            status, piv = _optimise(T, X, D, basis, inb, m, np.int64(0), -1.0, scale, np.bool_(True), idx, fz)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -421,13 +498,15 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 jbest = np.int64(-1)  # not a literal, whose call numba would compile separately
                 big = 1e-9
                 for j in range(m):
-                    if not inb[j] and abs(T[r, j]) > big:
-                        big = abs(T[r, j])
+                    v = abs(T[r, j] if full else T[j, r])
+                    if not inb[j] and v > big:
+                        big = v
                         jbest = j
                 if jbest >= 0:
-                    _pivot(T, X, D, basis, inb, r, jbest, idx)
+                    _pivot(T, X, D, basis, inb, r, jbest, idx, fz)
             # phase 2 at theta = 0: maximise the first row of L
-            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx)
+            status, piv2 = _optimise(T, X, D, basis, inb, m, np.int64(1), 1.0, scale, np.bool_(False), idx,
+                                     fz)
             if status == 2:
                 info[s, 0] = 4
                 break
@@ -440,7 +519,7 @@ def solve_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 hb, ha, sgn = fb[s], fa[s], 1.0
             else:
                 hb, ha, sgn = bb[s], ba[s], -1.0
-            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx)
+            count, end, rx, ry, piv, ok = _sweep(T, X, D, basis, inb, m, scale, sgn, hb, ha, idx, fz)
             pivots += piv
             info[s, 1 + sweep] = count
             bounded = np.isnan(end)
@@ -485,17 +564,16 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     # np.full signature is one more numba implementation to compile on a first call); the
     # vectors are rows of three arrays (a row of a C array is a C vector, the same type), since
     # each allocation costs about as much as a small basis's solve
-    fw = np.zeros((11, rows))
+    fw = np.zeros((12, rows))
     rhs, cb0, cb1, x, y0, y1 = fw[0], fw[1], fw[2], fw[3], fw[4], fw[5]
     vr, xr, vr1, xr1 = fw[6], fw[7], fw[8], fw[9]
-    acc_r = fw[10]  # per-row sums of the sparse column passes
-    iw = np.zeros((6, rows), dtype=np.int64)
+    acc_r, res_r = fw[10], fw[11]  # per-row sums of the sparse column passes; the residual
+    iw = np.zeros((5, rows), dtype=np.int64)
     piv = iw[0]
-    covered = iw[1]  # 0/1 flags (see solve_batch's inb)
-    ucol = iw[2]  # the basis position of the unit column on a covered row
-    ridx = iw[3]  # the uncovered rows
-    cidx = iw[4]  # the basis positions of the other columns
-    rowpos = iw[5]  # an uncovered row's place in the block, else -1
+    covered = iw[1]  # the stamp of the last basis whose unit columns cover the row
+    ridx = iw[2]  # the uncovered rows
+    cidx = iw[3]  # the basis positions of the other columns
+    ccol = iw[4]  # ... and those columns (read by the block's gather and the sparse passes)
     mw = np.zeros((2, m))
     r0, r1 = mw[0], mw[1]
     sA = np.zeros((rows, m))
@@ -507,29 +585,30 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
     unit_at = np.zeros(m + rows, dtype=np.int64)
     colptr = np.zeros(m + 1, dtype=np.int64)
     nzrow = np.zeros(rows * m, dtype=np.int64)
+    tick = 0
+    # the angle of the last sample and its cosine and sine (NaN: none yet)
+    last_th, last_c, last_s = np.nan, 1.0, 0.0
     for s in range(S):
         status = info[s, 0]
         if not (status == 0 or status == 3 or (status == 4 and info[s, 4] == 1)):
             continue
         Ap, bp, Lp = A[s], b[s], L[s]
-        scale = 1.0  # as _tableau's
+        scale = _absmax(Lp, _absmax(Ap, 1.0))  # as _tableau's
         for i in range(rows):
-            sg = -1.0 if bp[i] < 0 else 1.0
+            cb0[i] = -1.0 if bp[i] < 0 else 1.0  # (the row signs, in a work vector set later)
             rhs[i] = abs(bp[i])
-            for j in range(m):
-                scale = max(scale, abs(Ap[i, j]))
-                sA[i, j] = sg * Ap[i, j]
-        for j in range(m):
-            scale = max(scale, abs(Lp[0, j]), abs(Lp[1, j]))
         # sA by compressed columns, and the row of each unit column of [sA | I] (a force limit's
         # slack, an artificial; one entry, exactly 1), else -1: a basis's unit columns solve for
         # themselves, so only the square block of its other columns and uncovered rows is
-        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28)
+        # factorised (a quadruped with 24 torque rows: ~11 x 11, not 28 x 28); one pass builds
+        # sA and its compressed columns
         nnz = 0
         for j in range(m):
             colptr[j] = nnz
             for i in range(rows):
-                if sA[i, j] != 0.0:  # (NaN too: kept, as a dense product would keep it)
+                v = cb0[i] * Ap[i, j]
+                sA[i, j] = v
+                if v != 0.0:  # (NaN too: kept, as a dense product would keep it)
                     nzrow[nnz] = i
                     nnz += 1
             one = nnz - colptr[j] == 1 and sA[nzrow[nnz - 1], j] == 1.0
@@ -555,20 +634,22 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
             for k in range(count):
                 if not keep[k]:
                     continue  # its vertex is never used
-                for i in range(rows):
-                    covered[i] = False
+                # (a basis's rows covered by its unit columns are marked with a stamp of its own,
+                # a count of the bases certified in this call, so that no loop clears the marks)
+                tick += 1
+                stamp = tick
                 nc = 0
                 singular = False
                 for q in range(rows):
                     u = unit_at[bases[k, q]]
                     if u < 0:
                         cidx[nc] = q
+                        ccol[nc] = bases[k, q]
                         nc += 1
-                    elif covered[u]:
+                    elif covered[u] == stamp:
                         singular = True  # two unit columns on one row
                     else:
-                        covered[u] = True
-                        ucol[u] = q
+                        covered[u] = stamp
                 # the basis's other columns (structural: an artificial is a unit column) are read
                 # from sA, its unit columns never stored, only their rows: a quadruped's 28 x 28
                 # basis is mostly slacks. Every sum below runs over a column's non-zero rows only,
@@ -576,16 +657,16 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # finite, checked), which leaves a sum's value as it was
                 nr = np.int64(0)  # not a literal 0: numba would compile the _lu calls for it too
                 for i in range(rows):
-                    if covered[i]:
-                        rowpos[i] = -1
-                    else:
+                    # (and the two accumulators of the primal below set up in the same pass)
+                    acc_r[i] = rhs[i]
+                    res_r[i] = -rhs[i]
+                    if covered[i] != stamp:
                         ridx[nr] = i
-                        rowpos[i] = nr
                         nr += 1
                 if not singular and nr == nc:
                     for a in range(nr):
                         for c in range(nc):
-                            Mw[a, c] = sA[ridx[a], bases[k, cidx[c]]]
+                            Mw[a, c] = sA[ridx[a], ccol[c]]
                     singular = nr > 0 and not _lu(Mw, lu, piv, nr)
                 else:
                     singular = True
@@ -606,61 +687,50 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 # from its own row
                 for c in range(nc):
                     x[cidx[c]] = xr[c]
-                for i in range(rows):
-                    acc_r[i] = rhs[i]
-                for c in range(nc):
-                    j = bases[k, cidx[c]]
+                    j = ccol[c]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
-                        if covered[i]:
+                        if covered[i] == stamp:
                             acc_r[i] -= sA[i, j] * xr[c]
-                for q in range(rows):
-                    u = unit_at[bases[k, q]]
-                    if u >= 0:
-                        x[q] = acc_r[u]
+                # one pass over the basis positions, in their order: each unit column's value
+                # from its row, the vertex L x, the primal bound -x, the residual B x - rhs as a
+                # dense product would sum it (a unit column adds its x on its own row and an exact
+                # zero elsewhere), the basic costs, and a unit column's dual (it fixes y_u)
                 v0 = 0.0
                 v1 = 0.0
                 for q in range(rows):
                     j = bases[k, q]
-                    if j < m:
-                        v0 += Lp[0, j] * x[q]
-                        v1 += Lp[1, j] * x[q]
-                verts[k, 0] = v0
-                verts[k, 1] = v1
-                for q in range(rows):
-                    worst = max(worst, -x[q])
-                # B x - rhs in the order of the basis positions, as a dense product would sum it
-                # (a unit column adds its x on its own row and an exact zero elsewhere)
-                for i in range(rows):
-                    acc_r[i] = -rhs[i]
-                for q in range(rows):
-                    j = bases[k, q]
                     u = unit_at[j]
                     if u >= 0:
-                        acc_r[u] += x[q]
+                        x[q] = acc_r[u]
+                    xq = x[q]
+                    if j < m:
+                        v0 += Lp[0, j] * xq
+                        v1 += Lp[1, j] * xq
+                        cb0[q] = Lp[0, j]
+                        cb1[q] = Lp[1, j]
+                    else:
+                        cb0[q] = 0.0
+                        cb1[q] = 0.0
+                    worst = max(worst, -xq)
+                    if u >= 0:
+                        res_r[u] += xq
+                        y0[u] = cb0[q]
+                        y1[u] = cb1[q]
                     else:
                         for e in range(colptr[j], colptr[j + 1]):
                             i = nzrow[e]
-                            acc_r[i] += sA[i, j] * x[q]
-                for i in range(rows):
-                    worst = max(worst, abs(acc_r[i]))
-                for q in range(rows):
-                    j = bases[k, q]
-                    cb0[q] = Lp[0, j] if j < m else 0.0
-                    cb1[q] = Lp[1, j] if j < m else 0.0
-                # dual: a unit column at row u fixes y_u; the block's transpose gives the rest
-                for q in range(rows):
-                    u = unit_at[bases[k, q]]
-                    if u >= 0:
-                        y0[u] = cb0[q]
-                        y1[u] = cb1[q]
+                            res_r[i] += sA[i, j] * xq
+                verts[k, 0] = v0
+                verts[k, 1] = v1
+                # dual: the block's transpose gives the duals of the uncovered rows
                 for c in range(nc):  # (both objectives' duals in one pass)
                     acc = cb0[cidx[c]]
                     acd = cb1[cidx[c]]
-                    j = bases[k, cidx[c]]
+                    j = ccol[c]
                     for e in range(colptr[j], colptr[j + 1]):
                         i = nzrow[e]
-                        if covered[i]:
+                        if covered[i] == stamp:
                             acc -= sA[i, j] * y0[i]
                             acd -= sA[i, j] * y1[i]
                     vr[c] = acc
@@ -672,11 +742,18 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                     y1[ridx[a]] = xr1[a]
                     if not (np.isfinite(xr[a]) and np.isfinite(xr1[a])):
                         worst = np.inf  # (max() would pass over a NaN reduced cost)
-                nz = 0  # the rows with a non-zero dual (a slack in the basis has none)
+                # one pass over the rows: the residual's bound, the rows with a non-zero dual (a
+                # slack in the basis has none) and the dual bound y . b
+                nz = 0
+                yb0 = 0.0
+                yb1 = 0.0
                 for i in range(rows):
+                    worst = max(worst, abs(res_r[i]))
                     if y0[i] != 0.0 or y1[i] != 0.0:
                         ridx[nz] = i
                         nz += 1
+                    yb0 += y0[i] * rhs[i]
+                    yb1 += y1[i] * rhs[i]
                 for j in range(m):
                     u = unit_at[j]
                     if u >= 0:  # a unit column (a limit's slack): its one entry, the others exact zeros
@@ -691,11 +768,6 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                         a1 -= y1[i] * sA[i, j]
                     r0[j] = a0
                     r1[j] = a1
-                yb0 = 0.0
-                yb1 = 0.0
-                for i in range(rows):
-                    yb0 += y0[i] * rhs[i]
-                    yb1 += y1[i] * rhs[i]
                 # r_j(theta) = rho cos(theta - phi) is <= 0 on an arc of exactly half a turn, so being
                 # <= 0 at samples less than half a turn apart means <= 0 between them: sample the arc
                 # every quarter turn at most (an arc wider than half a turn is valid only for a point,
@@ -705,10 +777,37 @@ def certify_batch(A, b, L, fb, fa, bb, ba, fv, bv, fk, bk, info, ends):
                 pieces = max(1, int(np.ceil((th1 - th0) / (0.5 * np.pi))))
                 for e in range(pieces + 1):
                     th = th0 + (th1 - th0) * e / pieces
-                    c0 = np.cos(th)
-                    c1 = sgn * np.sin(th)
-                    for j in range(m):
-                        worst = max(worst, c0 * r0[j] + c1 * r1[j])
+                    # (an arc's last sample is most often the next basis's first: the same angle,
+                    # whose cosine and sine are then not computed twice)
+                    if th != last_th:
+                        last_th = th
+                        last_c = np.cos(th)
+                        last_s = np.sin(th)
+                    c0 = last_c
+                    c1 = sgn * last_s
+                    # (four running maxima, as _absmax: the same value as one)
+                    w0 = worst
+                    w1 = worst
+                    w2 = worst
+                    w3 = worst
+                    j = 0
+                    while j + 4 <= m:
+                        v = c0 * r0[j] + c1 * r1[j]
+                        w0 = v if v > w0 else w0
+                        v = c0 * r0[j + 1] + c1 * r1[j + 1]
+                        w1 = v if v > w1 else w1
+                        v = c0 * r0[j + 2] + c1 * r1[j + 2]
+                        w2 = v if v > w2 else w2
+                        v = c0 * r0[j + 3] + c1 * r1[j + 3]
+                        w3 = v if v > w3 else w3
+                        j += 4
+                    while j < m:
+                        v = c0 * r0[j] + c1 * r1[j]
+                        w0 = v if v > w0 else w0
+                        j += 1
+                    w0 = w1 if w1 > w0 else w0
+                    w2 = w3 if w3 > w2 else w2
+                    worst = w2 if w2 > w0 else w0
                     # weak duality bounds the support by y . b; it must equal the vertex's c . v, which a
                     # near-singular basis (huge y, tiny residual) can miss by |y| times that residual
                     worst = max(worst, abs(c0 * yb0 + c1 * yb1 - (c0 * v0 + c1 * v1)))
