@@ -3,12 +3,15 @@ cross-sections with an empty numba cache, tiered (the default, :mod:`stance2d.ji
 
 Each run makes a fresh temporary ``NUMBA_CACHE_DIR`` (removed afterwards) per mode and times new
 Python processes (``sys.executable``) with ``time.perf_counter``; the package's own
-``__pycache__`` of ``.pyc`` files is left alone (that is what pip's install writes):
+``__pycache__`` of ``.pyc`` files is left alone (that is what pip's install writes), and the
+import is also timed from a copy of the packages' sources without ``.pyc`` (the first import of a
+fresh editable install, or every import under ``PYTHONDONTWRITEBYTECODE``):
 
 * tiered (``STANCELAB_JIT`` unset), one cache for the run: a polyhedral process (its first
   kernel call starts the background warm-up), then an exact one while that warm-up runs (as a
   second script would: it finds the warm-up under way and starts none). Each reports
-  ``import`` (``import stance3d`` with numpy), ``first`` (the README's call,
+  ``import`` (``import stance3d`` with numpy; it does not import numba), ``stance`` (the first
+  ``Stance.from_arrays``: the first kernel call, which imports numba), ``first`` (the README's call,
   ``cross_section(stance, edges=8)`` or ``cross_section(stance, friction="exact", tol=1e-6)``,
   interpreted) with its CPU time, and ``second`` (the same call again, still interpreted);
 * ``warm-up``: from the start of the polyhedral process's first call until the warm-up's marker
@@ -69,13 +72,20 @@ case = sys.argv[1]
 if case == "polyhedral":
     feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.2], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.0]])
     normals = np.array([[-0.5, 0.0, 0.87], [-0.5, 0.0, 0.87], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    t1 = time.perf_counter()
     stance = s3.Stance.from_arrays(feet, normals, mu=0.3)
+    out["stance"] = time.perf_counter() - t1
     call = lambda: s3.cross_section(stance, edges=8)
+elif case == "import":
+    print(json.dumps(out))
+    sys.exit(0)
 else:
     feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.1], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.05]])
     normals = np.array([[-0.47, -0.17, 0.87], [-0.43, 0.25, 0.87], [0.22, -0.13, 0.97],
                         [0.09, 0.15, 0.98]])
+    t1 = time.perf_counter()
     stance = s3.Stance.from_arrays(feet, normals, mu=0.4)
+    out["stance"] = time.perf_counter() - t1
     call = lambda: s3.cross_section(stance, friction="exact", tol=1e-6)
 out["start"] = time.time()
 t0, c0 = time.perf_counter(), cpu()
@@ -91,16 +101,20 @@ print(json.dumps(out))
 MARKER = "stancelab-warm-stance3d.warm-*.done"
 
 
-def child(case: str, cache: str, mode: str | None = None) -> dict:
+def child(case: str, cache: str, mode: str | None = None, tree: str | None = None) -> dict:
     """One process of ``case`` with ``NUMBA_CACHE_DIR=cache`` and ``STANCELAB_JIT=mode`` (None:
-    unset, the default tiered mode); its JSON line."""
+    unset, the default tiered mode), run in ``tree`` when given (a copy of the packages' sources
+    without ``.pyc``, imported from there with ``PYTHONDONTWRITEBYTECODE``: every stancelab module
+    compiled from source, numpy and numba from their installed ``.pyc``); its JSON line."""
     env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    if tree:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
     for var in ("NUMBA_DISABLE_JIT", "STANCELAB_JIT", "STANCELAB_JIT_WARM"):
         env.pop(var, None)
     if mode:
         env["STANCELAB_JIT"] = mode
     res = subprocess.run([sys.executable, "-W", "ignore", "-c", CHILD, case], capture_output=True, text=True,
-                         env=env, cwd=HERE.parent, timeout=900)
+                         env=env, cwd=tree or HERE.parent, timeout=900)
     if res.returncode != 0:
         raise RuntimeError(f"{case} child failed:\n{res.stderr[-2000:]}")
     return json.loads(res.stdout.strip().splitlines()[-1])
@@ -134,6 +148,19 @@ def one_run() -> dict:
         out["after"] = {case: child(case, cache) for case in ("polyhedral", "exact")}
     finally:
         shutil.rmtree(cache, ignore_errors=True)
+    # the import with the packages' sources and no .pyc of them (the first import of a fresh
+    # editable install; sys.path[0] is the child's working directory, so the copy is imported)
+    out["cold_import"] = []
+    for _ in range(3):
+        cache, tree = (tempfile.mkdtemp(prefix=p) for p in ("numba-first-call-", "tree-first-call-"))
+        try:
+            for pkg in ("stance2d", "stance3d"):
+                shutil.copytree(HERE.parent / pkg, Path(tree) / pkg,
+                                ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+            out["cold_import"].append(child("import", cache, tree=tree)["import"])
+        finally:
+            shutil.rmtree(cache, ignore_errors=True)
+            shutil.rmtree(tree, ignore_errors=True)
     out["eager"] = {}
     for case in ("polyhedral", "exact"):
         cache = tempfile.mkdtemp(prefix="numba-first-call-")
@@ -168,8 +195,13 @@ def main() -> int:
 
     imp = statistics.median(r[m][c]["import"] for r in runs for m in ("tiered", "eager")
                             for c in ("polyhedral", "exact"))
+    cold = statistics.median(x for r in runs for x in r["cold_import"])
+    stance = statistics.median(r["tiered"][c]["stance"] for r in runs for c in ("polyhedral", "exact"))
     rows = [["import stance3d", f"{imp:.2f}", "", "", "", "", "", f"{TARGETS['import']:g}",
-             "yes" if imp <= TARGETS["import"] else "no"]]
+             "yes" if imp <= TARGETS["import"] else "no"],
+            ["import stance3d, no .pyc", f"{cold:.2f}", "", "", "", "", "", f"{TARGETS['import']:g}",
+             "yes" if cold <= TARGETS["import"] else "no"],
+            ["first Stance.from_arrays (imports numba)", f"{stance:.3f}", "", "", "", "", "", "", ""]]
     for case in ("polyhedral", "exact"):
         first = med("tiered", case, "first")
         rows.append([f"first {case} section", f"{first:.3f}", f"{med('tiered', case, 'first_cpu'):.3f}",
@@ -182,7 +214,8 @@ def main() -> int:
     warmup = {k: med("warmup", k) for k in ("until_s", "wall_s", "cpu_s")}
     areas = {case: sorted({round(r[m][case]["area"], 12) for r in runs for m in ("tiered", "after", "eager")})
              for case in ("polyhedral", "exact")}
-    report = {"runs": args.runs, "import_median_s": imp, "warmup_median": warmup, "areas": areas,
+    report = {"runs": args.runs, "import_median_s": imp, "import_no_pyc_median_s": cold,
+              "first_stance_median_s": stance, "warmup_median": warmup, "areas": areas,
               "raw": runs, "targets_s": TARGETS, "machine": machine, "elapsed_s": time.perf_counter() - t0}
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_first_call.json").write_text(json.dumps(report, indent=1))
@@ -201,6 +234,11 @@ def main() -> int:
           f"({machine.get('cpu_model')}, {machine['cpu_count']} CPUs, numba {numba.__version__}, "
           f"commit {machine['stancelab_commit']}, {load}).", "",
           markdown_table(header, rows), "", wtext + ".", "",
+          "import: `import numpy, stance3d` in every first process, with the tree's `.pyc` files as "
+          "they are; no .pyc: three more processes each importing a fresh copy of the packages' "
+          "sources without `.pyc` (every stancelab module compiled from source, numpy from its "
+          "installed `.pyc`). numba is imported by the first kernel call, which is the "
+          "first `Stance.from_arrays` (timed separately, before the section's first call). "
           "first s / CPU s / second ms: the first and second call of a fresh-cache process in the default "
           "tiered mode (interpreted while the warm-up compiles; the exact process starts while the warm-up "
           "the polyhedral one started runs); after warm-up s / compiled ms: the first and second call of a "
