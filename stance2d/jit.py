@@ -157,14 +157,6 @@ def loaded() -> bool:
     return _LOADED
 
 
-def load() -> None:
-    """Import numba and build every kernel's dispatcher now (the first kernel call does it
-    otherwise): for code that inspects the dispatchers, or wants numba's import paid up front."""
-    with _LOAD_LOCK:
-        if not _LOADED and _PENDING:
-            _load(_PENDING[0])
-
-
 def __getattr__(name: str):
     if name in _TIERED:
         from . import tiered

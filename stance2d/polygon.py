@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cached_property
 
 import numpy as np
 
@@ -235,8 +235,8 @@ class ConvexPolygon(Value):
             # (_check_numbers' steps for arrays of the kernels' one type, without re-checking it)
             pairs = n * m <= CHECK_PAIRS
             if pairs and n >= 3 and n * m > FIT_PAIRS:
-                pairs = not _fits_kernel()(N, c, V)
-            if _kernel()(N, c, V, _EMPTY2, V, True, pairs)[0]:
+                pairs = not _fits_kernel(N, c, V)
+            if _numbers_kernel(N, c, V, _EMPTY2, V, True, pairs)[0]:
                 _check_numbers(N, c, V, _EMPTY2, True, A=V)  # raises, with its message
             self = object.__new__(cls)
             self.__dict__.update(normals=N, offsets=c, vertices=V, rays=_EMPTY2, is_empty=False, anchors=V)
@@ -696,7 +696,7 @@ def _array(value: object, field: str, shape: tuple) -> np.ndarray:
     return a
 
 
-def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
+def _numbers(N, c, V, R, A, ring, pairs):  # compiled: _numbers_kernel
     """The numeric invariants, one pass each: returns ``(code, index, value)``, code 0 when all
     hold (the codes are :data:`_FAULTS`' keys). ``ring``: check ``V`` as a closed
     counter-clockwise ring; ``pairs``: run the O(n m) vertex checks (which a large ring skips
@@ -758,7 +758,7 @@ def _numbers(N, c, V, R, A, ring, pairs):  # compiled by _kernel
     return 0, 0, 0.0
 
 
-def _ring_fits(N, c, V):  # compiled by _fits_kernel
+def _ring_fits(N, c, V):  # compiled: _fits_kernel
     """Whether every vertex of the ring ``V`` lies inside the half-planes ``N x <= c`` and on one
     of their lines (to ``CHECK_TOL`` of the set's size), found in O(n + m) for a convex
     counter-clockwise ring whose normals come in (cyclic) angular order: the O(n m) vertex checks
@@ -864,18 +864,10 @@ _FAULTS = {
 }
 
 
-@cache
-def _kernel():
-    """:func:`_numbers` compiled, on first use (:mod:`stance2d.jit` imports numba on a kernel's
-    first call)."""
-    return jit.kernel()(_numbers)
-
-
-@cache
-def _fits_kernel():
-    """:func:`_ring_fits` compiled, on first use (by the first ring of more than ``FIT_PAIRS``
-    vertex-line pairs)."""
-    return jit.kernel()(_ring_fits)
+# the two checks compiled (numba is imported by a kernel's first call, stance2d.jit, so a
+# process that builds only small polygons, which run the Python functions, never imports it)
+_numbers_kernel = jit.kernel()(_numbers)
+_fits_kernel = jit.kernel()(_ring_fits)
 
 
 def _kernel_array(a: np.ndarray) -> np.ndarray:
@@ -897,8 +889,8 @@ def _check_numbers(N, c, V, R, ring: bool, field: str = "vertices", A=_EMPTY2) -
     N, c, V, R, A = (_kernel_array(x) for x in (N, c, V, R, A))
     pairs = len(V) * len(N) <= CHECK_PAIRS
     if pairs and ring and len(R) == 0 and len(V) >= 3 and len(V) * len(N) > FIT_PAIRS:
-        pairs = not (_ring_fits if small else _fits_kernel())(N, c, V)
-    code, i, v = (_numbers if small else _kernel())(N, c, V, R, A, ring, pairs)
+        pairs = not (_ring_fits if small else _fits_kernel)(N, c, V)
+    code, i, v = (_numbers if small else _numbers_kernel)(N, c, V, R, A, ring, pairs)
     if code:
         what = "vertices" if code == 1 and i < len(V) and not np.isfinite(V).all() else "normals and offsets"
         raise StanceError(f"ConvexPolygon: {_FAULTS[code].format(i=i, v=v, what=what, field=field)}")

@@ -378,7 +378,7 @@ def test_the_interpreted_and_compiled_checks_agree():
     for N, c, V, R, A, ring in cases:
         args = (N, c, V, R, A, ring, True)
         got = polygon._numbers(*args)
-        assert got == polygon._kernel()(*args)
+        assert got == polygon._numbers_kernel(*args)
         codes.append(got[0])
     assert codes == [0, 8, 6, 2, 4]
 
@@ -408,9 +408,9 @@ def test_the_ring_check_against_half_planes_is_the_full_scan():
             N, c = N[order], c[order]
         if rng.random() < 0.1:
             V[rng.integers(len(V))] *= rng.choice([0.999, 1.001, 1 - 1e-11])
-        fits = polygon._fits_kernel()(N, c, V)
+        fits = polygon._fits_kernel(N, c, V)
         assert fits == polygon._ring_fits(N, c, V)  # interpreted, same path
-        fast = polygon._kernel()(N, c, V, none, V, True, not fits)  # the scan skipped when it fits
+        fast = polygon._numbers_kernel(N, c, V, none, V, True, not fits)  # the scan skipped when it fits
         assert fast == polygon._numbers(N, c, V, none, V, True, True)  # the full scan
         if polygon._numbers(N, c, V, none, V, True, False)[0] == 0:  # a convex ring
             assert fast == polygon._numbers(N, c, V, none, V, False, True)

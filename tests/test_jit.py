@@ -115,8 +115,7 @@ from stance2d import jit
 from stance3d.polyhedral import simplex
 
 imported = "numba" in sys.modules
-held = (simplex.__dict__[name] for name in dir(simplex))
-kept = next(v for v in held if type(v) is jit.LazyKernel)  # a kernel kept outside a module
+kept = simplex.solve_batch  # a kernel kept outside its module, before the load
 lazy_before = type(kept) is jit.LazyKernel and not jit.loaded()
 feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.2], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.0]])
 normals = np.array([[-0.5, 0.0, 0.87], [-0.5, 0.0, 0.87], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
@@ -137,7 +136,9 @@ import tiny  # its kernels declared after the load
 
 print(json.dumps({"numba at import": imported, "lazy before": lazy_before, "left": left,
                   "dispatchers": len(disps), "same": out[0] == out[1], "v": out[0],
-                  "kept forwards": isinstance(kept.dispatcher, jit.TieredDispatcher),
+                  # the module's name rebound to the dispatcher the proxy forwards to, which
+                  # the section ran compiled
+                  "kept forwards": simplex.solve_batch is kept.dispatcher and bool(kept.overloads),
                   "later": [type(tiny.twice).__name__, tiny.twice(1.0)]}))
 """
 
