@@ -279,6 +279,10 @@ def test_solver_errors_name_their_solver_once():
 
     root = Path(__file__).resolve().parents[1]
     pat = re.compile(r'SolverError\(\s*f?"(\w[\w .-]*): [^)]*?,\s*[^,()]*,\s*"([^"]+)"\)', re.S)
+    # the pattern finds the doubled prefix it looks for (else the check below passes vacuously),
+    # also across lines, and not a prefix naming another solver
+    assert pat.search('SolverError(f"shadow: no {x} ray",\n    4, "shadow")').groups() == ("shadow", "shadow")
+    assert pat.search('SolverError(f"projection: {res.message}", res.status, "HiGHS")').group(2) == "HiGHS"
     twice, raises = [], 0
     for pkg in ("stance2d", "stance3d", "robots"):
         for path in (root / pkg).rglob("*.py"):
