@@ -326,7 +326,9 @@ def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> li
         elif r.status == "plane":
             out[i] = ConvexPolygon.plane()
         elif r.status != "bounded":
-            out[i] = _unbounded_polygon(r, offsets[i])
+            # its half-planes intersected about its certified vertices, a ray's nearly
+            # parallel lines made parallel
+            out[i] = halfplanes_polygon(r.normals, r.supports, r.vertices, r.rays, offsets[i])
     if not bounded:
         return out  # type: ignore[return-value]
     # corners and half-planes are found in coordinates centred on the stance (the simplex's own)
@@ -349,12 +351,6 @@ def _polygons_from_shadows(results: Sequence[Shadow], offsets: np.ndarray) -> li
         else:
             out[i] = ConvexPolygon(No[a:b], oo[a:b], Vo[a:b], _NO_RAYS, False, Vo[a:b])  # checked
     return out  # type: ignore[return-value]
-
-
-def _unbounded_polygon(r: Shadow, offset: np.ndarray) -> ConvexPolygon:
-    """An unbounded shadow's half-planes intersected about its certified vertices, a ray's
-    nearly parallel lines made parallel (:func:`.projection.halfplanes_polygon`)."""
-    return halfplanes_polygon(r.normals, r.supports, r.vertices, r.rays, offset)
 
 
 def _polygon_from_shadow(res: Shadow, offset: np.ndarray) -> ConvexPolygon:
