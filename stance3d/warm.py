@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import stance2d
+import stance2d.warm
 
 from . import ForceLimits, Stance, WrenchSet, cross_section, cross_sections, robust_region
 
@@ -39,6 +39,4 @@ def warm() -> None:
     cross_sections([slope, uneven], friction="exact", tol=1e-6)
     cross_section(slope, friction="exact", tol=1e-6, force_limits=limits)
     robust_region(slope, WrenchSet.box(p=((-0.05, 0.05), (-0.05, 0.05)), q=((-0.01, 0.01),) * 3))
-    # a polygon too large for the interpreted check
-    t = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
-    stance2d.ConvexPolygon.from_vertices(np.c_[np.cos(t), np.sin(t)])
+    stance2d.warm.warm()  # polygons too large for the interpreted checks (and half-planes with rays)
