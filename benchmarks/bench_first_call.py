@@ -56,9 +56,9 @@ from _common import machine_info, markdown_table, text_table  # noqa: E402
 TARGETS = {"import": 0.5, "polyhedral": 5.0, "exact": 10.0}
 
 # The child: the README's two examples (one per process, so each compiles or interprets only what
-# it needs); "wait" first waits for the warm-up's marker (the after-warm-up process)
+# it needs), or the import alone
 CHILD = r"""
-import glob, json, os, resource, sys, time
+import json, resource, sys, time
 
 def cpu():
     r = resource.getrusage(resource.RUSAGE_SELF)
@@ -69,24 +69,22 @@ import numpy as np
 import stance3d as s3
 out = {"import": time.perf_counter() - t0}
 case = sys.argv[1]
+if case == "import":
+    print(json.dumps(out))
+    sys.exit(0)
 if case == "polyhedral":
     feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.2], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.0]])
     normals = np.array([[-0.5, 0.0, 0.87], [-0.5, 0.0, 0.87], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
-    t1 = time.perf_counter()
-    stance = s3.Stance.from_arrays(feet, normals, mu=0.3)
-    out["stance"] = time.perf_counter() - t1
-    call = lambda: s3.cross_section(stance, edges=8)
-elif case == "import":
-    print(json.dumps(out))
-    sys.exit(0)
+    mu, options = 0.3, {"edges": 8}
 else:
     feet = np.array([[0.35, 0.25, 0.2], [0.35, -0.25, 0.1], [-0.35, 0.25, 0.0], [-0.35, -0.25, 0.05]])
     normals = np.array([[-0.47, -0.17, 0.87], [-0.43, 0.25, 0.87], [0.22, -0.13, 0.97],
                         [0.09, 0.15, 0.98]])
-    t1 = time.perf_counter()
-    stance = s3.Stance.from_arrays(feet, normals, mu=0.4)
-    out["stance"] = time.perf_counter() - t1
-    call = lambda: s3.cross_section(stance, friction="exact", tol=1e-6)
+    mu, options = 0.4, {"friction": "exact", "tol": 1e-6}
+t1 = time.perf_counter()
+stance = s3.Stance.from_arrays(feet, normals, mu=mu)
+out["stance"] = time.perf_counter() - t1
+call = lambda: s3.cross_section(stance, **options)
 out["start"] = time.time()
 t0, c0 = time.perf_counter(), cpu()
 region = call()
